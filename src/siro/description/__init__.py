@@ -1,0 +1,1 @@
+"""What the user describes: the robot, validated from TOML into frozen dataclasses."""
