@@ -1,0 +1,684 @@
+"""The robot description: frozen dataclasses, validated from TOML.
+
+A description is a TOML document with one top-level key and five sections::
+
+    gravity = 9.81            # m/s^2
+    [cable]                   # length (m), hook_mass (kg)
+    [platform]                # mass (kg), inertia (kg m^2), hinge_depth, hinge_offset, cm_depth (m)
+    [arms]                    # mass (kg), length (m), inertia (kg m^2), *_angle (deg)
+    [contact]                 # model, restitution, stiffness, exponent, damping
+    [damping]                 # pivot, hook, arms (N m s/rad)
+
+Everything is SI except angles, which the file gives in degrees and the
+dataclasses hold in radians. Every rule a value must obey lives in one table
+(:data:`_TOP_LEVEL` and :data:`_SECTIONS` plus the cross-key checks in
+:data:`_CROSS_CHECKS`); :func:`robot_from_dict` is the only way in, so a
+:class:`Robot` built by it is always valid. Constructing the dataclasses by hand
+skips validation and is meant for code that already holds validated numbers.
+
+Geometry (body frame, origin at the hook O1, ``up`` along the body axis away from
+the body, which hangs along ``-up``):
+
+* ``hinge_depth`` *a*: distance from O1 down the body axis to the arm hinges.
+* ``hinge_offset`` *b*: lateral distance of each hinge from the body axis.
+* ``cm_depth``: depth of the platform's own centre of mass below O1.
+* An arm's centre of mass is at mid-length.
+* The opening angle alpha is measured from ``up``: alpha = 0 means the arm
+  points straight up along the body; it grows as the arm falls outward.
+  ``fold_angle`` is the inner stop (arm resting against the body),
+  ``stop_angle`` the outer stop (the shoulder), ``release_angle`` where the arm
+  starts.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib.resources import files
+from importlib.resources.abc import Traversable
+from pathlib import Path
+from typing import Any, Final
+
+from siro.description.errors import DescriptionError
+
+__all__ = [
+    "CONTACT_MODELS",
+    "DEFAULT_ROBOT_PATH",
+    "Arms",
+    "Cable",
+    "Contact",
+    "Damping",
+    "Platform",
+    "Robot",
+    "default_robot",
+    "load_robot",
+    "robot_from_dict",
+]
+
+#: The built-in default robot, shipped as package data.
+DEFAULT_ROBOT_PATH: Final[Traversable] = files("siro") / "data" / "default_robot.toml"
+
+#: Contact models understood by the simulation.
+CONTACT_MODELS: Final[tuple[str, ...]] = ("rigid", "compliant")
+
+
+# ----------------------------------------------------------------------------
+# The dataclasses
+# ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Cable:
+    """The cable and the hook at its lower end.
+
+    Attributes
+    ----------
+    length : float
+        Cable length from the suspension pivot to the hook O1, m.
+    hook_mass : float
+        Mass of the hook, kg. It is the bob of the first pendulum and is *not*
+        part of the robot body.
+    """
+
+    length: float
+    hook_mass: float
+
+
+@dataclass(frozen=True)
+class Platform:
+    """The robot's central body, hanging from the hook O1.
+
+    Attributes
+    ----------
+    mass : float
+        Platform mass without the arms, kg.
+    inertia : float
+        Planar moment of inertia about the platform's own centre of mass, kg m^2.
+    hinge_depth : float
+        Distance *a* from O1 down the body axis to the arm hinges, m. May be 0
+        (hinges level with the hook).
+    hinge_offset : float
+        Lateral distance *b* of each hinge from the body axis, m.
+    cm_depth : float
+        Depth of the platform's own centre of mass below O1, m (resolved: equal
+        to ``hinge_depth`` when the file omits it). May be 0.
+    """
+
+    mass: float
+    inertia: float
+    hinge_depth: float
+    hinge_offset: float
+    cm_depth: float
+
+
+@dataclass(frozen=True)
+class Arms:
+    """The two identical arms, each a rod hinged to the platform.
+
+    Attributes
+    ----------
+    mass : float
+        Mass of one arm, kg.
+    length : float
+        Length of one arm from hinge to tip, m; its centre of mass is at
+        mid-length.
+    inertia : float
+        Planar moment of inertia of one arm about its own centre of mass, kg m^2
+        (resolved: ``mass * length**2 / 12``, a thin rod, when the file omits it).
+    fold_angle : float
+        Opening angle at which the arm rests against the body (inner stop), rad.
+    release_angle : float
+        Opening angle at which the arm starts, rad.
+    stop_angle : float
+        Opening angle at which the shoulder stops the arm (outer stop), rad.
+    """
+
+    mass: float
+    length: float
+    inertia: float
+    fold_angle: float
+    release_angle: float
+    stop_angle: float
+
+
+@dataclass(frozen=True)
+class Contact:
+    """How an arm meets its stops.
+
+    Attributes
+    ----------
+    model : str
+        ``"rigid"`` (instantaneous impact with restitution) or ``"compliant"``
+        (Hunt-Crossley torque ``k d**n + c d**n * d_dot`` for penetration ``d``).
+    restitution : float
+        Coefficient of restitution of the rigid model, in [0, 1], dimensionless.
+    stiffness : float
+        Compliant stiffness ``k``, N m / rad**exponent.
+    exponent : float
+        Compliant exponent ``n`` (>= 1), dimensionless.
+    damping : float
+        Hunt-Crossley damping coefficient ``c``, N m s / rad**(exponent + 1).
+    """
+
+    model: str
+    restitution: float
+    stiffness: float
+    exponent: float
+    damping: float
+
+
+@dataclass(frozen=True)
+class Damping:
+    """Viscous joint damping.
+
+    Attributes
+    ----------
+    pivot : float
+        At the cable's suspension pivot, N m s/rad.
+    hook : float
+        At the hook O1, between cable and body, N m s/rad.
+    arms : float
+        At each arm hinge, N m s/rad.
+    """
+
+    pivot: float
+    hook: float
+    arms: float
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A complete, validated robot description (SI units, angles in radians).
+
+    Build one with :func:`robot_from_dict`, :func:`load_robot` or
+    :func:`default_robot`; derive variants with :meth:`replace`.
+
+    Attributes
+    ----------
+    gravity : float
+        Gravitational acceleration, m/s^2.
+    cable : Cable
+    platform : Platform
+    arms : Arms
+    contact : Contact
+    damping : Damping
+    """
+
+    gravity: float
+    cable: Cable
+    platform: Platform
+    arms: Arms
+    contact: Contact
+    damping: Damping
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return the description as a TOML-shaped nested dict.
+
+        Every key is present, defaults resolved, angles in degrees, so that
+        ``robot_from_dict(robot.to_dict()) == robot``.
+
+        Returns
+        -------
+        dict
+            ``{"gravity": ..., "cable": {...}, ..., "damping": {...}}`` in the
+            units of the TOML file.
+        """
+        data: dict[str, Any] = {key: getattr(self, key) for key in _TOP_LEVEL}
+        for section, fields in _SECTIONS.items():
+            part = getattr(self, section)
+            data[section] = {
+                key: _exact_degrees(getattr(part, key)) if spec.angle else getattr(part, key)
+                for key, spec in fields.items()
+            }
+        return data
+
+    def to_toml(self) -> str:
+        """Return the description as TOML text, the same content as :meth:`to_dict`.
+
+        Returns
+        -------
+        str
+            A document that :func:`load_robot` reads back to an equal robot.
+        """
+        data = self.to_dict()
+        lines = ["# siro robot description: SI units, angles in degrees", ""]
+        lines += [f"{key} = {_toml_value(data[key])}" for key in _TOP_LEVEL]
+        for section in _SECTIONS:
+            lines += ["", f"[{section}]"]
+            lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()]
+        return "\n".join(lines) + "\n"
+
+    def replace(self, **changes: Any) -> Robot:
+        """Return a copy with some values changed, re-validated.
+
+        Parameters
+        ----------
+        **changes
+            Dotted TOML keys and new values in TOML units (degrees for angles),
+            e.g. ``robot.replace(**{"cable.length": 3.0, "arms.release_angle": 5.0})``.
+            A value of ``None`` removes the key, so an optional key falls back to
+            its default (``platform.cm_depth`` to ``hinge_depth``,
+            ``arms.inertia`` to the thin rod, ...).
+
+        Returns
+        -------
+        Robot
+            The new description.
+
+        Raises
+        ------
+        DescriptionError
+            If a key is unknown or a new value breaks a rule.
+
+        Notes
+        -----
+        Defaults are resolved when a robot is built, so changing ``arms.length``
+        keeps the old ``arms.inertia`` unless it is changed (or set to ``None``)
+        too.
+        """
+        data = self.to_dict()
+        for dotted, value in changes.items():
+            section, _, key = dotted.rpartition(".")
+            # An unknown section becomes a table here so that robot_from_dict
+            # reports it with the usual message.
+            table = data.setdefault(section, {}) if section else data
+            if not isinstance(table, dict):
+                table = data[section] = {}
+            if value is None:
+                table.pop(key, None)
+            else:
+                table[key] = value
+        return robot_from_dict(data, source="replace()")
+
+
+# ----------------------------------------------------------------------------
+# The rules: one table, read by robot_from_dict
+# ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Rule:
+    """A predicate on a number (in TOML units) and the text that explains it."""
+
+    test: Callable[[float], bool]
+    text: str
+
+
+_POSITIVE = _Rule(lambda v: math.isfinite(v) and v > 0.0, "must be a positive finite number")
+_NON_NEGATIVE = _Rule(lambda v: math.isfinite(v) and v >= 0.0, "must be a finite number >= 0")
+_UNIT_INTERVAL = _Rule(
+    lambda v: math.isfinite(v) and 0.0 <= v <= 1.0, "must be a finite number in [0, 1]"
+)
+_AT_LEAST_ONE = _Rule(lambda v: math.isfinite(v) and v >= 1.0, "must be a finite number >= 1")
+_ANGLE = _Rule(
+    lambda v: math.isfinite(v) and 0.0 <= v < 180.0, "angles must be finite and in [0, 180) deg"
+)
+
+#: Computes an omitted key from the section's already-validated values.
+_DefaultFn = Callable[[Mapping[str, Any]], Any]
+
+
+@dataclass(frozen=True)
+class _Field:
+    """What one key accepts.
+
+    Attributes
+    ----------
+    rule : _Rule or None
+        For a numeric key; ``None`` for a key that takes one of ``choices``.
+    choices : tuple of str
+        The allowed strings of a choice key.
+    default : callable or None
+        ``None`` for a required key, else computes the value when omitted.
+    angle : bool
+        Degrees in the file, radians in the dataclass.
+    """
+
+    rule: _Rule | None = None
+    choices: tuple[str, ...] = ()
+    default: _DefaultFn | None = None
+    angle: bool = False
+
+
+def _constant(value: Any) -> _DefaultFn:
+    """Return a default function that ignores the section and gives ``value``."""
+    return lambda _section: value
+
+
+_TOP_LEVEL: Final[dict[str, _Field]] = {"gravity": _Field(_POSITIVE)}
+
+# Order matters twice: a default may read only keys listed before it, and the
+# order is the order of to_dict / to_toml.
+_SECTIONS: Final[dict[str, dict[str, _Field]]] = {
+    "cable": {
+        "length": _Field(_POSITIVE),
+        "hook_mass": _Field(_POSITIVE),
+    },
+    "platform": {
+        "mass": _Field(_POSITIVE),
+        "inertia": _Field(_POSITIVE),
+        "hinge_depth": _Field(_NON_NEGATIVE),
+        "hinge_offset": _Field(_NON_NEGATIVE),
+        "cm_depth": _Field(_NON_NEGATIVE, default=lambda s: s["hinge_depth"]),
+    },
+    "arms": {
+        "mass": _Field(_POSITIVE),
+        "length": _Field(_POSITIVE),
+        # A thin uniform rod about its centre.
+        "inertia": _Field(_POSITIVE, default=lambda s: s["mass"] * s["length"] ** 2 / 12.0),
+        "fold_angle": _Field(_ANGLE, angle=True),
+        "release_angle": _Field(_ANGLE, angle=True),
+        "stop_angle": _Field(_ANGLE, angle=True),
+    },
+    "contact": {
+        "model": _Field(choices=CONTACT_MODELS),
+        "restitution": _Field(_UNIT_INTERVAL),
+        "stiffness": _Field(_POSITIVE, default=_constant(1.0e8)),
+        "exponent": _Field(_AT_LEAST_ONE, default=_constant(1.5)),
+        "damping": _Field(_NON_NEGATIVE, default=_constant(3.0e7)),
+    },
+    "damping": {
+        "pivot": _Field(_NON_NEGATIVE),
+        "hook": _Field(_NON_NEGATIVE),
+        "arms": _Field(_NON_NEGATIVE),
+    },
+}
+
+_DATACLASSES: Final[dict[str, type]] = {
+    "cable": Cable,
+    "platform": Platform,
+    "arms": Arms,
+    "contact": Contact,
+    "damping": Damping,
+}
+
+#: A failed cross-key check: (dotted key, shown value, rule text).
+_Failure = tuple[str, str, str]
+
+
+def _check_angle_order(values: Mapping[str, Mapping[str, Any]]) -> _Failure | None:
+    """Require fold_angle <= release_angle < stop_angle (degrees).
+
+    Any violation shows up at ``release_angle``, so that is the key named.
+    """
+    arms = values["arms"]
+    fold, release, stop = arms["fold_angle"], arms["release_angle"], arms["stop_angle"]
+    if fold <= release < stop:
+        return None
+    return (
+        "arms.release_angle",
+        f"{_format_value(release)} deg",
+        "angles must satisfy fold_angle <= release_angle < stop_angle "
+        f"(fold {_format_value(fold)}, stop {_format_value(stop)})",
+    )
+
+
+_CROSS_CHECKS: Final[tuple[Callable[[Mapping[str, Mapping[str, Any]]], _Failure | None], ...]] = (
+    _check_angle_order,
+)
+
+
+# ----------------------------------------------------------------------------
+# Validation
+# ----------------------------------------------------------------------------
+
+
+def _format_value(value: Any) -> str:
+    """Show a value the way TOML would write it (strings quoted, true/false)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, Mapping):
+        return "{...}"
+    return str(value)
+
+
+def _kind(value: Any) -> str:
+    """Name the TOML type of a value, for wrong-type messages."""
+    if isinstance(value, bool):
+        return "a boolean"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, Mapping):
+        return "a table"
+    if isinstance(value, list | tuple):
+        return "an array"
+    return f"a {type(value).__name__}"
+
+
+def _fail(source: str, key: str, shown: str, rule: str) -> DescriptionError:
+    """Build the one-line error ``<source>: <key> = <value>: <rule>``."""
+    return DescriptionError(f"{source}: {key} = {shown}: {rule}", key=key, source=source)
+
+
+def _validate_field(source: str, dotted: str, spec: _Field, value: Any) -> Any:
+    """Check one present value against its field; return it in TOML units."""
+    if spec.rule is None:  # a choice key
+        allowed = ", ".join(_format_value(c) for c in spec.choices)
+        if not isinstance(value, str) or value not in spec.choices:
+            raise _fail(source, dotted, _format_value(value), f"must be one of {allowed}")
+        return value
+    # bool is an int subclass but True is no mass; TOML strings are never numbers.
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise _fail(source, dotted, _format_value(value), f"must be a number, not {_kind(value)}")
+    try:
+        number = float(value)
+    except OverflowError:  # an integer too large for a float
+        number = math.inf
+    if not spec.rule.test(number):
+        unit = " deg" if spec.angle else ""
+        raise _fail(source, dotted, _format_value(value) + unit, spec.rule.text)
+    return number
+
+
+def _validate_table(
+    source: str, prefix: str, table: Mapping[str, Any], fields: Mapping[str, _Field]
+) -> dict[str, Any]:
+    """Validate the keys of one table (the top level or a section)."""
+    values: dict[str, Any] = {}
+    for key, spec in fields.items():
+        dotted = f"{prefix}{key}"
+        if key in table:
+            values[key] = _validate_field(source, dotted, spec, table[key])
+        elif spec.default is not None:
+            values[key] = spec.default(values)
+        else:
+            raise DescriptionError(
+                f"{source}: {dotted}: missing required key", key=dotted, source=source
+            )
+    return values
+
+
+def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot:
+    """Validate a TOML-shaped mapping and build a :class:`Robot`.
+
+    Parameters
+    ----------
+    data : Mapping
+        As parsed from the TOML file: ``gravity`` and the sections ``cable``,
+        ``platform``, ``arms``, ``contact``, ``damping``; SI units, angles in
+        degrees. Integers are accepted wherever a float is.
+    source : str, optional
+        Where ``data`` came from, put at the start of error messages.
+
+    Returns
+    -------
+    Robot
+        The validated description, angles converted to radians and optional
+        keys resolved.
+
+    Raises
+    ------
+    DescriptionError
+        On the first broken rule, with a one-line message naming the dotted key,
+        the value and the rule: a missing or unknown key or section, a value of
+        the wrong type (booleans and strings are not numbers), NaN or infinity,
+        a mass, length, inertia, gravity or stiffness that is not positive, a
+        geometric distance or damping that is negative, ``exponent < 1``,
+        ``restitution`` outside [0, 1], an unknown contact model, an angle
+        outside [0, 180) degrees, or angles not ordered
+        ``fold_angle <= release_angle < stop_angle``.
+    """
+    if not isinstance(data, Mapping):
+        raise DescriptionError(
+            f"{source}: a robot description must be a table, not {_kind(data)}", source=source
+        )
+    # Unknown names first: a typo is reported as itself, not as the key it hides.
+    known = ", ".join([*_TOP_LEVEL, *(f"[{s}]" for s in _SECTIONS)])
+    for name, value in data.items():
+        if name not in _TOP_LEVEL and name not in _SECTIONS:
+            what = "section" if isinstance(value, Mapping) else "key"
+            raise _fail(
+                source, str(name), _format_value(value), f"unknown {what} (expected {known})"
+            )
+
+    values: dict[str, Any] = {"": _validate_table(source, "", data, _TOP_LEVEL)}
+    for section, fields in _SECTIONS.items():
+        if section not in data:
+            raise DescriptionError(
+                f"{source}: [{section}]: missing required section", key=section, source=source
+            )
+        table = data[section]
+        if not isinstance(table, Mapping):
+            rule = f"must be a table, not {_kind(table)}"
+            raise _fail(source, section, _format_value(table), rule)
+        for key, value in table.items():
+            if key not in fields:
+                raise _fail(
+                    source,
+                    f"{section}.{key}",
+                    _format_value(value),
+                    f"unknown key (expected one of {', '.join(fields)})",
+                )
+        values[section] = _validate_table(source, f"{section}.", table, fields)
+
+    for check in _CROSS_CHECKS:
+        failure = check(values)
+        if failure is not None:
+            raise _fail(source, *failure)
+
+    parts = {}
+    for section, fields in _SECTIONS.items():
+        kwargs = {
+            key: math.radians(values[section][key]) if spec.angle else values[section][key]
+            for key, spec in fields.items()
+        }
+        parts[section] = _DATACLASSES[section](**kwargs)
+    return Robot(**values[""], **parts)
+
+
+# ----------------------------------------------------------------------------
+# Files
+# ----------------------------------------------------------------------------
+
+
+def _parse_toml(read: Callable[[], bytes], source: str) -> dict[str, Any]:
+    """Read and parse a TOML document, turning every failure into one line."""
+    try:
+        raw = read()
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise DescriptionError(
+            f"{source}: cannot read robot description: {reason}", source=source
+        ) from exc
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise DescriptionError(
+            f"{source}: not valid TOML: not UTF-8 text ({exc.reason} at byte {exc.start})",
+            source=source,
+        ) from exc
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DescriptionError(f"{source}: not valid TOML: {exc}", source=source) from exc
+
+
+@lru_cache(maxsize=1)
+def default_robot() -> Robot:
+    """Return the built-in default robot (``siro/data/default_robot.toml``).
+
+    Returns
+    -------
+    Robot
+        Parsed once and cached; safe to share because it is immutable.
+    """
+    source = str(DEFAULT_ROBOT_PATH)
+    return robot_from_dict(_parse_toml(DEFAULT_ROBOT_PATH.read_bytes, source), source=source)
+
+
+def load_robot(path: str | os.PathLike[str] | Traversable | None = None) -> Robot:
+    """Load and validate a robot description from a TOML file.
+
+    Parameters
+    ----------
+    path : str, os.PathLike, Traversable or None, optional
+        The file; ``None`` gives :func:`default_robot`.
+
+    Returns
+    -------
+    Robot
+        The validated description.
+
+    Raises
+    ------
+    DescriptionError
+        If the file cannot be read, is not TOML, or breaks a rule; the message
+        starts with the path.
+    """
+    if path is None:
+        return default_robot()
+    if isinstance(path, str | os.PathLike):
+        source = os.fsdecode(path)
+        read = Path(path).read_bytes
+    else:  # an importlib.resources Traversable, e.g. inside a zip
+        source = str(path)
+        read = path.read_bytes
+    return robot_from_dict(_parse_toml(read, source), source=source)
+
+
+# ----------------------------------------------------------------------------
+# Writing
+# ----------------------------------------------------------------------------
+
+
+def _exact_degrees(radians: float) -> float:
+    """Convert to degrees, choosing the value that converts back exactly.
+
+    ``math.radians(math.degrees(x))`` can miss ``x`` by an ulp, which would
+    break the promise that :meth:`Robot.to_dict` round-trips; prefer the
+    shortest decimal (``2.0`` rather than ``2.0000000000000004``) that maps back
+    to the same radians, else the plain conversion.
+    """
+    raw = math.degrees(radians)
+    if not math.isfinite(raw):
+        return raw
+    candidates = [round(raw, digits) for digits in range(17)] + [raw]
+    up = down = raw
+    for _ in range(4):  # a few ulps either side covers conversion round-off
+        up, down = math.nextafter(up, math.inf), math.nextafter(down, -math.inf)
+        candidates += [up, down]
+    for candidate in candidates:
+        if math.radians(candidate) == radians:
+            return candidate
+    return raw
+
+
+def _toml_value(value: Any) -> str:
+    """Write one scalar as TOML (float repr is exact and valid TOML)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        # A JSON string is a valid TOML basic string.
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, int | float):
+        return repr(value)
+    raise TypeError(f"cannot write {type(value).__name__} as a TOML scalar")

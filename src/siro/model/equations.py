@@ -1,0 +1,160 @@
+"""Numeric equations of motion and their reductions, callable from compiled code.
+
+Every variant of the planar model is the four-coordinate system
+``M(q) q'' = f(q, q') + Q`` of a generated model (:mod:`siro.model.generated`)
+restricted to a *structural basis* ``J`` (constant, shape ``(4, k)``):
+
+* ``independent`` arms: ``J = I`` (coordinates theta, psi, alpha1, alpha2);
+* ``symmetric`` arms, ``alpha1 = alpha2``: ``J = [e0, e1, e2 + e3]``;
+* ``fixed`` arms: ``J = [e0, e1]`` (the 2-DOF double pendulum at the given alpha).
+
+With ``q' = J u`` the reduced equations are ``J^T M J u' = J^T f + J^T Q``: exact,
+because ``J`` is constant. On top of that, any structural coordinate can be
+*prescribed* (a locked arm: zero acceleration; a driven arm: a given ``alpha''(t)``);
+:func:`constrained_accelerations` then returns the generalised torque that the stop
+or the actuator must supply, which is how stop forces and drive torques are computed.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from siro.model.generated import paper_eq6, rigid_body
+
+RIGID_BODY = 0
+PAPER_EQ6 = 1
+MODEL_IDS: dict[str, int] = {"rigid-body": RIGID_BODY, "paper": PAPER_EQ6}
+
+INDEPENDENT = 0
+SYMMETRIC = 1
+FIXED = 2
+ARM_MODES: dict[str, int] = {"independent": INDEPENDENT, "symmetric": SYMMETRIC, "fixed": FIXED}
+
+
+@numba.njit(cache=True)
+def mass_and_forcing(model: int, q: np.ndarray, qd: np.ndarray, p: np.ndarray):
+    """``(M, f)`` of the chosen model, shapes (4, 4) and (4,), without contact torques."""
+    if model == PAPER_EQ6:
+        return paper_eq6.mass_matrix(q, p), paper_eq6.forcing(q, qd, p)
+    return rigid_body.mass_matrix(q, p), rigid_body.forcing(q, qd, p)
+
+
+@numba.njit(cache=True)
+def total_energy(model: int, q: np.ndarray, qd: np.ndarray, p: np.ndarray) -> float:
+    """Kinetic plus potential energy of the chosen model, J (zero potential at O0)."""
+    if model == PAPER_EQ6:
+        return paper_eq6.energy(q, qd, p)
+    return rigid_body.energy(q, qd, p)
+
+
+@numba.njit(cache=True)
+def structural_basis(arm_mode: int) -> np.ndarray:
+    """The constant basis ``J`` of an arm mode, shape (4, k) with k = 4, 3 or 2."""
+    if arm_mode == INDEPENDENT:
+        return np.eye(4)
+    if arm_mode == SYMMETRIC:
+        basis = np.zeros((4, 3))
+        basis[0, 0] = 1.0
+        basis[1, 1] = 1.0
+        basis[2, 2] = 1.0
+        basis[3, 2] = 1.0
+        return basis
+    basis = np.zeros((4, 2))
+    basis[0, 0] = 1.0
+    basis[1, 1] = 1.0
+    return basis
+
+
+@numba.njit(cache=True)
+def arm_column(arm_mode: int, arm: int) -> int:
+    """The structural column that moves ``arm`` (0 or 1); -1 when the arms are fixed."""
+    if arm_mode == INDEPENDENT:
+        return 2 + arm
+    if arm_mode == SYMMETRIC:
+        return 2
+    return -1
+
+
+@numba.njit(cache=True)
+def solve_spd(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve a small symmetric positive-definite system by Cholesky factorisation."""
+    n = rhs.shape[0]
+    lower = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1):
+            acc = matrix[i, j]
+            for m in range(j):
+                acc -= lower[i, m] * lower[j, m]
+            if i == j:
+                if acc <= 0.0:
+                    raise ValueError("mass matrix is not positive definite")
+                lower[i, i] = np.sqrt(acc)
+            else:
+                lower[i, j] = acc / lower[j, j]
+    z = np.empty(n)
+    for i in range(n):
+        acc = rhs[i]
+        for m in range(i):
+            acc -= lower[i, m] * z[m]
+        z[i] = acc / lower[i, i]
+    x = np.empty(n)
+    for i in range(n - 1, -1, -1):
+        acc = z[i]
+        for m in range(i + 1, n):
+            acc -= lower[m, i] * x[m]
+        x[i] = acc / lower[i, i]
+    return x
+
+
+@numba.njit(cache=True)
+def constrained_accelerations(
+    mass: np.ndarray,
+    forcing: np.ndarray,
+    basis: np.ndarray,
+    active: np.ndarray,
+    prescribed: np.ndarray,
+):
+    """Accelerations with the inactive structural coordinates prescribed.
+
+    Parameters
+    ----------
+    mass, forcing : ndarray, shapes (4, 4) and (4,)
+        ``M`` and ``f`` (plus any applied generalised torques) at the current state.
+    basis : ndarray, shape (4, k)
+        The structural basis ``J``.
+    active : ndarray of bool, shape (k,)
+        Which structural coordinates follow the dynamics.
+    prescribed : ndarray, shape (k,)
+        Accelerations of the inactive coordinates (ignored where active), rad/s^2.
+
+    Returns
+    -------
+    qdd : ndarray, shape (4,)
+        Accelerations of (theta, psi, alpha1, alpha2).
+    residual : ndarray, shape (k,)
+        ``J^T (M qdd - f)``: zero on active coordinates; on the others the generalised
+        torque (N m) that the stop or actuator applies to produce the motion.
+    """
+    k = basis.shape[1]
+    reduced_mass = basis.T @ mass @ basis
+    reduced_forcing = basis.T @ forcing
+    udd = np.where(active, 0.0, prescribed)
+    free = np.nonzero(active)[0]
+    n_free = free.shape[0]
+    if n_free > 0:
+        block = np.empty((n_free, n_free))
+        rhs = np.empty(n_free)
+        for a in range(n_free):
+            rhs[a] = reduced_forcing[free[a]]
+            for c in range(k):
+                if not active[c]:
+                    rhs[a] -= reduced_mass[free[a], c] * udd[c]
+            for b in range(n_free):
+                block[a, b] = reduced_mass[free[a], free[b]]
+        solution = solve_spd(block, rhs)
+        for a in range(n_free):
+            udd[free[a]] = solution[a]
+    qdd = basis @ udd
+    residual = reduced_mass @ udd - reduced_forcing
+    return qdd, residual

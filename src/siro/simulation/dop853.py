@@ -1,0 +1,123 @@
+"""The Dormand-Prince 8(5,3) Runge-Kutta scheme: tableau, error norm, dense output.
+
+The coefficients are the published DOP853 tableau (Hairer, Norsett & Wanner,
+*Solving Ordinary Differential Equations I*, 2nd ed., §II.10), taken as data from
+SciPy so that there is one copy of them. The functions here do not evaluate the
+right-hand side: the hybrid engine (:mod:`siro.simulation.hybrid`) owns the stage
+loop so that numba can inline its right-hand side. Step-size control follows the
+same rules as the reference Fortran code: order-7 exponent, safety factor 0.9,
+growth bounded to [0.2, 10].
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from scipy.integrate._ivp import dop853_coefficients as _tableau
+
+N_STAGES: int = _tableau.N_STAGES  # 12 stages for the 8th-order solution
+N_STAGES_EXTENDED: int = _tableau.N_STAGES_EXTENDED  # + 1 FSAL + 3 for dense output
+A = np.ascontiguousarray(_tableau.A, dtype=np.float64)
+B = np.ascontiguousarray(_tableau.B, dtype=np.float64)
+C = np.ascontiguousarray(_tableau.C, dtype=np.float64)
+E3 = np.ascontiguousarray(_tableau.E3, dtype=np.float64)
+E5 = np.ascontiguousarray(_tableau.E5, dtype=np.float64)
+D = np.ascontiguousarray(_tableau.D, dtype=np.float64)
+
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+ERROR_EXPONENT = -1.0 / 8.0
+
+
+@numba.njit(cache=True)
+def stage_increment(k: np.ndarray, stage: int, h: float) -> np.ndarray:
+    """``h * sum_j A[stage, j] k[j]`` over the stages already computed."""
+    increment = np.zeros(k.shape[1])
+    for j in range(stage):
+        weight = A[stage, j]
+        if weight != 0.0:
+            increment += weight * k[j]
+    return h * increment
+
+
+@numba.njit(cache=True)
+def solution_increment(k: np.ndarray, h: float) -> np.ndarray:
+    """The 8th-order step ``h * sum_j B[j] k[j]``."""
+    increment = np.zeros(k.shape[1])
+    for j in range(N_STAGES):
+        increment += B[j] * k[j]
+    return h * increment
+
+
+@numba.njit(cache=True)
+def error_norm(
+    k: np.ndarray, h: float, y: np.ndarray, y_new: np.ndarray, rtol: float, atol: float
+) -> float:
+    """Scaled RMS error of a step from the embedded 5th and 3rd order estimates.
+
+    ``k`` must hold the first ``N_STAGES + 1`` stages (the last one at the new point).
+    A value <= 1 accepts the step.
+    """
+    n = y.shape[0]
+    err5_sq = 0.0
+    err3_sq = 0.0
+    for i in range(n):
+        scale = atol + rtol * max(abs(y[i]), abs(y_new[i]))
+        e5 = 0.0
+        e3 = 0.0
+        for j in range(N_STAGES + 1):
+            e5 += E5[j] * k[j, i]
+            e3 += E3[j] * k[j, i]
+        err5_sq += (e5 / scale) ** 2
+        err3_sq += (e3 / scale) ** 2
+    if err5_sq == 0.0 and err3_sq == 0.0:
+        return 0.0
+    return abs(h) * err5_sq / np.sqrt((err5_sq + 0.01 * err3_sq) * n)
+
+
+@numba.njit(cache=True)
+def step_factor(norm: float) -> float:
+    """Factor for the next step size from the error norm of the current one."""
+    if norm == 0.0:
+        return MAX_FACTOR
+    return min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * norm**ERROR_EXPONENT))
+
+
+@numba.njit(cache=True)
+def dense_coefficients(
+    k: np.ndarray, h: float, y_old: np.ndarray, y_new: np.ndarray
+) -> np.ndarray:
+    """The 7th-order interpolant's coefficients, shape (7, n).
+
+    ``k`` must hold all ``N_STAGES_EXTENDED`` stages, the three extra ones
+    evaluated at ``C[13:]`` with ``A[13:]``.
+    """
+    n = y_old.shape[0]
+    coefficients = np.empty((7, n))
+    delta = y_new - y_old
+    coefficients[0] = delta
+    coefficients[1] = h * k[0] - delta
+    coefficients[2] = 2.0 * delta - h * (k[N_STAGES] + k[0])
+    for row in range(4):
+        acc = np.zeros(n)
+        for j in range(N_STAGES_EXTENDED):
+            weight = D[row, j]
+            if weight != 0.0:
+                acc += weight * k[j]
+        coefficients[3 + row] = h * acc
+    return coefficients
+
+
+@numba.njit(cache=True)
+def interpolate(coefficients: np.ndarray, y_old: np.ndarray, x: float) -> np.ndarray:
+    """State at the fraction ``x`` in [0, 1] of a step (nested Horner in x and 1 - x)."""
+    value = np.zeros(y_old.shape[0])
+    for i in range(6, -1, -1):
+        value += coefficients[i]
+        # The interpolant alternates factors x and (1 - x), innermost first.
+        if (6 - i) % 2 == 0:
+            value *= x
+        else:
+            value *= 1.0 - x
+    return value + y_old

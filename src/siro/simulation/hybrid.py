@@ -1,0 +1,546 @@
+"""The compiled hybrid integrator: DOP853 with exact event location and stop contacts.
+
+Each arm has two stops, the shoulder (``alpha = stop_angle``, it can only push the arm
+back) and the body (``alpha = fold_angle``, it can only push the arm open). With
+**rigid** contact an arm is ``FREE``, ``LOCKED_SHOULDER`` or ``LOCKED_BODY``:
+
+* free -> a stop is reached (event ``alpha - stop`` crossing zero): a generalised
+  impulse along that arm's coordinate reverses its rate with restitution ``e``
+  (Newton's law); other locked arms take an impulsive reaction, and are released if
+  it would have to pull (a two-contact complementarity solved exactly). If the
+  rebound is below ``lock_velocity`` the impact is plastic and the arm locks, provided
+  the stop force it then needs presses (otherwise it leaves the stop at rest): this
+  is what ends a Zeno sequence of shrinking bounces after finitely many events.
+* locked -> the stop force (the generalised constraint torque, from
+  :func:`siro.model.equations.constrained_accelerations`) crosses zero, i.e. would
+  turn tensile: the arm is released with zero rate.
+
+With **compliant** contact the arms are always free and a Hunt-Crossley torque
+``k d^n (1 + c/k d')`` acts on a penetration ``d`` past a stop; the engine tracks each
+contact episode (onset, maximum compression, separation or coming to rest) so that
+the same events are reported: ``stop_hit`` at onset (its "after" state and energy
+loss at the end of the rebound), ``lock`` when the arm comes to rest pressed on the
+stop, ``unlock`` when it separates from that rest.
+
+All event functions are written to trigger when they rise through zero; a root is
+located on the step's 7th-order interpolant by the Illinois method to about 1e-13 s.
+The right-hand side and event logic are plain numba functions of arrays so that the
+batch engine can reuse them.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from siro.model.equations import (
+    FIXED,
+    SYMMETRIC,
+    arm_column,
+    constrained_accelerations,
+    mass_and_forcing,
+    solve_spd,
+    structural_basis,
+    total_energy,
+)
+from siro.simulation import dop853
+
+FREE = 0
+LOCKED_SHOULDER = 1
+LOCKED_BODY = 2
+
+OUT = 0
+COMPRESSION = 1
+RESTITUTION = 2
+RESTING = 3
+
+SHOULDER = 0
+BODY = 1
+
+STOP_HIT = 0
+LOCK = 1
+UNLOCK = 2
+
+BOTH_ARMS = 2
+
+OK = 0
+TOO_MANY_EVENTS = 1
+STEP_TOO_SMALL = 2
+TOO_MANY_STEPS = 3
+STATUS_MESSAGES: dict[int, str] = {
+    OK: "ok",
+    TOO_MANY_EVENTS: "more events than the event capacity (chattering?)",
+    STEP_TOO_SMALL: "step size fell below 1e-14 s (stiff or singular dynamics)",
+    TOO_MANY_STEPS: "step limit reached",
+}
+
+# contact vector layout
+COMPLIANT, RESTITUTION_COEF, STIFFNESS, EXPONENT, DAMPING, LOCK_VELOCITY = range(6)
+# solver vector layout
+RTOL, ATOL, FIRST_STEP, MAX_STEP, MAX_STEPS = range(5)
+
+SIMULTANEOUS_ANGLE = 1e-9  # rad: another arm this close to its stop hits with the first
+NEVER = -1.0  # value of an unused event slot: never rises through zero
+
+
+@numba.njit(cache=True)
+def contact_torque(alpha: float, alpha_dot: float, stops: np.ndarray, contact: np.ndarray) -> float:
+    """Hunt-Crossley stop torque on one arm's coordinate, N m (zero out of contact)."""
+    torque = 0.0
+    for side, sign in ((SHOULDER, 1.0), (BODY, -1.0)):
+        depth = sign * (alpha - stops[side])
+        if depth > 0.0:
+            rate = sign * alpha_dot
+            power = depth ** contact[EXPONENT]
+            force = contact[STIFFNESS] * power + contact[DAMPING] * power * rate
+            torque -= sign * max(force, 0.0)
+    return torque
+
+
+@numba.njit(cache=True)
+def active_columns(arm_mode: int, phase: np.ndarray) -> np.ndarray:
+    """Which structural coordinates are free, given each arm's phase."""
+    basis_size = 2 if arm_mode == FIXED else (3 if arm_mode == SYMMETRIC else 4)
+    active = np.ones(basis_size, dtype=np.bool_)
+    if arm_mode != FIXED:
+        for arm in range(2):
+            if phase[arm] != FREE:
+                active[arm_column(arm_mode, arm)] = False
+    return active
+
+
+@numba.njit(cache=True)
+def accelerations(y, model, arm_mode, p, basis, active, stops, contact):
+    """``(qdd, residual)`` at state ``y = (q, qd)``; see ``constrained_accelerations``."""
+    q = y[:4]
+    qd = y[4:]
+    mass, forcing = mass_and_forcing(model, q, qd, p)
+    if contact[COMPLIANT] != 0.0 and arm_mode != FIXED:
+        for arm in range(2):
+            forcing[2 + arm] += contact_torque(q[2 + arm], qd[2 + arm], stops, contact)
+    return constrained_accelerations(mass, forcing, basis, active, np.zeros(basis.shape[1]))
+
+
+@numba.njit(cache=True)
+def derivative(y, model, arm_mode, p, basis, active, stops, contact):
+    """Time derivative of the state ``y = (q, qd)``, shape (8,)."""
+    qdd, _ = accelerations(y, model, arm_mode, p, basis, active, stops, contact)
+    out = np.empty(8)
+    out[:4] = y[4:]
+    out[4:] = qdd
+    return out
+
+
+@numba.njit(cache=True)
+def event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase, contact_stop):
+    """The four event functions (two slots per arm), each triggering on a rise through 0."""
+    values = np.full(4, NEVER)
+    if arm_mode == FIXED:
+        return values
+    n_arms = 1 if arm_mode == SYMMETRIC else 2
+    residual = np.zeros(0)
+    if contact[COMPLIANT] == 0.0 and (phase[0] != FREE or phase[1] != FREE):
+        _, residual = accelerations(y, model, arm_mode, p, basis, active, stops, contact)
+    for arm in range(n_arms):
+        alpha = y[2 + arm]
+        alpha_dot = y[6 + arm]
+        slot = 2 * arm
+        if contact[COMPLIANT] == 0.0:
+            if phase[arm] == FREE:
+                values[slot] = alpha - stops[SHOULDER]
+                values[slot + 1] = stops[BODY] - alpha
+            elif phase[arm] == LOCKED_SHOULDER:
+                values[slot] = residual[arm_column(arm_mode, arm)]
+            else:
+                values[slot] = -residual[arm_column(arm_mode, arm)]
+        else:
+            sign = 1.0 if contact_stop[arm] == SHOULDER else -1.0
+            depth = sign * (alpha - stops[contact_stop[arm]])
+            rate = sign * alpha_dot
+            if contact_phase[arm] == OUT:
+                values[slot] = alpha - stops[SHOULDER]
+                values[slot + 1] = stops[BODY] - alpha
+            elif contact_phase[arm] == COMPRESSION:
+                values[slot] = -rate
+            elif contact_phase[arm] == RESTITUTION:
+                values[slot] = -depth
+                values[slot + 1] = rate
+            else:
+                values[slot] = -depth
+    return values
+
+
+@numba.njit(cache=True)
+def _locate(slot, g_low, coefficients, y_old, h, t, model, arm_mode, p, basis, active, stops,
+            contact, phase, contact_phase, contact_stop):
+    """Fraction of the step where event ``slot`` rises through zero (Illinois method).
+
+    Returns the upper end of the final bracket, so the located state has crossed.
+    """
+    low, high = 0.0, 1.0
+    f_low = g_low
+    f_high = event_values(interpolate_state(coefficients, y_old, 1.0), model, arm_mode, p, basis,
+                          active, stops, contact, phase, contact_phase, contact_stop)[slot]
+    tolerance = 1e-13 * max(1.0, abs(t)) / h
+    side = 0
+    for _ in range(200):
+        if high - low <= tolerance:
+            break
+        x = (low * f_high - high * f_low) / (f_high - f_low)
+        if not (low < x < high):
+            x = 0.5 * (low + high)
+        value = event_values(interpolate_state(coefficients, y_old, x), model, arm_mode, p, basis,
+                             active, stops, contact, phase, contact_phase, contact_stop)[slot]
+        if value >= 0.0:
+            high, f_high = x, value
+            if side == 1:
+                f_low *= 0.5
+            side = 1
+        else:
+            low, f_low = x, value
+            if side == -1:
+                f_high *= 0.5
+            side = -1
+    return high
+
+
+@numba.njit(cache=True)
+def interpolate_state(coefficients, y_old, x):
+    """Dense-output state at fraction ``x`` of the current step."""
+    return dop853.interpolate(coefficients, y_old, x)
+
+
+@numba.njit(cache=True)
+def _impulse(y, model, p, basis, columns, targets, n_targets):
+    """Apply the generalised impulse that sets the rates of ``columns`` to ``targets``.
+
+    Returns ``(new_y, impulses)``; impulses are generalised (N m s) along each column.
+    """
+    q = y[:4]
+    mass, _ = mass_and_forcing(model, q, y[4:], p)
+    reduced = basis.T @ mass @ basis
+    k = basis.shape[1]
+    u = np.zeros(k)
+    # reduced rates: the structural coordinates are columns of J with unit entries
+    for c in range(k):
+        for row in range(4):
+            if basis[row, c] != 0.0:
+                u[c] = y[4 + row]
+                break
+    inverse = np.empty((k, k))
+    for c in range(k):
+        unit = np.zeros(k)
+        unit[c] = 1.0
+        inverse[:, c] = solve_spd(reduced, unit)
+    schur = np.empty((n_targets, n_targets))
+    rhs = np.empty(n_targets)
+    for a in range(n_targets):
+        rhs[a] = targets[a] - u[columns[a]]
+        for b in range(n_targets):
+            schur[a, b] = inverse[columns[a], columns[b]]
+    impulses = solve_spd(schur, rhs)
+    delta_u = np.zeros(k)
+    for a in range(n_targets):
+        delta_u += inverse[:, columns[a]] * impulses[a]
+    new_y = y.copy()
+    new_y[4:] = y[4:] + basis @ delta_u
+    return new_y, impulses
+
+
+@numba.njit(cache=True)
+def _holds(y, model, arm_mode, p, basis, stops, contact, phase, arm):
+    """Whether a locked ``arm`` (phase already set) is pressed on its stop."""
+    active = active_columns(arm_mode, phase)
+    _, residual = accelerations(y, model, arm_mode, p, basis, active, stops, contact)
+    force = residual[arm_column(arm_mode, arm)]
+    return force <= 0.0 if phase[arm] == LOCKED_SHOULDER else force >= 0.0
+
+
+@numba.njit(cache=True)
+def _record(records, count, t, kind, arm, stop, before, after, lost):
+    times, kinds, arms, stops_, befores, afters, losses = records
+    if count >= times.shape[0]:
+        return count + 1
+    times[count] = t
+    kinds[count] = kind
+    arms[count] = arm
+    stops_[count] = stop
+    befores[count] = before
+    afters[count] = after
+    losses[count] = lost
+    return count + 1
+
+
+@numba.njit(cache=True)
+def _rigid_impact(y, arm, stop_side, model, arm_mode, p, basis, stops, contact, phase, records, count, t):
+    """Impact of ``arm`` on ``stop_side``; updates ``phase`` in place, returns ``(y, count)``."""
+    symmetric = arm_mode == SYMMETRIC
+    hitting = np.zeros(2, dtype=np.bool_)
+    hitting[arm] = True
+    sides = np.array([stop_side, stop_side])
+    if not symmetric:
+        other = 1 - arm
+        for side, sign in ((SHOULDER, 1.0), (BODY, -1.0)):
+            if phase[other] == FREE and abs(y[2 + other] - stops[side]) <= SIMULTANEOUS_ANGLE \
+                    and sign * y[6 + other] > 0.0:
+                hitting[other] = True
+                sides[other] = side
+    n_arms = 1 if symmetric else 2
+    y = y.copy()
+    for a in range(2):
+        if hitting[a] or (symmetric and a == 1):
+            y[2 + a] = stops[sides[a]]
+    before = y.copy()
+    energy_before = total_energy(model, y[:4], y[4:], p)
+    e = contact[RESTITUTION_COEF]
+    locked_now = phase.copy()
+    for _ in range(2):
+        columns = np.empty(2, dtype=np.int64)
+        targets = np.empty(2)
+        n = 0
+        for a in range(n_arms):
+            column = arm_column(arm_mode, a)
+            if hitting[a]:
+                rebound = -e * y[6 + a]
+                if abs(rebound) < contact[LOCK_VELOCITY]:
+                    rebound = 0.0
+                columns[n], targets[n] = column, rebound
+                n += 1
+            elif locked_now[a] != FREE:
+                columns[n], targets[n] = column, 0.0
+                n += 1
+        after, impulses = _impulse(y, model, p, basis, columns, targets, n)
+        for a in range(n):
+            # the solve meets each target to round-off; make rest exact
+            if targets[a] == 0.0:
+                for row in range(4):
+                    if basis[row, columns[a]] != 0.0:
+                        after[4 + row] = 0.0
+        released = False
+        n = 0
+        for a in range(n_arms):
+            if hitting[a]:
+                n += 1
+            elif locked_now[a] != FREE:
+                pulls = impulses[n] > 0.0 if locked_now[a] == LOCKED_SHOULDER else impulses[n] < 0.0
+                if pulls:
+                    locked_now[a] = FREE
+                    released = True
+                n += 1
+        if not released:
+            break
+    hit_arm = BOTH_ARMS if symmetric or (hitting[0] and hitting[1]) else arm
+    lost = energy_before - total_energy(model, after[:4], after[4:], p)
+    count = _record(records, count, t, STOP_HIT, hit_arm, stop_side, before, after, lost)
+    for a in range(n_arms):
+        if phase[a] != FREE and locked_now[a] == FREE:
+            count = _record(records, count, t, UNLOCK, a, SHOULDER if phase[a] == LOCKED_SHOULDER else BODY,
+                            after, after, 0.0)
+            phase[a] = FREE
+    for a in range(n_arms):
+        if hitting[a] and after[6 + a] == 0.0 and phase[a] == FREE:
+            trial = phase.copy()
+            trial[a] = LOCKED_SHOULDER if sides[a] == SHOULDER else LOCKED_BODY
+            if symmetric:
+                trial[1] = trial[0]
+            if _holds(after, model, arm_mode, p, basis, stops, contact, trial, a):
+                phase[:] = trial
+                count = _record(records, count, t, LOCK, BOTH_ARMS if symmetric else a, sides[a],
+                                after, after, 0.0)
+    return after, count
+
+
+@numba.njit(cache=True)
+def initial_phase(y, model, arm_mode, p, stops, contact):
+    """Arms that start on a stop are locked there if the stop presses on them."""
+    phase = np.zeros(2, dtype=np.int64)
+    if arm_mode == FIXED or contact[COMPLIANT] != 0.0:
+        return phase
+    basis = structural_basis(arm_mode)
+    for arm in range(1 if arm_mode == SYMMETRIC else 2):
+        for side, locked in ((SHOULDER, LOCKED_SHOULDER), (BODY, LOCKED_BODY)):
+            if y[2 + arm] == stops[side] and y[6 + arm] == 0.0:
+                trial = phase.copy()
+                trial[arm] = locked
+                if arm_mode == SYMMETRIC:
+                    trial[1] = locked
+                if _holds(y, model, arm_mode, p, basis, stops, contact, trial, arm):
+                    phase[:] = trial
+    return phase
+
+
+@numba.njit(cache=True)
+def integrate(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, event_capacity):
+    """Integrate the hybrid system from ``t = 0`` to ``t_end``.
+
+    Parameters
+    ----------
+    y0 : ndarray, shape (8,)
+        Initial ``(theta, psi, alpha1, alpha2, rates)`` in rad and rad/s.
+    sample_times : ndarray, shape (n,)
+        Increasing output times in [0, t_end], s.
+    model, arm_mode : int
+        See :mod:`siro.model.equations`.
+    p : ndarray, shape (14,)
+        Parameter vector.
+    stops : ndarray, shape (2,)
+        ``(stop_angle, fold_angle)`` in rad (indexed by SHOULDER, BODY).
+    contact : ndarray, shape (6,)
+        ``(compliant, restitution, stiffness, exponent, damping, lock_velocity)``.
+    solver : ndarray, shape (5,)
+        ``(rtol, atol, first_step, max_step, max_steps)``.
+    event_capacity : int
+        Maximum number of events recorded.
+
+    Returns
+    -------
+    tuple
+        ``(samples (n, 8), n_samples_written, event arrays, n_events, status,
+        statistics [accepted, rejected, rhs_evaluations])``.
+    """
+    n_samples = sample_times.shape[0]
+    samples = np.empty((n_samples, 8))
+    records = (
+        np.empty(event_capacity), np.empty(event_capacity, dtype=np.int64),
+        np.empty(event_capacity, dtype=np.int64), np.empty(event_capacity, dtype=np.int64),
+        np.empty((event_capacity, 8)), np.empty((event_capacity, 8)), np.empty(event_capacity),
+    )
+    count = 0
+    statistics = np.zeros(3, dtype=np.int64)
+    basis = structural_basis(arm_mode)
+    y = y0.copy()
+    phase = initial_phase(y, model, arm_mode, p, stops, contact)
+    if arm_mode == SYMMETRIC:
+        phase[1] = phase[0]
+    contact_phase = np.zeros(2, dtype=np.int64)
+    contact_stop = np.zeros(2, dtype=np.int64)
+    open_event = np.full(2, -1, dtype=np.int64)
+    active = active_columns(arm_mode, phase)
+    rtol, atol = solver[RTOL], solver[ATOL]
+    max_step = solver[MAX_STEP]
+    h = min(solver[FIRST_STEP], max_step)
+    t = 0.0
+    k = np.empty((dop853.N_STAGES_EXTENDED, 8))
+    k[0] = derivative(y, model, arm_mode, p, basis, active, stops, contact)
+    statistics[2] += 1
+    g_old = event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase, contact_stop)
+    next_sample = 0
+    while next_sample < n_samples and sample_times[next_sample] <= 0.0:
+        samples[next_sample] = y
+        next_sample += 1
+    status = OK
+    while t < t_end:
+        if statistics[0] + statistics[1] >= solver[MAX_STEPS]:
+            status = TOO_MANY_STEPS
+            break
+        h = min(h, max_step, t_end - t)
+        while True:
+            for s in range(1, dop853.N_STAGES):
+                k[s] = derivative(y + dop853.stage_increment(k, s, h), model, arm_mode, p, basis, active,
+                                  stops, contact)
+            y_new = y + dop853.solution_increment(k, h)
+            k[dop853.N_STAGES] = derivative(y_new, model, arm_mode, p, basis, active, stops, contact)
+            statistics[2] += dop853.N_STAGES
+            norm = dop853.error_norm(k, h, y, y_new, rtol, atol)
+            if np.isfinite(norm) and norm <= 1.0:
+                break
+            statistics[1] += 1
+            h *= dop853.MIN_FACTOR if not np.isfinite(norm) else dop853.step_factor(norm)
+            if h < 1e-14 * max(1.0, t):
+                status = STEP_TOO_SMALL
+                break
+        if status != OK:
+            break
+        statistics[0] += 1
+        for s in range(dop853.N_STAGES + 1, dop853.N_STAGES_EXTENDED):
+            k[s] = derivative(y + dop853.stage_increment(k, s, h), model, arm_mode, p, basis, active,
+                              stops, contact)
+        statistics[2] += dop853.N_STAGES_EXTENDED - dop853.N_STAGES - 1
+        coefficients = dop853.dense_coefficients(k, h, y, y_new)
+        g_new = event_values(y_new, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase,
+                             contact_stop)
+        which = -1
+        fraction = 2.0
+        for slot in range(4):
+            if g_old[slot] < 0.0 and g_new[slot] >= 0.0:
+                x = _locate(slot, g_old[slot], coefficients, y, h, t, model, arm_mode, p, basis, active, stops,
+                            contact, phase, contact_phase, contact_stop)
+                if x < fraction:
+                    fraction, which = x, slot
+        step_end = t_end if h >= t_end - t else t + h
+        t_next = step_end if which < 0 else t + fraction * h
+        while next_sample < n_samples and sample_times[next_sample] <= t_next:
+            samples[next_sample] = interpolate_state(coefficients, y, (sample_times[next_sample] - t) / h)
+            next_sample += 1
+        if which < 0:
+            t = t_next
+            y = y_new
+            k[0] = k[dop853.N_STAGES]
+            g_old = g_new
+            h *= dop853.step_factor(norm)
+            continue
+        t = t_next
+        y = interpolate_state(coefficients, y, fraction)
+        arm = which // 2
+        side = which % 2
+        if contact[COMPLIANT] == 0.0:
+            if phase[arm] == FREE:
+                y, count = _rigid_impact(y, arm, side, model, arm_mode, p, basis, stops, contact, phase,
+                                         records, count, t)
+            else:
+                stop_side = SHOULDER if phase[arm] == LOCKED_SHOULDER else BODY
+                count = _record(records, count, t, UNLOCK, BOTH_ARMS if arm_mode == SYMMETRIC else arm,
+                                stop_side, y, y, 0.0)
+                phase[arm] = FREE
+                if arm_mode == SYMMETRIC:
+                    phase[1] = FREE
+        else:
+            count = _compliant_transition(y, arm, side, model, arm_mode, p, contact_phase, contact_stop,
+                                          open_event, records, count, t)
+        if count > event_capacity:
+            status = TOO_MANY_EVENTS
+            break
+        active = active_columns(arm_mode, phase)
+        k[0] = derivative(y, model, arm_mode, p, basis, active, stops, contact)
+        statistics[2] += 1
+        g_old = event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase,
+                             contact_stop)
+    # episodes still open at the end are closed with the final state
+    for arm in range(2):
+        if open_event[arm] >= 0 and open_event[arm] < event_capacity:
+            records[5][open_event[arm]] = y
+            records[6][open_event[arm]] = total_energy(model, records[4][open_event[arm]][:4],
+                                                       records[4][open_event[arm]][4:], p) \
+                - total_energy(model, y[:4], y[4:], p)
+    return samples, next_sample, records, min(count, event_capacity), status, statistics
+
+
+@numba.njit(cache=True)
+def _compliant_transition(y, arm, side, model, arm_mode, p, contact_phase, contact_stop, open_event,
+                          records, count, t):
+    """Advance one arm's compliant contact episode at an event; returns the event count."""
+    who = BOTH_ARMS if arm_mode == SYMMETRIC else arm
+    phase_now = contact_phase[arm]
+    if phase_now == OUT:
+        contact_stop[arm] = side
+        contact_phase[arm] = COMPRESSION
+        open_event[arm] = count
+        count = _record(records, count, t, STOP_HIT, who, side, y, y, 0.0)
+    elif phase_now == COMPRESSION:
+        contact_phase[arm] = RESTITUTION
+    elif phase_now == RESTITUTION:
+        index = open_event[arm]
+        if index < records[0].shape[0]:
+            records[5][index] = y
+            records[6][index] = total_energy(model, records[4][index][:4], records[4][index][4:], p) \
+                - total_energy(model, y[:4], y[4:], p)
+        open_event[arm] = -1
+        if side == 0:
+            contact_phase[arm] = OUT
+        else:
+            contact_phase[arm] = RESTING
+            count = _record(records, count, t, LOCK, who, contact_stop[arm], y, y, 0.0)
+    else:
+        contact_phase[arm] = OUT
+        count = _record(records, count, t, UNLOCK, who, contact_stop[arm], y, y, 0.0)
+    return count

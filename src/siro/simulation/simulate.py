@@ -1,0 +1,179 @@
+"""The Python entry point for one simulation: :func:`simulate`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from siro.description import Robot
+from siro.model.equations import ARM_MODES, MODEL_IDS, PAPER_EQ6, INDEPENDENT
+from siro.model.parameters import parameter_vector
+from siro.simulation import hybrid
+from siro.simulation.result import Event, InitialConditions, SimulationResult, energies
+
+
+class SimulationError(RuntimeError):
+    """The integrator could not finish (the partial result is attached)."""
+
+    def __init__(self, message: str, result: SimulationResult) -> None:
+        super().__init__(message)
+        self.result = result
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Integrator settings.
+
+    Attributes
+    ----------
+    rtol, atol : float
+        Relative and absolute local error tolerances of DOP853 (states in rad, rad/s).
+    first_step, max_step : float
+        Initial and largest step, s. The largest step also bounds how short an
+        excursion between two crossings of a stop can be and still be seen.
+    max_steps : int
+        Accepted plus rejected steps before giving up.
+    lock_velocity : float
+        Rigid contact: a rebound slower than this (rad/s) is made plastic and the arm
+        locks on the stop, ending a Zeno sequence of bounces.
+    event_capacity : int
+        Most events recorded in one run.
+    """
+
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    first_step: float = 1e-4
+    max_step: float = 0.05
+    max_steps: int = 10_000_000
+    lock_velocity: float = 1e-3
+    event_capacity: int = 10_000
+
+    def __post_init__(self) -> None:
+        for name in ("rtol", "atol", "first_step", "max_step", "lock_velocity"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"solver.{name} = {value!r}: must be a positive finite number")
+        if not 1e-14 <= self.rtol < 1:
+            raise ValueError(f"solver.rtol = {self.rtol!r}: must lie in [1e-14, 1)")
+        for name in ("max_steps", "event_capacity"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"solver.{name} = {getattr(self, name)!r}: must be a positive integer")
+
+
+def sample_times(duration: float, sample_rate: float) -> np.ndarray:
+    """Output times ``k / sample_rate`` for ``k = 0 .. floor(duration * rate)``, s."""
+    count = int(math.floor(duration * sample_rate * (1 + 1e-12))) + 1
+    return np.arange(count) / sample_rate
+
+
+def _check(name: str, value: float, rule: str, ok: bool) -> None:
+    if not ok:
+        raise ValueError(f"{name} = {value!r}: {rule}")
+
+
+def simulate(
+    robot: Robot,
+    *,
+    theta0: float = 0.0,
+    psi0: float = 0.0,
+    theta_rate0: float = 0.0,
+    psi_rate0: float = 0.0,
+    alpha0: float | None = None,
+    arms: str = "independent",
+    model: str = "rigid-body",
+    duration: float = 10.0,
+    sample_rate: float = 1000.0,
+    solver: SolverSettings = SolverSettings(),
+) -> SimulationResult:
+    """Simulate the unfolding robot from rest of the arms.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot description.
+    theta0, psi0 : float
+        Initial cable angle and body tilt, rad (counter-clockwise from the downward
+        vertical).
+    theta_rate0, psi_rate0 : float
+        Their initial rates, rad/s. The arms start at rest.
+    alpha0 : float, optional
+        Initial opening angle of both arms, rad; defaults to the release angle. It
+        must lie between the fold and stop angles.
+    arms : {"independent", "symmetric", "fixed"}
+        Arm kinematics: each arm free, ``alpha1 = alpha2``, or both held at ``alpha0``.
+    model : {"rigid-body", "paper"}
+        The rigid-body model, or the paper's eq. (6) as printed (symmetric or fixed
+        arms only).
+    duration : float
+        Simulated time, s.
+    sample_rate : float
+        Output rate, Hz; rows are at exact multiples of ``1 / sample_rate``.
+    solver : SolverSettings
+        Integrator settings.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ValueError
+        On an invalid option, naming it with its value and the rule.
+    SimulationError
+        When the integrator stops early; ``error.result`` holds what was computed.
+    """
+    _check("arms", arms, f"must be one of {sorted(ARM_MODES)}", arms in ARM_MODES)
+    _check("model", model, f"must be one of {sorted(MODEL_IDS)}", model in MODEL_IDS)
+    _check("arms", arms, "the paper's model has symmetric arms: use 'symmetric' or 'fixed'",
+           not (MODEL_IDS[model] == PAPER_EQ6 and ARM_MODES[arms] == INDEPENDENT))
+    for name, value in (("theta0", theta0), ("psi0", psi0), ("theta_rate0", theta_rate0),
+                        ("psi_rate0", psi_rate0)):
+        _check(name, value, "must be a finite number", math.isfinite(value))
+    _check("duration", duration, "must be positive and finite", math.isfinite(duration) and duration > 0)
+    _check("sample_rate", sample_rate, "must be positive and finite",
+           math.isfinite(sample_rate) and sample_rate > 0)
+    fold, stop = robot.arms.fold_angle, robot.arms.stop_angle
+    alpha_start = robot.arms.release_angle if alpha0 is None else float(alpha0)
+    _check("alpha0", alpha_start, f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad",
+           math.isfinite(alpha_start) and fold <= alpha_start <= stop)
+
+    initial = InitialConditions(theta=theta0, psi=psi0, theta_rate=theta_rate0, psi_rate=psi_rate0,
+                                alpha=alpha_start)
+    y0 = np.array([theta0, psi0, alpha_start, alpha_start, theta_rate0, psi_rate0, 0.0, 0.0])
+    times = sample_times(duration, sample_rate)
+    contact = robot.contact
+    contact_vector = np.array([
+        1.0 if contact.model == "compliant" else 0.0, contact.restitution, contact.stiffness,
+        contact.exponent, contact.damping, solver.lock_velocity,
+    ])
+    solver_vector = np.array([solver.rtol, solver.atol, solver.first_step, solver.max_step,
+                              float(solver.max_steps)])
+    p = parameter_vector(robot)
+    model_id = MODEL_IDS[model]
+    samples, written, records, n_events, status, statistics = hybrid.integrate(
+        y0, times, float(duration), model_id, ARM_MODES[arms], p, np.array([stop, fold]),
+        contact_vector, solver_vector, solver.event_capacity,
+    )
+    states = samples[:written]
+    result = SimulationResult(
+        time=times[:written],
+        states=states,
+        energy=energies(model_id, states, p),
+        events=Event.from_records(records, n_events),
+        robot=robot,
+        initial=initial,
+        arms=arms,
+        model=model,
+        solver=solver,
+        statistics={"accepted_steps": int(statistics[0]), "rejected_steps": int(statistics[1]),
+                    "rhs_evaluations": int(statistics[2])},
+        sample_rate=sample_rate,
+        duration=duration,
+    )
+    if status != hybrid.OK:
+        raise SimulationError(
+            f"integration stopped at t = {result.time[-1] if written else 0.0:.6g} s: "
+            f"{hybrid.STATUS_MESSAGES[int(status)]}", result)
+    return result
