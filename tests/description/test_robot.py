@@ -63,7 +63,7 @@ def test_default_robot_has_the_documented_values() -> None:
         0.0,
         1.0e8,
         1.5,
-        3.0e7,
+        3.0e8,
     )
     d = robot.damping
     assert (d.pivot, d.hook, d.arms) == (0.0, 0.0, 0.0)
@@ -121,7 +121,7 @@ def test_optional_keys_take_their_defaults() -> None:
     assert (robot.contact.stiffness, robot.contact.exponent, robot.contact.damping) == (
         1.0e8,
         1.5,
-        3.0e7,
+        3.0e8,
     )
 
 

@@ -380,7 +380,7 @@ _SECTIONS: Final[dict[str, dict[str, _Field]]] = {
         "restitution": _Field(_UNIT_INTERVAL),
         "stiffness": _Field(_POSITIVE, default=_constant(1.0e8)),
         "exponent": _Field(_AT_LEAST_ONE, default=_constant(1.5)),
-        "damping": _Field(_NON_NEGATIVE, default=_constant(3.0e7)),
+        "damping": _Field(_NON_NEGATIVE, default=_constant(3.0e8)),
     },
     "damping": {
         "pivot": _Field(_NON_NEGATIVE),

@@ -81,6 +81,8 @@ RTOL, ATOL, FIRST_STEP, MAX_STEP, MAX_STEPS = range(5)
 
 SIMULTANEOUS_ANGLE = 1e-9  # rad: another arm this close to its stop hits with the first
 NEVER = -1.0  # value of an unused event slot: never rises through zero
+SCAN_POINTS = 8  # interior samples of a step's interpolant for state-only event slots
+DEPARTING = 1e-300  # a slot on zero at a restart counts as just below it
 
 
 @numba.njit(cache=True)
@@ -171,16 +173,12 @@ def event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, co
 
 
 @numba.njit(cache=True)
-def _locate(slot, g_low, coefficients, y_old, h, t, model, arm_mode, p, basis, active, stops,
-            contact, phase, contact_phase, contact_stop):
-    """Fraction of the step where event ``slot`` rises through zero (Illinois method).
+def _locate(slot, low, f_low, high, f_high, coefficients, y_old, h, t, model, arm_mode, p, basis, active,
+            stops, contact, phase, contact_phase, contact_stop):
+    """Fraction of the step where event ``slot`` rises through zero in [low, high] (Illinois).
 
     Returns the upper end of the final bracket, so the located state has crossed.
     """
-    low, high = 0.0, 1.0
-    f_low = g_low
-    f_high = event_values(interpolate_state(coefficients, y_old, 1.0), model, arm_mode, p, basis,
-                          active, stops, contact, phase, contact_phase, contact_stop)[slot]
     tolerance = 1e-13 * max(1.0, abs(t)) / h
     side = 0
     for _ in range(200):
@@ -191,7 +189,8 @@ def _locate(slot, g_low, coefficients, y_old, h, t, model, arm_mode, p, basis, a
             x = 0.5 * (low + high)
         value = event_values(interpolate_state(coefficients, y_old, x), model, arm_mode, p, basis,
                              active, stops, contact, phase, contact_phase, contact_stop)[slot]
-        if value >= 0.0:
+        # strictly above zero: a slot that sits on zero where it departs has not crossed
+        if value > 0.0:
             high, f_high = x, value
             if side == 1:
                 f_low *= 0.5
@@ -202,6 +201,56 @@ def _locate(slot, g_low, coefficients, y_old, h, t, model, arm_mode, p, basis, a
                 f_high *= 0.5
             side = -1
     return high
+
+
+@numba.njit(cache=True)
+def _earliest_event(g_old, g_new, coefficients, y_old, h, t, model, arm_mode, p, basis, active, stops,
+                    contact, phase, contact_phase, contact_stop):
+    """``(fraction, slot)`` of the first event in the step, or ``(2.0, -1)`` if none.
+
+    Slots that depend on the state alone (an arm's angle or rate) are also sampled at
+    ``SCAN_POINTS`` interior points of the interpolant, so that an excursion away from
+    a stop and back (a rebound) shorter than the step is not missed; stop-force slots
+    of locked arms vary slowly and are checked at the step's ends only.
+    """
+    fraction, which = 2.0, -1
+    for slot in range(4):
+        if g_old[slot] == NEVER and g_new[slot] == NEVER:
+            continue
+        arm = slot // 2
+        cheap = contact[COMPLIANT] != 0.0 or phase[arm] == FREE
+        points = SCAN_POINTS if cheap else 1
+        x_low, f_low = 0.0, g_old[slot]
+        for j in range(1, points + 1):
+            x_high = j / points
+            if j == points:
+                f_high = g_new[slot]
+            else:
+                f_high = event_values(interpolate_state(coefficients, y_old, x_high), model, arm_mode, p, basis,
+                                      active, stops, contact, phase, contact_phase, contact_stop)[slot]
+            if f_low < 0.0 and f_high >= 0.0:
+                x = _locate(slot, x_low, f_low, x_high, f_high, coefficients, y_old, h, t, model, arm_mode, p,
+                            basis, active, stops, contact, phase, contact_phase, contact_stop)
+                if x < fraction:
+                    fraction, which = x, slot
+                break
+            if x_high >= fraction:
+                break
+            x_low, f_low = x_high, f_high
+    return fraction, which
+
+
+@numba.njit(cache=True)
+def _departing(values):
+    """Event values at a restart: a slot sitting exactly on zero is leaving it.
+
+    Marking it just negative lets an immediate return (a rebound within the first
+    step) register as a crossing.
+    """
+    for slot in range(values.shape[0]):
+        if values[slot] == 0.0:
+            values[slot] = -DEPARTING
+    return values
 
 
 @numba.njit(cache=True)
@@ -423,7 +472,8 @@ def integrate(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solve
     k = np.empty((dop853.N_STAGES_EXTENDED, 8))
     k[0] = derivative(y, model, arm_mode, p, basis, active, stops, contact)
     statistics[2] += 1
-    g_old = event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase, contact_stop)
+    g_old = _departing(event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase,
+                                    contact_stop))
     next_sample = 0
     while next_sample < n_samples and sample_times[next_sample] <= 0.0:
         samples[next_sample] = y
@@ -459,14 +509,8 @@ def integrate(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solve
         coefficients = dop853.dense_coefficients(k, h, y, y_new)
         g_new = event_values(y_new, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase,
                              contact_stop)
-        which = -1
-        fraction = 2.0
-        for slot in range(4):
-            if g_old[slot] < 0.0 and g_new[slot] >= 0.0:
-                x = _locate(slot, g_old[slot], coefficients, y, h, t, model, arm_mode, p, basis, active, stops,
-                            contact, phase, contact_phase, contact_stop)
-                if x < fraction:
-                    fraction, which = x, slot
+        fraction, which = _earliest_event(g_old, g_new, coefficients, y, h, t, model, arm_mode, p, basis, active,
+                                          stops, contact, phase, contact_phase, contact_stop)
         step_end = t_end if h >= t_end - t else t + h
         t_next = step_end if which < 0 else t + fraction * h
         while next_sample < n_samples and sample_times[next_sample] <= t_next:
@@ -497,14 +541,25 @@ def integrate(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solve
         else:
             count = _compliant_transition(y, arm, side, model, arm_mode, p, contact_phase, contact_stop,
                                           open_event, records, count, t)
+            if arm_mode != SYMMETRIC:
+                # the other arm may cross at the same instant (a symmetric swing): take it now,
+                # or its slot would start the next step already past zero and be missed
+                other = 1 - arm
+                values = event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase,
+                                      contact_stop)
+                for sub in range(2):
+                    if g_old[2 * other + sub] < 0.0 and values[2 * other + sub] >= 0.0:
+                        count = _compliant_transition(y, other, sub, model, arm_mode, p, contact_phase,
+                                                      contact_stop, open_event, records, count, t)
+                        break
         if count > event_capacity:
             status = TOO_MANY_EVENTS
             break
         active = active_columns(arm_mode, phase)
         k[0] = derivative(y, model, arm_mode, p, basis, active, stops, contact)
         statistics[2] += 1
-        g_old = event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase,
-                             contact_stop)
+        g_old = _departing(event_values(y, model, arm_mode, p, basis, active, stops, contact, phase,
+                                        contact_phase, contact_stop))
     # episodes still open at the end are closed with the final state
     for arm in range(2):
         if open_event[arm] >= 0 and open_event[arm] < event_capacity:

@@ -45,7 +45,7 @@ class SolverSettings:
     rtol: float = 1e-10
     atol: float = 1e-12
     first_step: float = 1e-4
-    max_step: float = 0.05
+    max_step: float = 0.1
     max_steps: int = 10_000_000
     lock_velocity: float = 1e-3
     event_capacity: int = 10_000
