@@ -100,11 +100,24 @@ def machine_description() -> dict:
     }
 
 
+def source_state() -> dict:
+    """The siro checkout measured: commit and whether the working tree had changes."""
+    root = pathlib.Path(__file__).resolve().parent.parent
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True,
+                                text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                               capture_output=True, text=True, timeout=10).stdout.strip() != ""
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "modified": None}
+    return {"commit": commit or None, "modified": dirty}
+
+
 # --------------------------------------------------------------------------- workload
 
 
 def workload():
-    """The robot, initial state, sample times and solver settings of the benchmark."""
+    """The default robot (rigid contact is required) and the benchmark's solver settings."""
     from siro.description import default_robot
     from siro.simulation import SolverSettings
 
@@ -511,6 +524,8 @@ def report(results: dict) -> None:
     m = results["machine"]
     print(f"\nmachine: {m['cpu']}, {m['usable_cores']} usable cores; Python {m['python']}, numpy {m['numpy']}, "
           f"scipy {m['scipy']}, numba {m['numba']}, sympy {m['sympy']}")
+    src = results["source"]
+    print(f"siro: commit {src['commit']}" + (" with local modifications" if src["modified"] else ""))
     w = results["workload"]
     print(f"workload: default robot, theta0 = {w['theta0_deg']} deg, psi0 = 0, independent arms, rigid contact, "
           f"{w['duration_s']:g} s, rtol {w['rtol']:g}, atol {w['atol']:g}, {w['sample_rate_hz']:g} Hz output\n")
@@ -603,6 +618,7 @@ def main(argv=None) -> int:
     arguments = engine_arguments(robot, settings)
     results = {
         "machine": machine_description(),
+        "source": source_state(),
         "workload": {"theta0_deg": THETA0_DEG, "psi0": PSI0, "arms": "independent", "contact": "rigid",
                      "duration_s": DURATION, "rtol": RTOL, "atol": ATOL, "sample_rate_hz": SAMPLE_RATE,
                      "max_step_s": settings.max_step, "first_step_s": settings.first_step},

@@ -225,7 +225,7 @@ class SimulationResult:
     def to_netcdf(self, path: str | os.PathLike) -> None:
         """Write the dataset to netCDF atomically."""
         with atomic_path(path) as temporary:
-            self.to_dataset().to_netcdf(temporary, engine="h5netcdf")
+            self.to_dataset().to_netcdf(temporary, engine="netcdf4")
 
     def write(self, path: str | os.PathLike) -> pathlib.Path:
         """Write the table (by extension: .csv, .nc, .parquet) and ``FILE.events.json``.
@@ -294,7 +294,7 @@ def read_result(path: str | os.PathLike) -> SimulationResult:
         else:
             import xarray as xr
 
-            with xr.open_dataset(path, engine="h5netcdf") as dataset:
+            with xr.open_dataset(path, engine="netcdf4") as dataset:
                 header = list(COLUMNS)
                 table = np.column_stack([dataset["t"].values] + [dataset[c].values for c in COLUMNS[1:]])
         document = json.loads(meta_path.read_text())

@@ -1,0 +1,53 @@
+"""The layers import only downward; sympy and matplotlib stay off the simulation path."""
+
+from __future__ import annotations
+
+import ast
+import pathlib
+import subprocess
+import sys
+
+import siro
+
+PACKAGE = pathlib.Path(siro.__file__).parent
+LAYERS = ["_files", "description", "model", "simulation", "presentation", "cli"]
+
+
+def _layer(module: str) -> int:
+    parts = module.split(".")
+    return LAYERS.index(parts[1]) if len(parts) > 1 and parts[1] in LAYERS else -1
+
+
+def _top_level_imports(path: pathlib.Path):
+    """Module-level imports only: a lazy import inside a function is a deliberate facade."""
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("siro"):
+            yield node.module
+        elif isinstance(node, ast.Import):
+            yield from (alias.name for alias in node.names if alias.name.startswith("siro"))
+
+
+def test_no_layer_imports_a_higher_one():
+    for path in PACKAGE.rglob("*.py"):
+        module = "siro." + ".".join(path.relative_to(PACKAGE).with_suffix("").parts)
+        own = _layer(module)
+        if own < 0:
+            continue
+        for imported in _top_level_imports(path):
+            assert _layer(imported) <= own, f"{module} imports the higher layer {imported}"
+
+
+def test_simulating_loads_neither_sympy_nor_matplotlib():
+    code = (
+        "import sys, siro.cli, siro\n"
+        "siro.simulate(siro.default_robot(), theta0=0.04, duration=0.5)\n"
+        "bad = [m for m in ('sympy', 'matplotlib') if m in sys.modules]\n"
+        "assert not bad, bad\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_only_the_derivation_imports_sympy():
+    for path in PACKAGE.rglob("*.py"):
+        if path.name != "derivation.py":
+            assert "import sympy" not in path.read_text(), path

@@ -1,0 +1,123 @@
+"""The command line as a user runs it: outputs, summaries and one-line errors with exit code 2."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from siro.cli import app
+from siro.description import DEFAULT_ROBOT_PATH
+
+runner = CliRunner()
+
+
+def run(*args: str):
+    return runner.invoke(app, list(args))
+
+
+def test_simulate_writes_the_table_and_events_and_prints_a_summary(tmp_path):
+    out = tmp_path / "run.csv"
+    result = run("simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "2", "--out", str(out))
+    assert result.exit_code == 0, result.output
+    assert "arm1 opening time" in result.output and "max |psi| after opening" in result.output
+    assert "psi_dot" in result.output
+    header = out.read_text().splitlines()[0]
+    assert header == "t,theta,psi,alpha1,alpha2,theta_dot,psi_dot,alpha1_dot,alpha2_dot,energy"
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert table.shape == (2001, 10)
+    assert table[0, 1] == pytest.approx(np.deg2rad(2.5), rel=1e-11)
+    events = json.loads((tmp_path / "run.events.json").read_text())["events"]
+    assert any(e["kind"] == "stop_hit" and e["stop"] == "shoulder" for e in events)
+
+
+def test_simulate_options_reach_the_engine(tmp_path):
+    out = tmp_path / "run.nc"
+    result = run("simulate", str(DEFAULT_ROBOT_PATH), "--theta0", "1", "--psi0", "0.5", "--arms", "fixed",
+                 "--alpha0", "100", "--duration", "1", "--sample-rate", "50", "--out", str(out))
+    assert result.exit_code == 0, result.output
+    from siro.simulation import read_result
+
+    back = read_result(out)
+    assert back.arms == "fixed" and back.time.size == 51
+    assert back["alpha1"][0] == pytest.approx(np.deg2rad(100.0))
+
+
+def test_plot_writes_a_png(tmp_path):
+    out = tmp_path / "run.csv"
+    run("simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "2", "--out", str(out))
+    result = run("plot", str(out))
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "run.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_params_prints_the_mass_properties():
+    result = run("params")
+    assert result.exit_code == 0, result.output
+    assert "hinge_depth = 0.6" in result.output
+    assert "total with hook = 103 kg" in result.output
+    assert "hanging pendulum" in result.output
+
+
+def _bad_robot(tmp_path, old: str, new: str):
+    path = tmp_path / "robot.toml"
+    text = DEFAULT_ROBOT_PATH.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new))
+    return path
+
+
+@pytest.mark.parametrize(
+    "old, new, words",
+    [
+        ("mass = 10.0", "mass = -10.0", ["arms.mass", "-10.0", "positive"]),
+        ("restitution = 0.0", "restitution = 1.5", ["contact.restitution", "1.5"]),
+        ("stop_angle = 100.0", "stop_angle = 1.0", ["release_angle"]),
+        ("length = 5.0", "lenght = 5.0", ["lenght"]),
+        ("pivot = 0.0", "pivot = nan", ["damping.pivot", "nan"]),
+        ('model = "rigid"', 'model = "rubber"', ["contact.model", "rubber"]),
+    ],
+)
+def test_bad_robot_gives_one_line_exit_2_and_no_file(tmp_path, old, new, words):
+    robot = _bad_robot(tmp_path, old, new)
+    out = tmp_path / "run.csv"
+    result = run("simulate", str(robot), "--theta0", "1", "--psi0", "0", "--out", str(out))
+    assert result.exit_code == 2
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ")
+    for word in words:
+        assert word in lines[0]
+    assert not out.exists() and not (tmp_path / "run.events.json").exists()
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--duration", "-1"], ["duration = -1.0"]),
+        (["--alpha0", "150"], ["alpha0"]),
+        (["--model", "paper"], ["arms", "symmetric"]),
+        (["--rtol", "0"], ["rtol"]),
+    ],
+)
+def test_bad_options_give_one_line_exit_2_and_no_file(tmp_path, args, words):
+    out = tmp_path / "run.csv"
+    result = run("simulate", "--theta0", "1", "--psi0", "0", "--out", str(out), *args)
+    assert result.exit_code == 2, result.output
+    assert all(word in result.output for word in words)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unreadable_robot_file(tmp_path):
+    out = tmp_path / "run.csv"
+    result = run("simulate", str(tmp_path / "missing.toml"), "--theta0", "1", "--psi0", "0", "--out", str(out))
+    assert result.exit_code == 2
+    assert "missing.toml" in result.output
+    assert not out.exists()
+
+
+def test_bad_output_extension(tmp_path):
+    result = run("simulate", "--theta0", "1", "--psi0", "0", "--out", str(tmp_path / "run.xlsx"))
+    assert result.exit_code == 2 and "extension" in result.output
+    assert list(tmp_path.iterdir()) == []
