@@ -1,28 +1,22 @@
 """The Dormand-Prince 8(5,3) Runge-Kutta scheme: tableau, error norm, dense output.
 
 The coefficients are the published DOP853 tableau (Hairer, Norsett & Wanner,
-*Solving Ordinary Differential Equations I*, 2nd ed., §II.10), taken as data from
-SciPy so that there is one copy of them. The functions here do not evaluate the
-right-hand side: the hybrid engine (:mod:`siro.simulation.hybrid`) owns the stage
-loop so that numba can inline its right-hand side. Step-size control follows the
-same rules as the reference Fortran code: order-7 exponent, safety factor 0.9,
-growth bounded to [0.2, 10].
+*Solving Ordinary Differential Equations I*, 2nd ed., §II.10). They are read once
+from SciPy's copy by ``python -m siro.simulation.regenerate_tableau`` into the generated module
+:mod:`siro.simulation.dop853_tableau` (exact float literals), so that a simulation does
+not pay for importing ``scipy.integrate``; a test checks the two are identical. The
+functions here do not evaluate the right-hand side: the hybrid engine
+(:mod:`siro.simulation.hybrid`) owns the stage loop so that numba can inline its
+right-hand side. Step-size control follows the rules of the reference Fortran code:
+order-7 exponent, safety factor 0.9, growth bounded to [0.2, 10].
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _tableau
 
-N_STAGES: int = _tableau.N_STAGES  # 12 stages for the 8th-order solution
-N_STAGES_EXTENDED: int = _tableau.N_STAGES_EXTENDED  # + 1 FSAL + 3 for dense output
-A = np.ascontiguousarray(_tableau.A, dtype=np.float64)
-B = np.ascontiguousarray(_tableau.B, dtype=np.float64)
-C = np.ascontiguousarray(_tableau.C, dtype=np.float64)
-E3 = np.ascontiguousarray(_tableau.E3, dtype=np.float64)
-E5 = np.ascontiguousarray(_tableau.E5, dtype=np.float64)
-D = np.ascontiguousarray(_tableau.D, dtype=np.float64)
+from siro.simulation.dop853_tableau import A, B, C, D, E3, E5, N_STAGES, N_STAGES_EXTENDED
 
 SAFETY = 0.9
 MIN_FACTOR = 0.2
@@ -121,3 +115,4 @@ def interpolate(coefficients: np.ndarray, y_old: np.ndarray, x: float) -> np.nda
         else:
             value *= 1.0 - x
     return value + y_old
+
