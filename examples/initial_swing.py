@@ -1,0 +1,19 @@
+"""How the initial cable swing changes the unfolding (the paper's Figs 4 and 5).
+
+Run: python examples/initial_swing.py  (writes out/swing_*.png)
+"""
+
+import math
+import pathlib
+
+import siro
+
+robot = siro.default_robot()
+out = pathlib.Path("out")
+for theta0_deg in (0.4, 2.5):
+    result = siro.simulate(robot, theta0=math.radians(theta0_deg), psi0=0.0, duration=10.0)
+    summary = result.summary()
+    openings = ", ".join(f"{arm} {t:.3f} s" for arm, t in summary["opening_time"].items())
+    print(f"theta0 = {theta0_deg} deg: opening {openings}; "
+          f"max |psi| after opening {math.degrees(summary['max_abs_psi_after_opening']):.2f} deg")
+    result.plot(out / f"swing_{theta0_deg}.png")
