@@ -137,29 +137,13 @@ def run_siro(robot, settings):
 
 def engine_arguments(robot, settings):
     """The arrays ``simulate`` hands to ``hybrid.integrate`` for this workload."""
-    from siro.model.equations import INDEPENDENT, RIGID_BODY
-    from siro.model.parameters import parameter_vector
-    from siro.simulation.simulate import sample_times
+    from siro.simulation.simulate import engine_inputs, sample_times
 
     alpha = robot.arms.release_angle
-    y0 = np.array([math.radians(THETA0_DEG), PSI0, alpha, alpha, 0.0, 0.0, 0.0, 0.0])
-    contact = robot.contact
-    contact_vector = np.array([
-        1.0 if contact.model == "compliant" else 0.0, contact.restitution, contact.stiffness,
-        contact.exponent, contact.damping, settings.lock_velocity,
-    ])
-    solver_vector = np.array([settings.rtol, settings.atol, settings.first_step, settings.max_step,
-                              float(settings.max_steps)])
     return {
-        "y0": y0,
+        "y0": np.array([math.radians(THETA0_DEG), PSI0, alpha, alpha, 0.0, 0.0, 0.0, 0.0]),
         "times": sample_times(DURATION, SAMPLE_RATE),
-        "model": RIGID_BODY,
-        "arm_mode": INDEPENDENT,
-        "p": parameter_vector(robot),
-        "stops": np.array([robot.arms.stop_angle, robot.arms.fold_angle]),
-        "contact": contact_vector,
-        "solver": solver_vector,
-        "event_capacity": settings.event_capacity,
+        **engine_inputs(robot, arms="independent", model="rigid-body", solver=settings),
     }
 
 

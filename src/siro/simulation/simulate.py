@@ -68,6 +68,28 @@ def sample_times(duration: float, sample_rate: float) -> np.ndarray:
     return np.arange(count) / sample_rate
 
 
+def engine_inputs(robot: Robot, *, arms: str, model: str, solver: SolverSettings) -> dict[str, object]:
+    """The keyword arguments of :func:`siro.simulation.hybrid.integrate` besides the state and times.
+
+    One place packs a description into the compiled engine's arrays, for
+    :func:`simulate` and for anything else that drives the engine directly.
+    """
+    contact = robot.contact
+    return {
+        "model": MODEL_IDS[model],
+        "arm_mode": ARM_MODES[arms],
+        "p": parameter_vector(robot),
+        "stops": np.array([robot.arms.stop_angle, robot.arms.fold_angle]),
+        "contact": np.array([
+            1.0 if contact.model == "compliant" else 0.0, contact.restitution, contact.stiffness,
+            contact.exponent, contact.damping, solver.lock_velocity,
+        ]),
+        "solver": np.array([solver.rtol, solver.atol, solver.first_step, solver.max_step,
+                            float(solver.max_steps)]),
+        "event_capacity": solver.event_capacity,
+    }
+
+
 def _check(name: str, value: float, rule: str, ok: bool) -> None:
     if not ok:
         raise ValueError(f"{name} = {value!r}: {rule}")
@@ -143,19 +165,11 @@ def simulate(
                                 alpha=alpha_start)
     y0 = np.array([theta0, psi0, alpha_start, alpha_start, theta_rate0, psi_rate0, 0.0, 0.0])
     times = sample_times(duration, sample_rate)
-    contact = robot.contact
-    contact_vector = np.array([
-        1.0 if contact.model == "compliant" else 0.0, contact.restitution, contact.stiffness,
-        contact.exponent, contact.damping, solver.lock_velocity,
-    ])
-    solver_vector = np.array([solver.rtol, solver.atol, solver.first_step, solver.max_step,
-                              float(solver.max_steps)])
-    p = parameter_vector(robot)
-    model_id = MODEL_IDS[model]
+    inputs = engine_inputs(robot, arms=arms, model=model, solver=solver)
+    p = inputs["p"]
+    model_id = inputs["model"]
     samples, written, records, n_events, status, statistics = hybrid.integrate(
-        y0, times, float(duration), model_id, ARM_MODES[arms], p, np.array([stop, fold]),
-        contact_vector, solver_vector, solver.event_capacity,
-    )
+        y0, times, float(duration), **inputs)
     states = samples[:written]
     result = SimulationResult(
         time=times[:written],
