@@ -258,3 +258,20 @@ def test_sample_times_are_exact_multiples():
     result = simulate(default_robot(), duration=0.5, sample_rate=200.0)
     assert result.time.size == 101
     assert np.array_equal(result.time, np.arange(101) / 200.0)
+
+
+def test_a_run_continued_from_its_own_state_follows_the_same_path():
+    """Restarting from a mid-run state (arms locked on the shoulders) reproduces the rest."""
+    robot = default_robot()
+    whole = simulate(robot, theta0=2.5 * DEG, duration=4.0)
+    row = 2500  # t = 2.5 s, after both arms locked
+    continued = simulate(robot, state0=whole.states[row], duration=1.5)
+    np.testing.assert_allclose(continued.states, whole.states[row:], atol=1e-8)
+    assert not continued.events  # both arms start and stay locked
+
+
+def test_bad_full_state_is_named():
+    with pytest.raises(ValueError, match="state0"):
+        simulate(default_robot(), state0=np.zeros(7))
+    with pytest.raises(ValueError, match="state0 alpha1"):
+        simulate(default_robot(), state0=np.array([0, 0, 3.0, 0.1, 0, 0, 0, 0]))

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from siro.description import Robot
-from siro.model.equations import ARM_MODES, MODEL_IDS, PAPER_EQ6, INDEPENDENT
+from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6, SYMMETRIC
 from siro.model.parameters import parameter_vector
 from siro.simulation import hybrid
 from siro.simulation.result import Event, InitialConditions, SimulationResult, energies
@@ -103,6 +103,7 @@ def simulate(
     theta_rate0: float = 0.0,
     psi_rate0: float = 0.0,
     alpha0: float | None = None,
+    state0: np.ndarray | None = None,
     arms: str = "independent",
     model: str = "rigid-body",
     duration: float = 10.0,
@@ -123,6 +124,10 @@ def simulate(
     alpha0 : float, optional
         Initial opening angle of both arms, rad; defaults to the release angle. It
         must lie between the fold and stop angles.
+    state0 : ndarray, shape (8,), optional
+        A full initial state ``(theta, psi, alpha1, alpha2, rates)`` (rad, rad/s) that
+        replaces all the above, e.g. to continue from a state of an earlier run. An arm
+        at rest on a stop starts locked there if the stop presses on it.
     arms : {"independent", "symmetric", "fixed"}
         Arm kinematics: each arm free, ``alpha1 = alpha2``, or both held at ``alpha0``.
     model : {"rigid-body", "paper"}
@@ -161,9 +166,19 @@ def simulate(
     _check("alpha0", alpha_start, f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad",
            math.isfinite(alpha_start) and fold <= alpha_start <= stop)
 
-    initial = InitialConditions(theta=theta0, psi=psi0, theta_rate=theta_rate0, psi_rate=psi_rate0,
-                                alpha=alpha_start)
-    y0 = np.array([theta0, psi0, alpha_start, alpha_start, theta_rate0, psi_rate0, 0.0, 0.0])
+    if state0 is None:
+        y0 = np.array([theta0, psi0, alpha_start, alpha_start, theta_rate0, psi_rate0, 0.0, 0.0])
+    else:
+        y0 = np.array(state0, dtype=np.float64)
+        _check("state0", state0, "must be 8 finite numbers (theta, psi, alpha1, alpha2 and their rates)",
+               y0.shape == (8,) and bool(np.all(np.isfinite(y0))))
+        for name, value in (("state0 alpha1", y0[2]), ("state0 alpha2", y0[3])):
+            _check(name, float(value), f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad",
+                   fold <= value <= stop)
+        symmetric_ok = ARM_MODES[arms] != SYMMETRIC or (y0[2] == y0[3] and y0[6] == y0[7])
+        _check("state0", state0, "symmetric arms need equal angles and rates", symmetric_ok)
+    initial = InitialConditions(theta=float(y0[0]), psi=float(y0[1]), theta_rate=float(y0[4]),
+                                psi_rate=float(y0[5]), alpha=float(y0[2]))
     times = sample_times(duration, sample_rate)
     inputs = engine_inputs(robot, arms=arms, model=model, solver=solver)
     p = inputs["p"]
