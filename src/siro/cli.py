@@ -7,6 +7,8 @@ nothing is written in that case.
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import math
 import pathlib
 import sys
@@ -170,6 +172,82 @@ def plot(
         _fail(str(error))
     result.plot(target)
     typer.echo(f"wrote {target}")
+
+
+@app.command()
+def paper(
+    robot: RobotArgument = None,
+    out: Annotated[pathlib.Path, typer.Option("--out", help="Report folder (created or replaced).")] = ...,
+    workers: Annotated[Optional[int], typer.Option(
+        help="Worker processes [default: all cores].", show_default=False)] = None,
+    tilt_limit: Annotated[float, typer.Option("--tilt-limit", help="Tilt limit for the maps, deg.")] = 5.0,
+    quick: Annotated[bool, typer.Option("--quick", help="Coarse grids and short runs (a check, not a study).")] = (
+        False),
+) -> None:
+    """Run the paper's dynamic study on a robot and write report.html, report.md, figures and data."""
+    import time
+
+    from siro.analysis.paper_study import StudySettings, quick_settings, run_study
+    from siro.presentation.paper_report import write_report
+
+    description = _load(robot)
+    if not (math.isfinite(tilt_limit) and 0 < tilt_limit < 90):
+        _fail(f"tilt_limit = {tilt_limit!r}: must be between 0 and 90 deg")
+    if workers is not None and workers < 1:
+        _fail(f"workers = {workers!r}: must be a positive integer")
+    settings = quick_settings() if quick else StudySettings()
+    changes = {"tilt_limit": math.radians(tilt_limit)}
+    if workers is not None:
+        changes["workers"] = workers
+    settings = dataclasses.replace(settings, **changes)
+    started = time.perf_counter()
+    with _stage_progress() as progress:
+        study = run_study(description, settings, progress=progress)
+        report = write_report(study, out, elapsed=time.perf_counter() - started,
+                              progress=lambda stage: progress(stage, 0, 1))
+    typer.echo(f"wrote {report} (and report.md, figures/, data/) in {time.perf_counter() - started:.0f} s")
+
+
+@contextlib.contextmanager
+def _stage_progress():
+    """A rich progress display with one bar per stage: ``progress(stage, done, total)``."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    columns = (TextColumn("{task.description:<36}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+               TextColumn("eta"), TimeRemainingColumn())
+    tasks: dict[str, int] = {}
+    with Progress(*columns, transient=False) as display:
+        def progress(stage: str, done: int, total: int) -> None:
+            if stage not in tasks:
+                tasks[stage] = display.add_task(stage, total=total)
+            display.update(tasks[stage], completed=done, total=total)
+
+        yield progress
+
+
+@app.command()
+def animate(
+    result_path: Annotated[pathlib.Path, typer.Argument(metavar="RESULT", help="A result written by simulate.")],
+    out: Annotated[pathlib.Path, typer.Option("--out", help="Animation file: .gif or .mp4.")] = ...,
+    silo_diameter: Annotated[float, typer.Option(help="Silo diameter drawn around the robot, m.")] = 4.0,
+    fps: Annotated[int, typer.Option(help="Frames per second of the animation.")] = 25,
+    speed: Annotated[float, typer.Option(help="Playback speed (0.5 = slow motion).")] = 1.0,
+) -> None:
+    """Draw a simulation result in 2-D in the silo, with theta and psi beside it."""
+    from siro.presentation.animation import animate as draw
+    from siro.simulation.result import read_result
+
+    if out.suffix.lower() not in (".gif", ".mp4"):
+        _fail(f"out = {str(out)!r}: the extension must be .gif or .mp4")
+    for name, value in (("silo_diameter", silo_diameter), ("speed", speed), ("fps", fps)):
+        if not (math.isfinite(value) and value > 0):
+            _fail(f"{name} = {value!r}: must be positive")
+    try:
+        result = read_result(result_path)
+        draw(result, out, silo_diameter=silo_diameter, fps=fps, speed=speed)
+    except (ValueError, RuntimeError) as error:
+        _fail(str(error))
+    typer.echo(f"wrote {out}")
 
 
 def main() -> None:  # pragma: no cover - console entry point

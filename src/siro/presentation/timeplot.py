@@ -16,7 +16,8 @@ from siro.simulation.result import SimulationResult  # noqa: E402
 _STOP_STYLE = {"shoulder": ("tab:red", "-"), "body": ("tab:purple", "--")}
 
 
-def _mark_impacts(axis: plt.Axes, result: SimulationResult) -> None:
+def mark_impacts(axis: plt.Axes, result: SimulationResult) -> None:
+    """Draw each impact as a vertical line: solid red on a shoulder, dashed purple on the body."""
     for event in result.events:
         if event.kind == "stop_hit":
             colour, style = _STOP_STYLE[event.stop]
@@ -51,7 +52,7 @@ def plot_result(result: SimulationResult, path: str | os.PathLike | None = None)
     arms.set_ylabel("opening angle (deg)")
     arms.set_xlabel("time (s)")
     for axis in axes:
-        _mark_impacts(axis, result)
+        mark_impacts(axis, result)
         axis.grid(True, alpha=0.3)
         axis.legend(loc="upper right", fontsize=8)
     initial = result.initial
