@@ -10,7 +10,7 @@ import sys
 import siro
 
 PACKAGE = pathlib.Path(siro.__file__).parent
-LAYERS = ["_files", "description", "model", "simulation", "presentation", "cli"]
+LAYERS = ["_files", "description", "model", "simulation", "analysis", "presentation", "cli"]
 
 
 def _layer(module: str) -> int:

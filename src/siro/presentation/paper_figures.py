@@ -18,6 +18,7 @@ import xarray as xr  # noqa: E402
 
 from siro.analysis.paper_claims import VARIANTS  # noqa: E402
 from siro.analysis.paper_study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy  # noqa: E402
+from siro.description import mass_properties  # noqa: E402
 from siro.presentation.document import Figure  # noqa: E402
 from siro.presentation.timeplot import mark_impacts  # noqa: E402
 
@@ -211,8 +212,8 @@ def modes_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     twin.plot(alpha, along.r, color="tab:gray", linestyle=":", label="r(alpha)")
     twin.axhline(0.0, color="tab:gray", linewidth=0.6)
     twin.set_ylabel("hook to centre of mass r (m)", color="tab:gray")
-    crossing = along.attrs.get("sign_change_angle")
-    if crossing is not None and np.isfinite(crossing):
+    crossing = mass_properties.sign_change_angle(study.robot)
+    if crossing is not None:
         axes[0].axvline(crossing / DEG, color="tab:red", linestyle="--", label="r changes sign")
     axes[0].set_xlabel(r"opening angle $\alpha$ (deg)")
     axes[0].set_ylabel("natural frequency (Hz)")
