@@ -1,0 +1,618 @@
+"""The robot in its silo, moving: a 2-D animation (GIF or MP4) and single stills.
+
+Every frame shows, on the left, the silo to scale (walls at ``x = +-D/2``, the roof
+and the cable pivot O0 at the origin) with the cable, the hook, the body and both arms
+in the state of that instant; on the right, theta and psi against time with a cursor
+at that instant and the impacts marked as in :mod:`siro.presentation.timeplot`.
+
+One class, :class:`_Scene`, builds the figure and moves its artists to a state;
+:func:`animate` and :func:`still` both draw through it, so a still is exactly one
+frame of the animation. The animation blits: the static parts (silo, time histories,
+labels) are rendered once and only the moving artists are redrawn per frame, which
+is what keeps a 250-frame GIF to seconds rather than minutes.
+
+Geometry follows ``docs/model.md`` section 2: ``x`` right, ``y`` up, O0 at the origin,
+``O1 = l (sin theta, -cos theta)``, the body's down vector ``d = (sin psi, -cos psi)``,
+up ``u = -d`` and lateral ``e = (cos psi, sin psi)``; the hinges at ``O1 + a d +- b e``;
+arm 1 along ``cos(alpha1) u + sin(alpha1) e`` from the ``+b`` hinge, arm 2 along
+``cos(alpha2) u - sin(alpha2) e`` from the ``-b`` hinge, both of length ``L``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import pathlib
+import subprocess
+import tempfile
+from dataclasses import dataclass
+
+import matplotlib
+
+matplotlib.use("Agg")
+import numpy as np  # noqa: E402
+from matplotlib.artist import Artist  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+from PIL import Image  # noqa: E402
+
+from siro._files import atomic_path  # noqa: E402
+from siro.description import Robot  # noqa: E402
+from siro.presentation.timeplot import mark_impacts  # noqa: E402
+from siro.simulation.result import SimulationResult  # noqa: E402
+
+__all__ = ["EXTENSIONS", "animate", "frame_times", "robot_points", "still"]
+
+#: Output formats :func:`animate` writes, chosen by the path's extension.
+EXTENSIONS: tuple[str, ...] = (".gif", ".mp4")
+
+#: An arm within this many radians of a stop (or pressed beyond it) is drawn as resting on it.
+STOP_TOLERANCE = 1e-9
+
+# Figure size (in) and resolution (dots/in) of the animation: 960 x 540 px, a 16:9
+# frame whose sides are even, as the H.264 encoder's 4:2:0 chroma subsampling needs.
+_FIGURE_SIZE = (9.6, 5.4)
+_ANIMATION_DPI = 100
+# A still is for a report, where it is printed or zoomed: render it finer.
+_STILL_DPI = 150
+
+_ARM_COLOURS = {1: "tab:blue", 2: "tab:green"}
+_LOCKED_COLOUR = "tab:red"
+_BODY_COLOUR = "0.25"
+_WALL_COLOUR = "0.45"
+
+
+# ----------------------------------------------------------------------------
+# Geometry
+# ----------------------------------------------------------------------------
+
+
+def robot_points(robot: Robot, states: np.ndarray) -> dict[str, np.ndarray]:
+    """The points of the drawn robot for one state or many.
+
+    Parameters
+    ----------
+    robot : Robot
+        Supplies the cable length ``l``, the hinge depth ``a`` and offset ``b`` and the
+        arm length ``L`` (m).
+    states : ndarray, shape (..., 4) or (..., 8)
+        ``theta, psi, alpha1, alpha2`` (rad) first; any rates after them are ignored.
+
+    Returns
+    -------
+    dict of str to ndarray, each of shape (..., 2)
+        Positions (x, y) in m, origin at the cable pivot O0, ``y`` up: ``"hook"`` (O1),
+        ``"hinge_depth"`` (the point on the body axis at depth ``a``), ``"hinge1"`` and
+        ``"hinge2"`` (at ``+b`` and ``-b``), ``"tip1"`` and ``"tip2"`` (the arms' free ends).
+    """
+    states = np.asarray(states, dtype=float)
+    theta, psi, alpha1, alpha2 = (states[..., i, np.newaxis] for i in range(4))
+    length = robot.cable.length
+    a, b = robot.platform.hinge_depth, robot.platform.hinge_offset
+    arm = robot.arms.length
+    # Unit vectors of docs/model.md section 2, broadcast over any leading shape.
+    down = np.concatenate([np.sin(psi), -np.cos(psi)], axis=-1)
+    up = -down
+    lateral = np.concatenate([np.cos(psi), np.sin(psi)], axis=-1)
+    hook = length * np.concatenate([np.sin(theta), -np.cos(theta)], axis=-1)
+    axis_point = hook + a * down
+    hinge1 = axis_point + b * lateral
+    hinge2 = axis_point - b * lateral
+    tip1 = hinge1 + arm * (np.cos(alpha1) * up + np.sin(alpha1) * lateral)
+    tip2 = hinge2 + arm * (np.cos(alpha2) * up - np.sin(alpha2) * lateral)
+    return {"hook": hook, "hinge_depth": axis_point, "hinge1": hinge1, "hinge2": hinge2,
+            "tip1": tip1, "tip2": tip2}
+
+
+def _on_stop(robot: Robot, alpha: float) -> bool:
+    """Whether an arm at opening angle ``alpha`` (rad) rests on its fold or shoulder stop.
+
+    A compliant contact lets the arm press slightly past the stop, so "on" includes
+    beyond it, not only within :data:`STOP_TOLERANCE` of it.
+    """
+    return bool(alpha >= robot.arms.stop_angle - STOP_TOLERANCE
+                or alpha <= robot.arms.fold_angle + STOP_TOLERANCE)
+
+
+def frame_times(result: SimulationResult, fps: float = 25.0, speed: float = 1.0,
+                max_frames: int | None = None) -> np.ndarray:
+    """The simulated instants the frames of an animation show.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    fps : float
+        Playback frames per second of wall-clock time, 1/s.
+    speed : float
+        Simulated seconds shown per second of playback (0.5: slow motion at half speed).
+    max_frames : int, optional
+        At most this many frames; the animation then ends early, before the result does.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Times in s, from the result's first sample, every ``speed / fps`` s, up to its
+        last sample.
+    """
+    _check_rates(fps, speed, max_frames)
+    start, end = float(result.time[0]), float(result.time[-1])
+    step = speed / fps
+    # The small allowance keeps the last frame when (end - start) / step is an integer
+    # that floating point rounds a hair below.
+    count = int(math.floor((end - start) / step + 1e-9)) + 1
+    if max_frames is not None:
+        count = min(count, max_frames)
+    return start + step * np.arange(count)
+
+
+def _check_rates(fps: float, speed: float, max_frames: int | None) -> None:
+    if not (math.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps = {fps!r}: must be a positive number of frames per second")
+    if not (math.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed = {speed!r}: must be positive (1 = real time, 0.5 = half speed)")
+    if max_frames is not None and (int(max_frames) != max_frames or max_frames < 1):
+        raise ValueError(f"max_frames = {max_frames!r}: must be a whole number >= 1")
+
+
+def _interpolate(result: SimulationResult, times: np.ndarray) -> np.ndarray:
+    """The states (rad, rad/s) at ``times`` (s), linearly between samples, shape (m, 8).
+
+    Linear interpolation keeps an arm locked on a stop exactly on it (both neighbouring
+    samples hold the stop angle), so the lock colouring survives the resampling.
+    """
+    return np.column_stack([np.interp(times, result.time, column) for column in result.states.T])
+
+
+# ----------------------------------------------------------------------------
+# The frame
+# ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _SiloView:
+    """The window of the silo panel, m, fixed for a whole animation so it never jumps."""
+
+    diameter: float
+    reach: float
+    roof: float
+    xlim: tuple[float, float]
+    ylim: tuple[float, float]
+
+    @staticmethod
+    def fit(robot: Robot, sampled: dict[str, np.ndarray], diameter: float) -> _SiloView:
+        """The whole silo width, from above the roof to a little below the robot's lowest reach.
+
+        Parameters
+        ----------
+        robot : Robot
+        sampled : dict of str to ndarray
+            :func:`robot_points` of every sample, m.
+        diameter : float
+            Silo diameter, m.
+        """
+        # The lowest any point can reach: the cable, then the hinge (depth a, offset b),
+        # then a whole arm.
+        reach = (robot.cable.length + math.hypot(robot.platform.hinge_depth, robot.platform.hinge_offset)
+                 + robot.arms.length)
+        # The model has no walls, so the robot may swing wider than the silo: widen the
+        # view to the widest point ever drawn rather than clip it.
+        widest = max(diameter / 2.0, max(float(np.max(np.abs(points[..., 0]))) for points in sampled.values()))
+        margin = 0.06 * max(2.0 * widest, reach)
+        roof = 0.04 * reach
+        return _SiloView(diameter, reach, roof, (-widest - margin, widest + margin),
+                         (-reach - margin, roof + margin))
+
+    def panel_widths(self) -> tuple[float, float]:
+        """Relative widths of the silo and time-history panels, so the equal-aspect silo fills its height.
+
+        Returns
+        -------
+        tuple of float
+            Inches, roughly: the silo panel's width at the height it gets, and what is left.
+        """
+        # About an inch of the figure's height goes to the titles and the x label, and
+        # about 1.6 in of its width to the two y labels and tick labels.
+        height = _FIGURE_SIZE[1] - 1.0
+        aspect = (self.xlim[1] - self.xlim[0]) / (self.ylim[1] - self.ylim[0])
+        # A wide, shallow silo would crowd out the time history: give it half at most;
+        # a slender one still gets room for its labels.
+        silo = min(max(height * aspect, 1.8), 0.5 * (_FIGURE_SIZE[0] - 1.6))
+        return silo, _FIGURE_SIZE[0] - 1.6 - silo
+
+
+@dataclass
+class _Trace:
+    """Recent paths of the hook and the arm tips, from the result's samples."""
+
+    seconds: float
+    hook: np.ndarray
+    tip1: np.ndarray
+    tip2: np.ndarray
+
+
+class _Scene:
+    """The figure of one frame and the artists that move with the state.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    silo_diameter : float
+        Distance between the silo walls, m.
+    trace_seconds : float or None
+        Length of the trailing paths of the hook and the arm tips, s; None: no trail.
+    animated : bool
+        Mark the moving artists as animated, so that a full draw leaves them out and
+        they can be blitted over a cached background.
+    title_note : str
+        Appended to the title (the playback speed of an animation).
+    """
+
+    def __init__(self, result: SimulationResult, silo_diameter: float, trace_seconds: float | None,
+                 animated: bool, title_note: str = "") -> None:
+        if not (math.isfinite(silo_diameter) and silo_diameter > 0):
+            raise ValueError(f"silo_diameter = {silo_diameter!r}: must be a positive length in m")
+        if trace_seconds is not None and not (math.isfinite(trace_seconds) and trace_seconds >= 0):
+            raise ValueError(f"trace_seconds = {trace_seconds!r}: must be a duration >= 0 s or None")
+        self.result = result
+        robot = result.robot
+        self.robot = robot
+        # Every sample's points, once: they set the view (nothing drawn is ever clipped)
+        # and supply the trails.
+        self._sampled = robot_points(robot, result.states)
+        self._view = _SiloView.fit(robot, self._sampled, silo_diameter)
+        self.figure = Figure(figsize=_FIGURE_SIZE, dpi=_ANIMATION_DPI, layout="constrained")
+        FigureCanvasAgg(self.figure)
+        grid = self.figure.add_gridspec(1, 2, width_ratios=self._view.panel_widths())
+        self.silo = self.figure.add_subplot(grid[0, 0])
+        self.history = self.figure.add_subplot(grid[0, 1])
+        self._draw_silo()
+        self._draw_history()
+        self._trace = None
+        if trace_seconds is not None:
+            self._trace = _Trace(trace_seconds, self._sampled["hook"], self._sampled["tip1"],
+                                 self._sampled["tip2"])
+        self.moving = self._make_moving_artists()
+        for artist in self.moving:
+            artist.set_animated(animated)
+        initial = result.initial
+        self.figure.suptitle(
+            f"SIRO unfolding: {result.arms} arms, {result.model} model, {robot.contact.model} stops, "
+            f"$\\theta_0$ = {np.rad2deg(initial.theta):.2f} deg, "
+            f"$\\psi_0$ = {np.rad2deg(initial.psi):.2f} deg{title_note}",
+            fontsize=10,
+        )
+        self._decimals = 2
+
+    # -- static parts ---------------------------------------------------------
+
+    def _draw_silo(self) -> None:
+        axis = self.silo
+        view = self._view
+        half = view.diameter / 2.0
+        axis.add_patch(Rectangle((-half, 0.0), view.diameter, view.roof, facecolor="0.85",
+                                 edgecolor=_WALL_COLOUR, linewidth=1.0, hatch="///", zorder=1))
+        for x in (-half, half):
+            axis.plot([x, x], [0.0, view.ylim[0]], color=_WALL_COLOUR, linewidth=2.5, zorder=1, gid="wall")
+        axis.plot([0.0], [0.0], marker="v", color="black", markersize=6, zorder=6, gid="pivot")
+        axis.annotate("O$_0$", (0.0, 0.0), xytext=(6, -10), textcoords="offset points", fontsize=8)
+        axis.set_xlim(*view.xlim)
+        axis.set_ylim(*view.ylim)
+        axis.set_aspect("equal", adjustable="box")
+        axis.set_xlabel(f"x (m); silo diameter {view.diameter:g} m")
+        axis.set_ylabel("y (m)")
+        axis.tick_params(labelsize=8)
+
+    def _draw_history(self) -> None:
+        axis = self.history
+        result = self.result
+        axis.plot(result.time, np.rad2deg(result["theta"]), color="C0", label=r"$\theta$ (cable)")
+        axis.plot(result.time, np.rad2deg(result["psi"]), color="C1", label=r"$\psi$ (body)")
+        mark_impacts(axis, result)
+        if result.time[-1] > result.time[0]:
+            # A one-sample result has no span; matplotlib then picks a window around it.
+            axis.set_xlim(float(result.time[0]), float(result.time[-1]))
+        axis.set_xlabel("time (s)")
+        axis.set_ylabel("angle (deg)")
+        axis.set_title("impacts: shoulder (solid), body (dashed)", fontsize=9)
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="upper right", fontsize=8)
+        axis.tick_params(labelsize=8)
+
+    # -- moving parts ---------------------------------------------------------
+
+    def _make_moving_artists(self) -> list[Artist]:
+        silo, history = self.silo, self.history
+        empty: list[float] = []
+        self.cable = silo.plot(empty, empty, color="black", linewidth=1.0, zorder=2, gid="cable")[0]
+        self.body = silo.plot(empty, empty, color=_BODY_COLOUR, linewidth=4.0, solid_capstyle="butt",
+                              zorder=3, gid="body")[0]
+        self.crossbar = silo.plot(empty, empty, color=_BODY_COLOUR, linewidth=4.0, solid_capstyle="round",
+                                  zorder=3, gid="crossbar")[0]
+        self.arms = {
+            arm: silo.plot(empty, empty, color=_ARM_COLOURS[arm], linewidth=3.0, solid_capstyle="round",
+                           zorder=4, gid=f"arm{arm}")[0]
+            for arm in (1, 2)
+        }
+        self.hook = silo.plot(empty, empty, marker="o", color="black", markersize=4, linestyle="none",
+                              zorder=5, gid="hook")[0]
+        self.trails: dict[str, Line2D] = {}
+        if self._trace is not None:
+            colours = {"hook": "0.3", "tip1": _ARM_COLOURS[1], "tip2": _ARM_COLOURS[2]}
+            self.trails = {
+                name: silo.plot(empty, empty, color=colour, linewidth=0.8, alpha=0.6, zorder=2,
+                                gid=f"trace_{name}")[0]
+                for name, colour in colours.items()
+            }
+        # The clock is the silo panel's title: inside the panel it would cross the walls,
+        # the roof or, with a wide swing, the cable. A placeholder text lets the first
+        # full draw reserve its height.
+        self.clock = silo.set_title("t = 0.00 s", fontsize=10)
+        self.clock.set_gid("clock")
+        self.cursor = history.axvline(float(self.result.time[0]), color="black", linewidth=0.8, gid="cursor")
+        self.dots = history.plot(empty, empty, marker="o", markersize=4, linestyle="none", color="black",
+                                 zorder=5, gid="now")[0]
+        return [*self.trails.values(), self.cable, self.body, self.crossbar, *self.arms.values(), self.hook,
+                self.clock, self.cursor, self.dots]
+
+    def set_time_resolution(self, step: float) -> None:
+        """Print the clock to enough decimals that successive frames ``step`` s apart differ."""
+        self._decimals = max(2, int(math.ceil(-math.log10(step) - 1e-12)))
+
+    def update(self, time: float, state: np.ndarray) -> list[Artist]:
+        """Move every moving artist to ``state`` at ``time``.
+
+        Parameters
+        ----------
+        time : float
+            s.
+        state : ndarray, shape (8,) or (4,)
+            ``theta, psi, alpha1, alpha2`` (rad), rates optional.
+
+        Returns
+        -------
+        list of Artist
+            The artists that changed, to be redrawn.
+        """
+        points = robot_points(self.robot, state[:4])
+        hook = points["hook"]
+        self.cable.set_data([0.0, hook[0]], [0.0, hook[1]])
+        self.hook.set_data([hook[0]], [hook[1]])
+        self.body.set_data([hook[0], points["hinge_depth"][0]], [hook[1], points["hinge_depth"][1]])
+        self.crossbar.set_data([points["hinge2"][0], points["hinge1"][0]],
+                               [points["hinge2"][1], points["hinge1"][1]])
+        for arm in (1, 2):
+            hinge, tip = points[f"hinge{arm}"], points[f"tip{arm}"]
+            self.arms[arm].set_data([hinge[0], tip[0]], [hinge[1], tip[1]])
+            locked = _on_stop(self.robot, float(state[1 + arm]))
+            self.arms[arm].set_color(_LOCKED_COLOUR if locked else _ARM_COLOURS[arm])
+        if self._trace is not None:
+            # The samples inside the trailing window, then the exact present point, so
+            # the trail ends where the robot is even between samples.
+            first = np.searchsorted(self.result.time, time - self._trace.seconds, side="left")
+            last = np.searchsorted(self.result.time, time, side="right")
+            for name, line in self.trails.items():
+                path = np.vstack([getattr(self._trace, name)[first:last], points[name]])
+                line.set_data(path[:, 0], path[:, 1])
+        self.clock.set_text(f"t = {time:.{self._decimals}f} s")
+        self.cursor.set_xdata([time, time])
+        self.dots.set_data([time, time], np.rad2deg([state[0], state[1]]))
+        return self.moving
+
+
+# ----------------------------------------------------------------------------
+# Writers
+# ----------------------------------------------------------------------------
+
+
+class _GifSink:
+    """Collects frames and writes them as a looping GIF with Pillow."""
+
+    def __init__(self, path: pathlib.Path, fps: float) -> None:
+        self.path = path
+        self.fps = fps
+        self.frames: list[Image.Image] = []
+
+    def add(self, rgba: np.ndarray) -> None:
+        # Quantise now, one adaptive palette per frame: a palette fixed from the first
+        # frame would lose colours that appear only later (a red locked arm), and a
+        # paletted frame keeps a quarter of the memory of an RGBA one until the save.
+        # Fast octree rather than median cut: about 4 ms a frame instead of 30, and the
+        # flat colours of a line drawing lose nothing by it.
+        image = Image.fromarray(rgba[..., :3])
+        self.frames.append(image.quantize(colors=256, method=Image.Quantize.FASTOCTREE,
+                                          dither=Image.Dither.NONE))
+
+    def close(self) -> None:
+        first, *rest = self.frames
+        # GIF delays are whole centiseconds; Pillow rounds the millisecond value.
+        first.save(self.path, format="GIF", save_all=True, append_images=rest,
+                   duration=1000.0 / self.fps, loop=0)
+
+    def abort(self) -> None:
+        self.frames.clear()
+
+
+class _Mp4Sink:
+    """Streams frames to ffmpeg (H.264 in MP4) as raw RGBA through a pipe."""
+
+    def __init__(self, path: pathlib.Path, fps: float, size: tuple[int, int]) -> None:
+        ffmpeg = _ffmpeg_executable()
+        width, height = size
+        # ffmpeg's messages go to a file, not a pipe: a pipe nobody reads while we feed
+        # frames could fill and stall both processes.
+        self._log = tempfile.TemporaryFile()
+        command = [
+            ffmpeg, "-y", "-loglevel", "error", "-nostats",
+            "-f", "rawvideo", "-pix_fmt", "rgba", "-s", f"{width}x{height}", "-r", f"{fps:g}", "-i", "-",
+            # 4:2:0 needs even sides; pad by a pixel rather than fail on odd ones.
+            "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+            "-c:v", "libx264", "-pix_fmt", "yuv420p", "-preset", "medium", "-crf", "23",
+            "-movflags", "+faststart",
+            # The temporary file ends in .tmp: name the container, ffmpeg cannot guess it.
+            "-f", "mp4", str(path),
+        ]
+        self._process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                         stderr=self._log)
+
+    def add(self, rgba: np.ndarray) -> None:
+        try:
+            self._process.stdin.write(np.ascontiguousarray(rgba).tobytes())
+        except BrokenPipeError:
+            self._fail()
+
+    def close(self) -> None:
+        try:
+            self._process.stdin.close()
+        except BrokenPipeError:
+            # ffmpeg has already exited; its status and log say why.
+            pass
+        if self._process.wait() != 0:
+            self._fail()
+        self._log.close()
+
+    def abort(self) -> None:
+        if self._process.poll() is None:
+            self._process.kill()
+        self._process.wait()
+        self._log.close()
+
+    def _fail(self) -> None:
+        self._process.wait()
+        self._log.seek(0)
+        message = self._log.read().decode(errors="replace").strip().splitlines()
+        self._log.close()
+        raise RuntimeError(f"ffmpeg failed to write the MP4: {message[-1] if message else 'no message'}")
+
+
+def _ffmpeg_executable() -> str:
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise RuntimeError('writing .mp4 needs ffmpeg: pip install "siro[video]" (imageio-ffmpeg), '
+                           "or write a .gif") from None
+    return imageio_ffmpeg.get_ffmpeg_exe()
+
+
+# ----------------------------------------------------------------------------
+# The public functions
+# ----------------------------------------------------------------------------
+
+
+def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter: float = 4.0,
+            fps: float = 25.0, speed: float = 1.0, max_frames: int | None = None,
+            trace_seconds: float | None = None) -> pathlib.Path:
+    """Write an animation of the robot swinging in its silo, beside its time histories.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        From :func:`siro.simulation.simulate` or :func:`siro.simulation.read_result`.
+    path : path-like
+        ``.gif`` (Pillow, always available) or ``.mp4`` (H.264 through the ffmpeg of
+        the ``imageio-ffmpeg`` package, ``pip install "siro[video]"``). Written
+        atomically: a reader never sees a half-written file.
+    silo_diameter : float
+        Distance between the silo walls, m; the robot hangs on the silo's axis.
+    fps : float
+        Playback frames per second, 1/s. A GIF stores delays in whole hundredths of a
+        second and many viewers slow down delays under 0.02 s, so keep a GIF's fps at
+        50 or below, ideally a divisor of 100.
+    speed : float
+        Simulated seconds per second of playback: frames are taken every
+        ``speed / fps`` simulated seconds, interpolating the states (1: real time,
+        0.5: slow motion at half speed).
+    max_frames : int, optional
+        At most this many frames (a quick preview); the animation then ends early.
+    trace_seconds : float, optional
+        Draw the paths of the hook and the arm tips over this many past simulated
+        seconds, s.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    ValueError
+        If the extension is not one of :data:`EXTENSIONS`, or a number is out of range;
+        nothing is written.
+    RuntimeError
+        If an MP4 is asked for and ``imageio-ffmpeg`` is not installed, or ffmpeg fails.
+    """
+    path = pathlib.Path(path)
+    suffix = path.suffix.lower()
+    # Refuse before any work, so that a mistyped name costs nothing and writes nothing.
+    if suffix not in EXTENSIONS:
+        raise ValueError(f"path = {str(path)!r}: the extension must be one of {', '.join(EXTENSIONS)}")
+    if suffix == ".mp4":
+        _ffmpeg_executable()
+    times = frame_times(result, fps, speed, max_frames)
+    states = _interpolate(result, times)
+    note = "" if speed == 1 else f", played at {speed:g}x"
+    scene = _Scene(result, silo_diameter, trace_seconds, animated=True, title_note=note)
+    scene.set_time_resolution(speed / fps)
+    canvas = scene.figure.canvas
+    # One full draw lays the figure out and renders everything static; the animated
+    # artists are left out of it, and each frame pastes this background back and draws
+    # only them on top.
+    canvas.draw()
+    background = canvas.copy_from_bbox(scene.figure.bbox)
+    with atomic_path(path) as temporary:
+        sink: _GifSink | _Mp4Sink
+        if suffix == ".gif":
+            sink = _GifSink(temporary, fps)
+        else:
+            sink = _Mp4Sink(temporary, fps, canvas.get_width_height())
+        try:
+            for time, state in zip(times, states):
+                canvas.restore_region(background)
+                for artist in scene.update(float(time), state):
+                    scene.figure.draw_artist(artist)
+                sink.add(np.asarray(canvas.buffer_rgba()))
+            sink.close()
+        except BaseException:
+            sink.abort()
+            raise
+    return path
+
+
+def still(result: SimulationResult, path: str | os.PathLike | None, *, time: float,
+          silo_diameter: float = 4.0, trace_seconds: float | None = None) -> Figure:
+    """One frame of :func:`animate`, at a chosen instant, for a report.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    path : path-like or None
+        If given, the frame is written there as PNG (atomically).
+    time : float
+        The instant shown, s, within the result's time span; the state is interpolated
+        between samples.
+    silo_diameter : float
+        Distance between the silo walls, m.
+    trace_seconds : float, optional
+        Paths of the hook and the arm tips over this many past seconds, s.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The frame (not registered with pyplot, so it needs no closing).
+
+    Raises
+    ------
+    ValueError
+        If ``time`` lies outside the result or a length is out of range.
+    """
+    start, end = float(result.time[0]), float(result.time[-1])
+    if not (start <= time <= end):
+        raise ValueError(f"time = {time!r} s: outside the result, which spans {start:g} to {end:g} s")
+    scene = _Scene(result, silo_diameter, trace_seconds, animated=False)
+    state = _interpolate(result, np.array([float(time)]))[0]
+    scene.update(float(time), state)
+    if path is not None:
+        with atomic_path(path) as temporary:
+            scene.figure.savefig(temporary, dpi=_STILL_DPI, format="png")
+    return scene.figure
