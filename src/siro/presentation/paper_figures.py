@@ -204,14 +204,13 @@ def modes_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     figure, axes = plt.subplots(1, 3, figsize=(16, 4.5), constrained_layout=True)
     alpha = along.alpha / DEG
     for mode in along.mode.values:
-        axes[0].plot(alpha, along.frequency.sel(mode=mode), label=f"mode {mode}")
-        axes[1].plot(alpha, along.shape_psi.sel(mode=mode) / along.shape_theta.sel(mode=mode),
-                     label=f"mode {mode}")
+        name = f"mode {mode}: {along.label.sel(mode=mode).values[-1]}"
+        axes[0].plot(alpha, along.frequency.sel(mode=mode), label=name)
+        axes[1].plot(alpha, along.shape_psi.sel(mode=mode) / along.shape_theta.sel(mode=mode), label=name)
         axes[2].plot(against.cable_length, against.frequency.sel(mode=mode), label=f"mode {mode}")
     twin = axes[0].twinx()
-    twin.plot(alpha, along.r, color="tab:gray", linestyle=":", label="r(alpha)")
-    twin.axhline(0.0, color="tab:gray", linewidth=0.6)
-    twin.set_ylabel("hook to centre of mass r (m)", color="tab:gray")
+    twin.plot(alpha, along.r, color="tab:gray", linestyle=":")
+    twin.set_ylabel("dotted: hook to centre of mass r (m)", color="tab:gray")
     crossing = mass_properties.sign_change_angle(study.robot)
     if crossing is not None:
         axes[0].axvline(crossing / DEG, color="tab:red", linestyle="--", label="r changes sign")
@@ -228,7 +227,9 @@ def modes_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axis.grid(alpha=0.3)
         axis.legend(fontsize=8)
     figure.suptitle("Linear modes of the fixed-arm double pendulum about the hanging equilibrium", fontsize=11)
-    data = xr.merge([along, against], compat="override")
+    length = against.reset_coords()
+    length = length.rename({name: f"length_{name}" for name in length.data_vars})
+    data = xr.merge([along, length], compat="override", combine_attrs="drop_conflicts")
     return _save(figure, data, folder, "modes", "Natural frequencies and mode shapes against the opening angle "
                  "and against the cable length.")
 

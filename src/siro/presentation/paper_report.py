@@ -192,6 +192,9 @@ def write_report(study: PaperStudy, out: str | os.PathLike, *, elapsed: float = 
     out = pathlib.Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = pathlib.Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    staging.chmod(0o777 & ~umask)  # mkdtemp's folder is private; the report is not
     try:
         if progress is not None:
             progress("animation")
