@@ -275,3 +275,12 @@ def test_bad_full_state_is_named():
         simulate(default_robot(), state0=np.zeros(7))
     with pytest.raises(ValueError, match="state0 alpha1"):
         simulate(default_robot(), state0=np.array([0, 0, 3.0, 0.1, 0, 0, 0, 0]))
+
+
+def test_arms_on_opposite_stops_do_not_release_each_other_forever():
+    """A violent swing pins one arm on the body and the other on its shoulder; it must settle."""
+    result = simulate(default_robot(), theta0=90 * DEG, psi0=170 * DEG, duration=5.0)
+    assert len(result.events) < 200
+    arms = result.robot.arms
+    for name in ("alpha1", "alpha2"):
+        assert arms.fold_angle - 1e-12 <= result[name].min() and result[name].max() <= arms.stop_angle + 1e-12

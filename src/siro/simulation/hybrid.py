@@ -343,7 +343,9 @@ def _rigid_impact(y, arm, stop_side, model, arm_mode, p, basis, stops, contact, 
     energy_before = total_energy(model, y[:4], y[4:], p)
     e = contact[RESTITUTION_COEF]
     locked_now = phase.copy()
-    for _ in range(2):
+    held = phase.copy()
+    held_after = y
+    for attempt in range(2):
         columns = np.empty(2, dtype=np.int64)
         targets = np.empty(2)
         n = 0
@@ -365,6 +367,15 @@ def _rigid_impact(y, arm, stop_side, model, arm_mode, p, basis, stops, contact, 
                 for row in range(4):
                     if basis[row, columns[a]] != 0.0:
                         after[4 + row] = 0.0
+        if attempt == 1:
+            # A release that leaves the arm slower than the lock velocity is round-off in the
+            # impulsive reaction, not a real release: keep the arm locked (this is what stops
+            # two arms on opposite stops from releasing each other in turn forever).
+            for a in range(n_arms):
+                if held[a] != FREE and locked_now[a] == FREE and abs(after[6 + a]) < contact[LOCK_VELOCITY]:
+                    locked_now[:] = held
+                    after = held_after
+            break
         released = False
         n = 0
         for a in range(n_arms):
@@ -378,6 +389,7 @@ def _rigid_impact(y, arm, stop_side, model, arm_mode, p, basis, stops, contact, 
                 n += 1
         if not released:
             break
+        held_after = after
     hit_arm = BOTH_ARMS if symmetric or (hitting[0] and hitting[1]) else arm
     lost = energy_before - total_energy(model, after[:4], after[4:], p)
     count = _record(records, count, t, STOP_HIT, hit_arm, stop_side, before, after, lost)
