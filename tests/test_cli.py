@@ -121,3 +121,36 @@ def test_bad_output_extension(tmp_path):
     result = run("simulate", "--theta0", "1", "--psi0", "0", "--out", str(tmp_path / "run.xlsx"))
     assert result.exit_code == 2 and "extension" in result.output
     assert list(tmp_path.iterdir()) == []
+
+
+def test_paper_quick_writes_a_self_contained_report(tmp_path):
+    import re
+
+    out = tmp_path / "report"
+    result = run("paper", "--out", str(out), "--quick", "--workers", "1")
+    assert result.exit_code == 0, result.output
+    page = (out / "report.html").read_text()
+    assert not re.search(r'(src|href)="(?!data:)', page)
+    assert page.count("data:image/png;base64,") == 10 and "data:image/gif;base64," in page
+    markdown = (out / "report.md").read_text()
+    for title in ("Figures 4-7", "claims", "Errata", "Sensitivity", "Modes", "Damping", "avoid"):
+        assert title in markdown
+    assert len(list((out / "figures").glob("*.png"))) == 10
+    assert len(list((out / "data").glob("*.nc"))) == 10
+    assert [p.name for p in tmp_path.iterdir()] == ["report"]
+
+
+def test_paper_bad_option_writes_nothing(tmp_path):
+    result = run("paper", "--out", str(tmp_path / "report"), "--tilt-limit", "0")
+    assert result.exit_code == 2 and "tilt_limit = 0.0" in result.output
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_animate_writes_a_gif(tmp_path):
+    out = tmp_path / "run.csv"
+    run("simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "0.5", "--out", str(out))
+    result = run("animate", str(out), "--out", str(tmp_path / "run.gif"), "--fps", "10")
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "run.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
+    bad = run("animate", str(out), "--out", str(tmp_path / "run.avi"))
+    assert bad.exit_code == 2 and not (tmp_path / "run.avi").exists()

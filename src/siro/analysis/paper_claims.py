@@ -143,15 +143,33 @@ def chaos(study: PaperStudy) -> ClaimCheck:
         "attenuates, no damping (last/first amplitude)": final_undamped < 0.7,
         "attenuates, damping preset": final_damped < 0.7,
     }
+    largest = float(exponents.exponent.max())
+    clear = int(positive.sum())
+    runs = [study.runs[Case(theta0, "independent", "rigid")] for theta0 in FIGURE_THETA0]
+    settled = all(_stays_locked(run) for run in runs)
+    locked_by = max(max(e.time for e in run.events if e.kind == "lock") for run in runs)
+    after_opening = (
+        f"In the figure runs both arms lock on their shoulders by t = {locked_by:.2f} s and stay there, so after "
+        "the opening the robot is a double pendulum at moderate amplitude, whose motion is quasi-periodic unless "
+        "the exponent says otherwise (the Poincare sections show which)." if settled else
+        "In the figure runs an arm leaves its shoulder again after the opening, so the motion stays hybrid."
+    )
     reason = (
         "Largest Lyapunov exponent from the divergence of nearby trajectories (independent arms, rigid stops; "
-        "see the sensitivity section for the method and its spread). Without losses the motion after the arms "
-        "lock is a conservative double pendulum: it cannot attenuate, so the paper's ADAMS model must have had "
-        "damping; the damping preset (an estimate) reproduces an attenuation over several periods."
+        f"method and spread in the sensitivity section): at most {largest:.3f} 1/s over theta0 = 0-6 deg, and "
+        f"{clear} of {exponents.theta0.size} points are clearly positive (above 0.01 1/s and twice their "
+        f"spread). {after_opening} Without losses the swing cannot attenuate, so the paper's ADAMS model must "
+        "have had damping; the damping preset (an estimate) reproduces an attenuation over several periods."
     )
     return ClaimCheck("Beyond about theta0 = 3 deg the swinging is chaotic but stable, and attenuates after "
                       "several periods.", "exponent > 0 beyond 2 spreads above 3 deg and not below; |psi| "
                       "bounded; last-5 s amplitude below 0.7 of the first-5 s one", values, agrees, reason)
+
+
+def _stays_locked(result) -> bool:
+    """Whether both arms end locked on their shoulders with no release after their last lock."""
+    last = {arm: [e for e in result.events if e.involves(arm)][-1:] for arm in (1, 2)}
+    return all(events and events[0].kind == "lock" and events[0].stop == "shoulder" for events in last.values())
 
 
 def attenuation_ratio(result) -> float:
@@ -184,10 +202,13 @@ def psi_rate_jump(study: PaperStudy) -> ClaimCheck:
         run = study.runs[Case(theta0, arms, contact)]
         metrics = study.run_metrics[Case(theta0, arms, contact)]
         before, after = abs(metrics.psi_dot_before_impact), abs(metrics.psi_dot_after_impact)
-        opening = run.time < run.opening_times()[1]
-        during = np.abs(run["psi_dot"][opening]).max() if opening.any() else math.nan
-        ratio = after / before if before > 0 else math.inf
-        values[_name(arms, contact)] = f"x{ratio:.1f} (|psi_dot| <= {during / DEG:.1f} deg/s during opening)"
+        first_hit = min(metrics.opening_time_arm1, metrics.opening_time_arm2)
+        during = float(np.abs(run["psi_dot"][run.time < first_hit]).max())
+        # the rate just before the impact can pass near zero, so the robust reference is the
+        # largest rate during the opening
+        ratio = after / during
+        values[_name(arms, contact)] = (f"x{ratio:.1f} of the largest |psi_dot| during the opening "
+                                        f"({during / DEG:.1f} deg/s); x{after / before:.1f} across the impact")
         agrees[_name(arms, contact)] = bool(5.0 <= ratio <= 20.0)
     reason = (
         "A single arm stopping on its shoulder transfers its angular momentum about the hook to the body: with "
@@ -195,8 +216,8 @@ def psi_rate_jump(study: PaperStudy) -> ClaimCheck:
         "coupled arms the two impulses cancel in psi and the rate does not jump."
     )
     return ClaimCheck("psi_dot is almost constant during the opening and about 10x larger right after the "
-                      "collision (Fig 7).", "|psi_dot| after / before the first shoulder impact in 5-20 "
-                      "(theta0 = 2.5 deg)", values, agrees, reason)
+                      "collision (Fig 7).", "|psi_dot| right after the first shoulder impact over the largest "
+                      "|psi_dot| during the opening in 5-20 (theta0 = 2.5 deg)", values, agrees, reason)
 
 
 def check_claims(study: PaperStudy) -> list[ClaimCheck]:

@@ -39,11 +39,13 @@ class StudySettings:
     psi0_values: np.ndarray = field(default_factory=lambda: np.linspace(-10.0, 10.0, 41) * DEG)
     duration: float = 20.0
     figure_duration: float = 10.0
-    lyapunov_theta0: np.ndarray = field(default_factory=lambda: np.linspace(0.25, 6.0, 24) * DEG)
-    lyapunov_duration: float = 40.0
+    lyapunov_theta0: np.ndarray = field(default_factory=lambda: np.linspace(0.0, 6.0, 61) * DEG)
+    lyapunov_duration: float = 60.0
+    lyapunov_interval: float = 0.5
+    lyapunov_perturbation: float = 1e-8
     poincare_theta0: tuple[float, ...] = (0.4 * DEG, 2.5 * DEG, 4.0 * DEG, 6.0 * DEG)
-    poincare_duration: float = 200.0
-    map_points: int = 25
+    poincare_duration: float = 300.0
+    map_points: int = 41
     tilt_limit: float = 5.0 * DEG
     damping_ratio: float = 0.02
     damped_duration: float = 60.0
@@ -55,6 +57,7 @@ def quick_settings() -> StudySettings:
     return StudySettings(
         theta0_values=np.linspace(0.0, 6.0, 13) * DEG, psi0_values=np.linspace(-10.0, 10.0, 5) * DEG,
         duration=10.0, figure_duration=6.0, lyapunov_theta0=np.array([1.0, 4.0]) * DEG, lyapunov_duration=10.0,
+        lyapunov_interval=1.0,
         poincare_theta0=(2.5 * DEG, 4.0 * DEG), poincare_duration=30.0, map_points=5, damped_duration=20.0,
     )
 
@@ -140,9 +143,24 @@ def _case_run(robot: Robot, duration: float, case: Case) -> SimulationResult:
                     duration=duration, sample_rate=500.0)
 
 
-def _lyapunov_point(robot: Robot, duration: float, theta0: float) -> dict[str, float]:
-    estimate = lyapunov.swing_lyapunov(robot, theta0=theta0, duration=duration)
+def _lyapunov_point(robot: Robot, settings: StudySettings, theta0: float) -> dict[str, float]:
+    estimate = lyapunov.swing_lyapunov(robot, theta0=theta0, duration=settings.lyapunov_duration,
+                                       interval=settings.lyapunov_interval,
+                                       perturbation=settings.lyapunov_perturbation)
     return {"exponent": estimate.exponent, "spread": estimate.spread}
+
+
+def lyapunov_method(settings: StudySettings) -> str:
+    """How the exponents of the study are estimated, in one paragraph."""
+    return (
+        "Benettin's method: a reference run and a perturbed run start "
+        f"{settings.lyapunov_perturbation:g} apart; their separation is measured in (theta, psi, "
+        "theta_dot/w, psi_dot/w) with w = sqrt(g/l), and the perturbed run is pulled back to that distance "
+        f"every {settings.lyapunov_interval:g} s over {settings.lyapunov_duration:g} s, opening included; the "
+        "exponent is the mean log-stretch per second. The perturbed run's arms are kept equal to the "
+        "reference's so that both stay in the same hybrid phase. The spread is the batch-means standard error "
+        "over the second half. Impacts make the flow non-smooth, so this is a finite-time estimate."
+    )
 
 
 def run_study(robot: Robot, settings: StudySettings = StudySettings(), *,
@@ -182,7 +200,7 @@ def run_study(robot: Robot, settings: StudySettings = StudySettings(), *,
         dim=xr.DataArray(list(arms_modes), dims="arms", name="arms"),
     )
 
-    exponents = map_parallel(functools.partial(_lyapunov_point, robot, settings.lyapunov_duration),
+    exponents = map_parallel(functools.partial(_lyapunov_point, robot, settings),
                              list(settings.lyapunov_theta0), workers=workers, progress=stage("Lyapunov exponents"))
     lyapunov_data = xr.Dataset(
         {
@@ -191,7 +209,7 @@ def run_study(robot: Robot, settings: StudySettings = StudySettings(), *,
         },
         coords={"theta0": ("theta0", settings.lyapunov_theta0, {"units": "rad"})},
     )
-    lyapunov_data.attrs["method"] = lyapunov.swing_lyapunov.__doc__.strip().splitlines()[0]
+    lyapunov_data.attrs["method"] = lyapunov_method(settings)
 
     long_runs = map_parallel(
         functools.partial(_case_run, robot, settings.poincare_duration),

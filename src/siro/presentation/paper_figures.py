@@ -176,8 +176,7 @@ def lyapunov_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
                    "bars: spread over the last half of the estimate", fontsize=10)
     axis.grid(alpha=0.3)
     axis.legend(fontsize=8)
-    return _save(figure, data, folder, "lyapunov", "Largest Lyapunov exponent against theta0. "
-                 + str(data.attrs.get("method", "")))
+    return _save(figure, data, folder, "lyapunov", "Largest Lyapunov exponent against theta0, with its spread.")
 
 
 def poincare_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:

@@ -33,8 +33,11 @@ def _deg(value: float, digits: int = 1) -> str:
 def _run_table(study: PaperStudy) -> Table:
     rows = []
     for case, metrics in study.run_metrics.items():
+        def opening(value: float) -> str:
+            return "fixed" if case.arms == "fixed" else "never" if math.isnan(value) else f"{value:.3f}"
+
         rows.append((
-            case.label, f"{metrics.opening_time_arm1:.3f}", f"{metrics.opening_time_arm2:.3f}",
+            case.label, opening(metrics.opening_time_arm1), opening(metrics.opening_time_arm2),
             _deg(metrics.peak_psi_after_opening), _deg(metrics.peak_theta_after_opening),
             _deg(metrics.psi_dot_before_impact, 2), _deg(metrics.psi_dot_after_impact, 2),
             f"{metrics.energy_lost:.1f}",
@@ -163,8 +166,7 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
         _errata_section(study, figures["paper_model_comparison"]),
         Section("Sensitivity to the initial swing", (
             figures["theta_sensitivity"],
-            Paragraph("Largest Lyapunov exponent: " + str(study.lyapunov.attrs.get("method", "")) + " "
-                      + _first_chaotic(study)),
+            Paragraph(str(study.lyapunov.attrs.get("method", "")) + " " + _first_chaotic(study)),
             figures["lyapunov_figure"], figures["poincare_figure"])),
         Section("Modes along the opening", (Paragraph(r_text), figures["modes_figure"])),
         Section("Damping", (
