@@ -172,8 +172,7 @@ def lyapunov_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     axis.axvline(3.0, color="tab:red", linestyle="--", linewidth=0.8, label="paper: chaotic beyond about 3 deg")
     axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
     axis.set_ylabel("largest Lyapunov exponent (1/s)")
-    axis.set_title("Largest Lyapunov exponent of the whole motion (independent arms, rigid stops); "
-                   "bars: spread over the last half of the estimate", fontsize=10)
+    axis.set_title("Largest Lyapunov exponent, independent arms, rigid stops (bars: spread)", fontsize=10)
     axis.grid(alpha=0.3)
     axis.legend(fontsize=8)
     return _save(figure, data, folder, "lyapunov", "Largest Lyapunov exponent against theta0, with its spread.")
