@@ -10,7 +10,8 @@ import sys
 import siro
 
 PACKAGE = pathlib.Path(siro.__file__).parent
-LAYERS = ["_files", "description", "model", "simulation", "analysis", "presentation", "cli"]
+LAYERS = ["_files", "description", "model", "simulation", "engines", "analysis", "operation", "presentation",
+          "commands", "cli"]
 
 
 def _layer(module: str) -> int:
@@ -51,3 +52,16 @@ def test_only_the_derivation_imports_sympy():
     for path in PACKAGE.rglob("*.py"):
         if path.name != "derivation.py":
             assert "import sympy" not in path.read_text(), path
+
+
+def test_only_the_mujoco_engine_imports_mujoco():
+    engine = PACKAGE / "engines" / "mujoco"
+    for path in PACKAGE.rglob("*.py"):
+        if engine not in path.parents:
+            assert "import mujoco" not in path.read_text(), path
+
+
+def test_only_presentation_imports_matplotlib():
+    for path in PACKAGE.rglob("*.py"):
+        if "presentation" not in path.parts:
+            assert "import matplotlib" not in path.read_text(), path
