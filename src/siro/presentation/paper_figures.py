@@ -220,7 +220,7 @@ def modes_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     axes[1].set_title("mode shapes along the opening", fontsize=10)
     axes[2].set_xlabel("cable length (m)")
     axes[2].set_ylabel("natural frequency (Hz)")
-    axes[2].set_title(f"frequencies against cable length (arms open)", fontsize=10)
+    axes[2].set_title("frequencies against cable length (arms open)", fontsize=10)
     for axis in axes:
         axis.grid(alpha=0.3)
         axis.legend(fontsize=8)

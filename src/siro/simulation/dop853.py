@@ -16,7 +16,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from siro.simulation.dop853_tableau import A, B, C, D, E3, E5, N_STAGES, N_STAGES_EXTENDED
+from siro.simulation.dop853_tableau import A, B, D, E3, E5, N_STAGES, N_STAGES_EXTENDED
 
 SAFETY = 0.9
 MIN_FACTOR = 0.2

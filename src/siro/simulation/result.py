@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 import pathlib
 from dataclasses import dataclass, field
@@ -311,7 +310,3 @@ def read_result(path: str | os.PathLike) -> SimulationResult:
         sample_rate=document["sample_rate"], duration=document["duration"],
     )
 
-
-def finite_or_none(value: float | None) -> float | None:
-    """JSON-safe float."""
-    return None if value is None or not math.isfinite(value) else value
