@@ -1,0 +1,1 @@
+"""Command groups registered on the ``siro`` typer app by :mod:`siro.cli`."""

@@ -1,0 +1,14 @@
+"""The 3-D MuJoCo model of SIRO (the paper's ADAMS analogue), built from the same description.
+
+The only package of siro that imports mujoco. :func:`simulate_mujoco` runs the
+planar-equivalent model (``body = None``) or the full robot and maps the state back to
+the planar angles; :func:`write_run` writes the planar table and ``FILE.3d.nc``;
+:mod:`siro.engines.mujoco.render` draws ``FILE.3d.nc`` offscreen. See ``docs/3d.md``.
+"""
+
+from siro.engines.mujoco.files import read_state3d, state3d_path, write_run
+from siro.engines.mujoco.model import MujocoSettings, build_spec
+from siro.engines.mujoco.run import MujocoRun, Result3D, simulate_mujoco
+
+__all__ = ["MujocoRun", "MujocoSettings", "Result3D", "build_spec", "read_state3d", "simulate_mujoco",
+           "state3d_path", "write_run"]
