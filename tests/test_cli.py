@@ -154,3 +154,39 @@ def test_animate_writes_a_gif(tmp_path):
     assert (tmp_path / "run.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
     bad = run("animate", str(out), "--out", str(tmp_path / "run.avi"))
     assert bad.exit_code == 2 and not (tmp_path / "run.avi").exists()
+
+
+def test_simulate_with_the_mujoco_planar_equivalent_engine(tmp_path):
+    out = tmp_path / "mj.csv"
+    result = run("simulate", "--engine", "mujoco-planar", "--theta0", "2.5", "--psi0", "0", "--duration", "2",
+                 "--sample-rate", "100", "--out", str(out))
+    assert result.exit_code == 0, result.output
+    assert out.read_text().splitlines()[0] == "t,theta,psi,alpha1,alpha2,theta_dot,psi_dot,alpha1_dot,alpha2_dot,energy"
+    assert (tmp_path / "mj.3d.nc").exists() and (tmp_path / "mj.events.json").exists()
+    from siro.simulation import read_result
+
+    back = read_result(out)
+    assert back.model == "mujoco" and back.time.size == 201
+    planar = run("simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "2", "--sample-rate", "100",
+                 "--out", str(tmp_path / "planar.csv"))
+    assert planar.exit_code == 0
+    reference = read_result(tmp_path / "planar.csv")
+    # the planar-equivalent MuJoCo model reproduces the planar engine (docs/3d.md reports the tolerance)
+    assert np.abs(back["psi"] - reference["psi"]).max() < np.deg2rad(0.05)
+
+
+def test_mujoco_engine_rejects_options_it_does_not_model(tmp_path):
+    result = run("simulate", "--engine", "mujoco", "--arms", "symmetric", "--theta0", "1", "--psi0", "0",
+                 "--out", str(tmp_path / "x.csv"))
+    assert result.exit_code == 2 and "engine = 'mujoco'" in result.output
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_render_a_still(tmp_path, monkeypatch):
+    monkeypatch.setenv("MUJOCO_GL", "egl")
+    out = tmp_path / "mj.csv"
+    assert run("simulate", "--engine", "mujoco", "--theta0", "2.5", "--psi0", "0", "--duration", "0.5",
+               "--sample-rate", "50", "--out", str(out)).exit_code == 0
+    result = run("render", str(tmp_path / "mj.3d.nc"), "--out", str(tmp_path / "still.png"))
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "still.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -17,6 +17,9 @@ from typing import Annotated, Optional
 
 import typer
 
+from siro.commands import fail
+from siro.commands import mujoco as mujoco_commands
+
 app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
@@ -41,9 +44,10 @@ class ModelChoice(str, Enum):
     paper = "paper"
 
 
-def _fail(message: str, code: int = 2) -> None:
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code)
+class Engine(str, Enum):
+    planar = "planar"
+    mujoco = "mujoco"
+    mujoco_planar = "mujoco-planar"
 
 
 def _load(robot_path: pathlib.Path | None):
@@ -52,7 +56,7 @@ def _load(robot_path: pathlib.Path | None):
     try:
         return load_robot(robot_path)
     except DescriptionError as error:
-        _fail(str(error))
+        fail(str(error))
 
 
 @app.command()
@@ -67,7 +71,7 @@ def params(robot: RobotArgument = None, step: Annotated[float, typer.Option(
 
     description = _load(robot)
     if not (math.isfinite(step) and step > 0):
-        _fail(f"step = {step!r}: must be a positive number of degrees")
+        fail(f"step = {step!r}: must be a positive number of degrees")
     console = Console()
     console.print(description.to_toml(), markup=False, highlight=False)
     arms = description.arms
@@ -113,6 +117,9 @@ def simulate(
     duration: Annotated[float, typer.Option(help="Simulated time, s.")] = 10.0,
     sample_rate: Annotated[float, typer.Option(help="Output rate, Hz.")] = 1000.0,
     rtol: Annotated[float, typer.Option(help="Relative tolerance of the integrator.")] = 1e-10,
+    engine: Annotated[Engine, typer.Option(
+        help="planar: siro's hybrid engine; mujoco: the 3-D robot in MuJoCo (also writes FILE.3d.nc); "
+             "mujoco-planar: MuJoCo's planar-equivalent model.")] = Engine.planar,
 ) -> None:
     """Simulate the unfolding and write the state table plus FILE.events.json."""
     from siro.simulation import SimulationError, SolverSettings
@@ -120,7 +127,15 @@ def simulate(
     from siro.simulation.result import SUFFIXES
 
     if out.suffix.lower() not in SUFFIXES:
-        _fail(f"out = {str(out)!r}: the extension must be one of {', '.join(SUFFIXES)}")
+        fail(f"out = {str(out)!r}: the extension must be one of {', '.join(SUFFIXES)}")
+    if engine is not Engine.planar:
+        if arms is not ArmMode.independent or model is not ModelChoice.rigid_body:
+            fail(f"engine = {engine.value!r}: MuJoCo runs independent arms with the rigid-body model only")
+        mujoco_run = mujoco_commands.simulate_mujoco_files(
+            robot, out, theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0, alpha0=alpha0,
+            duration=duration, sample_rate=sample_rate, planar_equivalent=engine is Engine.mujoco_planar)
+        _print_summary(mujoco_run.result.summary())
+        return
     description = _load(robot)
     try:
         solver = SolverSettings(rtol=rtol, atol=min(1e-12, rtol * 1e-2))
@@ -131,9 +146,9 @@ def simulate(
             duration=duration, sample_rate=sample_rate, solver=solver,
         )
     except SimulationError as error:
-        _fail(str(error), code=1)
+        fail(str(error), code=1)
     except ValueError as error:
-        _fail(str(error))
+        fail(str(error))
     events_path = result.write(out)
     _print_summary(result.summary())
     typer.echo(f"wrote {out} ({len(result.time)} rows) and {events_path} ({len(result.events)} events)")
@@ -165,11 +180,11 @@ def plot(
 
     target = out if out is not None else result_path.with_suffix(".png")
     if target.suffix.lower() != ".png":
-        _fail(f"out = {str(target)!r}: the extension must be .png")
+        fail(f"out = {str(target)!r}: the extension must be .png")
     try:
         result = read_result(result_path)
     except ValueError as error:
-        _fail(str(error))
+        fail(str(error))
     result.plot(target)
     typer.echo(f"wrote {target}")
 
@@ -192,9 +207,9 @@ def paper(
 
     description = _load(robot)
     if not (math.isfinite(tilt_limit) and 0 < tilt_limit < 90):
-        _fail(f"tilt_limit = {tilt_limit!r}: must be between 0 and 90 deg")
+        fail(f"tilt_limit = {tilt_limit!r}: must be between 0 and 90 deg")
     if workers is not None and workers < 1:
-        _fail(f"workers = {workers!r}: must be a positive integer")
+        fail(f"workers = {workers!r}: must be a positive integer")
     settings = quick_settings() if quick else StudySettings()
     changes = {"tilt_limit": math.radians(tilt_limit)}
     if workers is not None:
@@ -239,16 +254,19 @@ def animate(
     from siro.simulation.result import read_result
 
     if out.suffix.lower() not in (".gif", ".mp4"):
-        _fail(f"out = {str(out)!r}: the extension must be .gif or .mp4")
+        fail(f"out = {str(out)!r}: the extension must be .gif or .mp4")
     for name, value in (("silo_diameter", silo_diameter), ("speed", speed), ("fps", fps)):
         if not (math.isfinite(value) and value > 0):
-            _fail(f"{name} = {value!r}: must be positive")
+            fail(f"{name} = {value!r}: must be positive")
     try:
         result = read_result(result_path)
         draw(result, out, silo_diameter=silo_diameter, fps=fps, speed=speed)
     except (ValueError, RuntimeError) as error:
-        _fail(str(error))
+        fail(str(error))
     typer.echo(f"wrote {out}")
+
+
+mujoco_commands.register(app)
 
 
 def main() -> None:  # pragma: no cover - console entry point

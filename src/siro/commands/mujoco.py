@@ -15,14 +15,7 @@ from typing import Annotated
 
 import typer
 
-#: Offscreen OpenGL back-end tried when the user has not chosen one (see siro.engines.mujoco.render).
-DEFAULT_GL = "egl"
-
-
-def _fail(message: str, code: int = 2) -> None:
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code)
-
+from siro.commands import fail
 
 def simulate_mujoco_files(
     robot_path: pathlib.Path | None,
@@ -68,7 +61,7 @@ def simulate_mujoco_files(
     from siro.simulation.result import SUFFIXES
 
     if out.suffix.lower() not in SUFFIXES:
-        _fail(f"out = {str(out)!r}: the extension must be one of {', '.join(SUFFIXES)}")
+        fail(f"out = {str(out)!r}: the extension must be one of {', '.join(SUFFIXES)}")
     try:
         robot, body = load_robot3d(robot_path)
         run = simulate_mujoco(
@@ -76,7 +69,7 @@ def simulate_mujoco_files(
             theta_rate0=math.radians(theta_rate0), psi_rate0=math.radians(psi_rate0),
             alpha0=None if alpha0 is None else math.radians(alpha0), duration=duration, sample_rate=sample_rate)
     except (DescriptionError, ValueError) as error:
-        _fail(str(error))
+        fail(str(error))
     events_path, state_path = write_run(run, out)
     typer.echo(f"wrote {out} ({len(run.result.time)} rows), {events_path} ({len(run.result.events)} events) "
                f"and {state_path}")
@@ -99,18 +92,16 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Render the 3-D motion offscreen with MuJoCo, the silo wall cut away."""
         if out.suffix.lower() not in (".mp4", ".png"):
-            _fail(f"out = {str(out)!r}: the extension must be .mp4 or .png")
-        # read when mujoco is first imported: choose the headless back-end before that
-        os.environ.setdefault("MUJOCO_GL", DEFAULT_GL)
+            fail(f"out = {str(out)!r}: the extension must be .mp4 or .png")
         try:
             from siro.engines.mujoco.render import render as draw
 
             frames = draw(result3d, out, fps=fps, width=width, height=height, time=time)
         except ValueError as error:
-            _fail(str(error))
+            fail(str(error))
         except Exception as error:  # an OpenGL context that cannot be created is reported, not dumped
             if "gl" not in type(error).__name__.lower() and "GL" not in str(error):
                 raise
-            _fail(f"MUJOCO_GL = {os.environ['MUJOCO_GL']!r}: no offscreen OpenGL context ({error}); "
+            fail(f"MUJOCO_GL = {os.environ['MUJOCO_GL']!r}: no offscreen OpenGL context ({error}); "
                   "install libegl1 libegl-mesa0 libgl1-mesa-dri (egl) or libosmesa6 (MUJOCO_GL=osmesa)", code=1)
         typer.echo(f"wrote {out} ({frames} frame{'s' if frames != 1 else ''})")

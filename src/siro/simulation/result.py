@@ -196,7 +196,7 @@ class SimulationResult:
             "initial": dataclasses.asdict(self.initial),
             "arms": self.arms,
             "model": self.model,
-            "solver": dataclasses.asdict(self.solver),
+            "solver": self.solver if isinstance(self.solver, dict) else dataclasses.asdict(self.solver),
             "statistics": self.statistics,
             "sample_rate": self.sample_rate,
             "duration": self.duration,
@@ -302,11 +302,15 @@ def read_result(path: str | os.PathLike) -> SimulationResult:
     if list(header) != list(COLUMNS):
         raise ValueError(f"result = {str(path)!r}: columns {header} are not {list(COLUMNS)}")
     events = tuple(Event(**entry) for entry in document["events"])
+    solver = document["solver"]
+    # the planar engine's settings come back as SolverSettings; another engine's stay a mapping
+    if set(solver) == {f.name for f in dataclasses.fields(SolverSettings)}:
+        solver = SolverSettings(**solver)
     return SimulationResult(
         time=table[:, 0], states=table[:, 1:9], energy=table[:, 9], events=events,
         robot=robot_from_dict(document["robot"], source=str(meta_path)),
         initial=InitialConditions(**document["initial"]), arms=document["arms"], model=document["model"],
-        solver=SolverSettings(**document["solver"]), statistics=document["statistics"],
+        solver=solver, statistics=document["statistics"],
         sample_rate=document["sample_rate"], duration=document["duration"],
     )
 

@@ -6,9 +6,15 @@ the planar angles; :func:`write_run` writes the planar table and ``FILE.3d.nc``;
 :mod:`siro.engines.mujoco.render` draws ``FILE.3d.nc`` offscreen. See ``docs/3d.md``.
 """
 
-from siro.engines.mujoco.files import read_state3d, state3d_path, write_run
-from siro.engines.mujoco.model import MujocoSettings, build_spec
-from siro.engines.mujoco.run import MujocoRun, Result3D, simulate_mujoco
+import os
+
+# MuJoCo picks its OpenGL back-end when first imported; siro renders offscreen, and EGL
+# works on machines without a display or a GPU (a user's own MUJOCO_GL is kept).
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from siro.engines.mujoco.files import read_state3d, state3d_path, write_run  # noqa: E402
+from siro.engines.mujoco.model import MujocoSettings, build_spec  # noqa: E402
+from siro.engines.mujoco.run import MujocoRun, Result3D, simulate_mujoco  # noqa: E402
 
 __all__ = ["MujocoRun", "MujocoSettings", "Result3D", "build_spec", "read_state3d", "simulate_mujoco",
            "state3d_path", "write_run"]
