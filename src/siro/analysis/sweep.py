@@ -1,12 +1,22 @@
 """Many simulations: a grid of robot changes and initial conditions, run in parallel.
 
-A sweep is a product of axes. An axis is either an initial condition (``theta0`` or
-``psi0``, in rad) or a robot key as in the robot file (``"cable.length"`` in m,
-``"arms.release_angle"`` in deg, ``"contact.restitution"``...), in that file's units.
-Each point runs :func:`siro.simulation.simulate` and a task on its result, by
-default :func:`siro.analysis.metrics.swing_metrics`; the results become an
-:class:`xarray.Dataset` with the axes as coordinates. A point that fails (invalid
-robot, integration error) is recorded with its reason and the sweep goes on.
+A sweep is a product of axes. An axis is either an initial condition (``theta0``,
+``psi0``, ``alpha0`` in rad, ``theta_rate0``, ``psi_rate0`` in rad/s) or a robot key as
+in the robot file (``"cable.length"`` in m, ``"arms.release_angle"`` in deg,
+``"contact.restitution"``...), in that file's units. :class:`RunSpec` is one point.
+
+Two ways to run points, both recording a point that fails (invalid robot, integration
+error) with its reason and going on:
+
+* :func:`sweep`: each point runs :func:`siro.simulation.simulate` and a task on its
+  result, by default :func:`siro.analysis.metrics.swing_metrics`, into an
+  :class:`xarray.Dataset` with the axes as coordinates (the paper study's sweeps);
+* :func:`run_chunk`: a chunk of points through the compiled batch engine
+  (:mod:`siro.simulation.batch`), metrics only, the unit of work of ``siro sweep``
+  (:mod:`siro.analysis.sweep_runner`).
+
+:func:`map_parallel` spreads any function over local worker processes
+(:mod:`siro.analysis.backends`).
 """
 
 from __future__ import annotations
@@ -16,17 +26,22 @@ import itertools
 import math
 import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
+from siro.analysis import lyapunov
+from siro.analysis.backends import LocalProcesses
 from siro.analysis.metrics import METRIC_UNITS, swing_metrics
 from siro.description import Robot
 from siro.simulation import SimulationError, SolverSettings, simulate
+from siro.simulation.batch import BatchCase, batch_case, run_batch
+from siro.simulation.simulate import sample_times
 
-INITIAL_CONDITIONS = {"theta0": "rad", "psi0": "rad"}
+#: Initial conditions a sweep can vary, and their units.
+INITIAL_CONDITIONS = {"theta0": "rad", "psi0": "rad", "theta_rate0": "rad/s", "psi_rate0": "rad/s",
+                      "alpha0": "rad"}
 
 Progress = Callable[[int, int], None]
 """``progress(done, total)``, called after each finished item."""
@@ -39,9 +54,14 @@ class RunSpec:
     Attributes
     ----------
     changes : tuple of (key, value)
-        Robot keys to change, in the robot file's units.
+        Robot keys to change, in the robot file's units (a string for
+        ``contact.model``).
     theta0, psi0 : float
         Initial cable angle and body tilt, rad.
+    theta_rate0, psi_rate0 : float
+        Their initial rates, rad/s.
+    alpha0 : float or None
+        Initial opening angle of both arms, rad (None: the release angle).
     arms, model : str
         As in :func:`siro.simulation.simulate`.
     duration, sample_rate : float
@@ -49,31 +69,44 @@ class RunSpec:
     solver : SolverSettings
     """
 
-    changes: tuple[tuple[str, float], ...] = ()
+    changes: tuple[tuple[str, float | str], ...] = ()
     theta0: float = 0.0
     psi0: float = 0.0
+    theta_rate0: float = 0.0
+    psi_rate0: float = 0.0
+    alpha0: float | None = None
     arms: str = "independent"
     model: str = "rigid-body"
     duration: float = 20.0
     sample_rate: float = 200.0
     solver: SolverSettings = field(default_factory=SolverSettings)
 
-    def with_point(self, names: Sequence[str], values: Sequence[float]) -> RunSpec:
+    def with_point(self, names: Sequence[str], values: Sequence[float | str]) -> RunSpec:
         """This spec at one grid point (initial conditions set, robot keys appended)."""
         spec = self
         for name, value in zip(names, values):
             if name in INITIAL_CONDITIONS:
                 spec = replace(spec, **{name: float(value)})
             else:
-                spec = replace(spec, changes=spec.changes + ((name, float(value)),))
+                value = value if isinstance(value, str) else float(value)
+                spec = replace(spec, changes=spec.changes + ((name, value),))
         return spec
 
     def robot(self, base: Robot) -> Robot:
         return base.replace(**dict(self.changes)) if self.changes else base
 
+    def _arguments(self) -> dict[str, Any]:
+        return {"theta0": self.theta0, "psi0": self.psi0, "theta_rate0": self.theta_rate0,
+                "psi_rate0": self.psi_rate0, "alpha0": self.alpha0, "arms": self.arms, "model": self.model,
+                "duration": self.duration, "sample_rate": self.sample_rate, "solver": self.solver}
+
     def simulate(self, base: Robot):
-        return simulate(self.robot(base), theta0=self.theta0, psi0=self.psi0, arms=self.arms, model=self.model,
-                        duration=self.duration, sample_rate=self.sample_rate, solver=self.solver)
+        """Run this point with :func:`siro.simulation.simulate`."""
+        return simulate(self.robot(base), **self._arguments())
+
+    def batch_case(self, robot: Robot) -> BatchCase:
+        """This point for the batch engine, on ``robot`` (already changed by :meth:`robot`)."""
+        return batch_case(robot, **self._arguments())
 
 
 def metrics_task(base: Robot, spec: RunSpec) -> dict[str, float]:
@@ -97,20 +130,12 @@ def map_parallel(function: Callable[[Any], Any], items: Sequence[Any], *, worker
     same way, only where it runs changes.
     """
     total = len(items)
-    if workers <= 1 or total <= 1:
-        results = []
-        for done, item in enumerate(items, start=1):
-            results.append(function(item))
-            if progress is not None:
-                progress(done, total)
-        return results
     results: list[Any] = [None] * total
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(function, item): index for index, item in enumerate(items)}
-        for done, future in enumerate(as_completed(futures), start=1):
-            results[futures[future]] = future.result()
-            if progress is not None:
-                progress(done, total)
+    finished = LocalProcesses(max(1, workers)).imap_unordered(function, items)
+    for done, (index, result) in enumerate(finished, start=1):
+        results[index] = result
+        if progress is not None:
+            progress(done, total)
     return results
 
 
@@ -178,3 +203,151 @@ def sweep(
     dataset.attrs.update({"robot_toml": base.to_toml(), "arms": spec.arms, "model": spec.model,
                           "duration_s": spec.duration, "rtol": spec.solver.rtol})
     return dataset
+
+
+@dataclass(frozen=True)
+class LyapunovSettings:
+    """How :func:`run_chunk` estimates each run's largest Lyapunov exponent.
+
+    The method of :func:`siro.analysis.lyapunov.swing_lyapunov`, started from the
+    run's own initial state.
+
+    Attributes
+    ----------
+    duration : float
+        Measured time, s.
+    interval : float
+        Time between renormalisations, s.
+    perturbation : float
+        Separation after each renormalisation, rad (weighted norm).
+    """
+
+    duration: float = 60.0
+    interval: float = 0.5
+    perturbation: float = 1e-8
+
+
+@dataclass(frozen=True)
+class RunOutputs:
+    """What :func:`run_chunk` computes for each run besides the swing metrics.
+
+    Attributes
+    ----------
+    final_window : float
+        Closing window of ``final_psi_amplitude``, s.
+    impacts : int
+        Stop hits reported one by one (time and psi_dot jump).
+    lyapunov : LyapunovSettings or None
+        Estimate the largest Lyapunov exponent (costly: two runs restarted at every
+        interval), or not.
+    trajectories : bool
+        Keep the sampled states.
+    """
+
+    final_window: float = 2.0
+    impacts: int = 4
+    lyapunov: LyapunovSettings | None = None
+    trajectories: bool = False
+
+
+@dataclass(frozen=True)
+class ChunkResult:
+    """The results of :func:`run_chunk` for the runs ``indices``, row by row.
+
+    Attributes
+    ----------
+    indices : ndarray of int, shape (k,)
+        The runs' positions in the sweep.
+    metrics : ndarray, shape (k, len(METRIC_NAMES))
+        Swing metrics (:data:`siro.simulation.batch.METRIC_NAMES`), NaN where failed.
+    impact_times, psi_dot_jumps : ndarray, shape (k, impacts)
+        s and rad/s, NaN past the last stop hit.
+    rhs_evaluations : ndarray of int, shape (k,)
+        Right-hand-side evaluations of each run (0 if it did not start).
+    lyapunov : ndarray, shape (k, 2)
+        Exponent and spread, 1/s (NaN where not estimated).
+    errors : tuple of str
+        ``""`` or why the run failed.
+    trajectories : ndarray, shape (k, samples, 8), or None
+    """
+
+    indices: np.ndarray
+    metrics: np.ndarray
+    impact_times: np.ndarray
+    psi_dot_jumps: np.ndarray
+    rhs_evaluations: np.ndarray
+    lyapunov: np.ndarray
+    errors: tuple[str, ...]
+    trajectories: np.ndarray | None
+
+
+def _lyapunov_of(robot: Robot, spec: RunSpec, case: BatchCase, settings: LyapunovSettings) -> tuple[float, float]:
+    """``swing_lyapunov``'s estimate, started from the run's full initial state."""
+    estimate = lyapunov.largest_lyapunov(
+        lyapunov.swing_advance(robot, arms=spec.arms, solver=spec.solver), case.y0,
+        perturbation=settings.perturbation, interval=settings.interval,
+        n_intervals=max(1, round(settings.duration / settings.interval)),
+        norm_weights=lyapunov.swing_norm_weights(robot))
+    return estimate.exponent, estimate.spread
+
+
+def run_chunk(base: Robot, outputs: RunOutputs, chunk: tuple[np.ndarray, Sequence[RunSpec]]) -> ChunkResult:
+    """Run a chunk of sweep points through the compiled batch engine.
+
+    Parameters
+    ----------
+    base : Robot
+        The robot every point starts from.
+    outputs : RunOutputs
+        What to compute besides the swing metrics.
+    chunk : (indices, specs)
+        The points' positions in the sweep and their :class:`RunSpec`.
+
+    Returns
+    -------
+    ChunkResult
+        A point whose robot or initial state is invalid, or whose integration fails,
+        gets NaN and its reason; the others are unaffected. Each point's numbers do not
+        depend on the chunk it is in.
+    """
+    indices, specs = chunk
+    k = len(specs)
+    robots: dict[tuple, Robot] = {}
+    errors = [""] * k
+    cases: dict[int, tuple[Robot, BatchCase]] = {}
+    for row, spec in enumerate(specs):
+        try:
+            if spec.changes not in robots:
+                robots[spec.changes] = spec.robot(base)
+            robot = robots[spec.changes]
+            cases[row] = robot, spec.batch_case(robot)
+        except ValueError as error:
+            errors[row] = f"{type(error).__name__}: {error}"
+    valid = sorted(cases)
+    rows = np.array(valid, dtype=np.int64)
+    batch = run_batch([cases[row][1] for row in valid], final_window=outputs.final_window,
+                      impacts=outputs.impacts, keep_samples=outputs.trajectories)
+    metrics = np.full((k, batch.metrics.shape[1]), np.nan)
+    impact_times = np.full((k, outputs.impacts), np.nan)
+    psi_dot_jumps = np.full((k, outputs.impacts), np.nan)
+    rhs_evaluations = np.zeros(k, dtype=np.int64)
+    metrics[rows], impact_times[rows], psi_dot_jumps[rows] = batch.metrics, batch.impact_times, batch.psi_dot_jumps
+    rhs_evaluations[rows] = batch.statistics[:, 2]
+    lyapunov_estimates = np.full((k, 2), np.nan)
+    for position, row in enumerate(valid):
+        errors[row] = batch.errors[position]
+        if outputs.lyapunov is not None and not errors[row]:
+            robot, case = cases[row]
+            try:
+                lyapunov_estimates[row] = _lyapunov_of(robot, specs[row], case, outputs.lyapunov)
+            except (ValueError, SimulationError, FloatingPointError) as error:
+                errors[row] = f"lyapunov: {type(error).__name__}: {error}"
+    trajectories = None
+    if outputs.trajectories:
+        samples = sample_times(specs[0].duration, specs[0].sample_rate).shape[0] if k else 0
+        trajectories = np.full((k, samples, 8), np.nan)
+        if valid:
+            trajectories[rows] = batch.trajectories
+    return ChunkResult(indices=np.asarray(indices, dtype=np.int64), metrics=metrics, impact_times=impact_times,
+                       psi_dot_jumps=psi_dot_jumps, rhs_evaluations=rhs_evaluations, lyapunov=lyapunov_estimates,
+                       errors=tuple(errors), trajectories=trajectories)

@@ -11,12 +11,11 @@ from __future__ import annotations
 import math
 import os
 import pathlib
-import shutil
-import tempfile
 from collections.abc import Callable
 
 import numpy as np
 
+from siro._files import atomic_folder
 from siro.analysis.paper_claims import ClaimCheck, check_claims
 from siro.analysis.paper_study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy
 from siro.description import mass_properties
@@ -192,12 +191,7 @@ def write_report(study: PaperStudy, out: str | os.PathLike, *, elapsed: float = 
                  animation_fps: int = 15, progress: Callable[[str], None] | None = None) -> pathlib.Path:
     """Write the whole report folder; returns the path of ``report.html``."""
     out = pathlib.Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = pathlib.Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    umask = os.umask(0)
-    os.umask(umask)
-    staging.chmod(0o777 & ~umask)  # mkdtemp's folder is private; the report is not
-    try:
+    with atomic_folder(out) as staging:
         if progress is not None:
             progress("animation")
         run = study.runs[Case(FIGURE_THETA0[1], "independent", "rigid")]
@@ -210,19 +204,4 @@ def write_report(study: PaperStudy, out: str | os.PathLike, *, elapsed: float = 
         (staging / "report.md").write_text(to_markdown(document))
         (staging / "report.html").write_text(to_html(document, staging))
         (staging / "robot.toml").write_text(study.robot.to_toml())
-        _swap_in(staging, out)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return out / "report.html"
-
-
-def _swap_in(staging: pathlib.Path, out: pathlib.Path) -> None:
-    """Replace ``out`` by ``staging`` with two renames (the old report survives a failure)."""
-    if out.exists():
-        retired = out.with_name(f".{out.name}.old-{os.getpid()}")
-        os.replace(out, retired)
-        os.replace(staging, out)
-        shutil.rmtree(retired, ignore_errors=True)
-    else:
-        os.replace(staging, out)

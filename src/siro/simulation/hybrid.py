@@ -25,7 +25,9 @@ stop, ``unlock`` when it separates from that rest.
 All event functions are written to trigger when they rise through zero; a root is
 located on the step's 7th-order interpolant by the Illinois method to about 1e-13 s.
 The right-hand side and event logic are plain numba functions of arrays so that the
-batch engine can reuse them.
+batch engine can reuse them. One loop (``_run``) serves :func:`integrate`, which stores
+every output sample, and :func:`integrate_reduced`, which folds them into the quantities
+the swing metrics need (the batch engine, :mod:`siro.simulation.batch`).
 """
 
 from __future__ import annotations
@@ -74,6 +76,10 @@ STATUS_MESSAGES: dict[int, str] = {
     TOO_MANY_STEPS: "step limit reached",
 }
 
+# reduction vector layout (see integrate_reduced)
+(R_OPENING_ARM1, R_OPENING_ARM2, R_OPENED_AT, R_SCANNED, R_PEAK_THETA_AFTER, R_PEAK_PSI_AFTER, R_PEAK_PSI_BEFORE,
+ R_CLOSING_FROM, R_FINAL_PSI, R_ENERGY_FIRST, R_ENERGY_LAST) = range(11)
+N_REDUCTION = 11
 # contact vector layout
 COMPLIANT, RESTITUTION_COEF, STIFFNESS, EXPONENT, DAMPING, LOCK_VELOCITY = range(6)
 # solver vector layout
@@ -431,6 +437,50 @@ def initial_phase(y, model, arm_mode, p, stops, contact):
 
 
 @numba.njit(cache=True)
+def _scan_openings(reduction, records, count):
+    """Note each arm's first shoulder hit among the records not yet scanned."""
+    times, kinds, arms, stops_ = records[0], records[1], records[2], records[3]
+    for i in range(int(reduction[R_SCANNED]), min(count, times.shape[0])):
+        if kinds[i] == STOP_HIT and stops_[i] == SHOULDER:
+            for arm in range(2):
+                if (arms[i] == arm or arms[i] == BOTH_ARMS) and np.isnan(reduction[R_OPENING_ARM1 + arm]):
+                    reduction[R_OPENING_ARM1 + arm] = times[i]
+    reduction[R_SCANNED] = min(count, times.shape[0])
+    if np.isnan(reduction[R_OPENED_AT]) and not np.isnan(reduction[R_OPENING_ARM1]) \
+            and not np.isnan(reduction[R_OPENING_ARM2]):
+        reduction[R_OPENED_AT] = max(reduction[R_OPENING_ARM1], reduction[R_OPENING_ARM2])
+
+
+@numba.njit(cache=True)
+def _reduce_sample(reduction, index, sample_times, y, records, count, model, p):
+    """Fold one output sample into the running reduction (see :func:`integrate_reduced`)."""
+    _scan_openings(reduction, records, count)
+    theta, psi = abs(y[0]), abs(y[1])
+    if sample_times[index] >= reduction[R_OPENED_AT]:
+        if np.isnan(reduction[R_PEAK_THETA_AFTER]) or theta > reduction[R_PEAK_THETA_AFTER]:
+            reduction[R_PEAK_THETA_AFTER] = theta
+        if np.isnan(reduction[R_PEAK_PSI_AFTER]) or psi > reduction[R_PEAK_PSI_AFTER]:
+            reduction[R_PEAK_PSI_AFTER] = psi
+    elif psi > reduction[R_PEAK_PSI_BEFORE]:
+        reduction[R_PEAK_PSI_BEFORE] = psi
+    if sample_times[index] >= reduction[R_CLOSING_FROM] and psi > reduction[R_FINAL_PSI]:
+        reduction[R_FINAL_PSI] = psi
+    if index == 0:
+        reduction[R_ENERGY_FIRST] = total_energy(model, y[:4], y[4:], p)
+    if index == sample_times.shape[0] - 1:
+        reduction[R_ENERGY_LAST] = total_energy(model, y[:4], y[4:], p)
+
+
+@numba.njit(cache=True)
+def _emit(samples, reduction, index, sample_times, y, records, count, model, p):
+    """Hand one output sample to the outputs in use: the table, the reduction or both."""
+    if samples.shape[0] > 0:
+        samples[index] = y
+    if reduction.shape[0] > 0:
+        _reduce_sample(reduction, index, sample_times, y, records, count, model, p)
+
+
+@numba.njit(cache=True)
 def integrate(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, event_capacity):
     """Integrate the hybrid system from ``t = 0`` to ``t_end``.
 
@@ -459,8 +509,77 @@ def integrate(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solve
         ``(samples (n, 8), n_samples_written, event arrays, n_events, status,
         statistics [accepted, rejected, rhs_evaluations])``.
     """
+    samples = np.empty((sample_times.shape[0], 8))
+    written, records, n_events, status, statistics = _run(
+        y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, event_capacity, samples,
+        np.empty(0))
+    return samples, written, records, n_events, status, statistics
+
+
+@numba.njit(cache=True)
+def _new_reduction(sample_times, final_window, arm_mode):
+    """A fresh reduction vector for :func:`integrate_reduced`, shape (N_REDUCTION,)."""
+    reduction = np.full(N_REDUCTION, np.nan)
+    reduction[R_SCANNED] = 0.0
+    reduction[R_PEAK_PSI_BEFORE] = 0.0
+    reduction[R_FINAL_PSI] = 0.0
+    reduction[R_CLOSING_FROM] = sample_times[-1] - final_window
+    if arm_mode == FIXED:
+        # fixed arms are open from the start
+        reduction[R_OPENED_AT] = 0.0
+    return reduction
+
+
+@numba.njit(cache=True)
+def integrate_reduced(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, event_capacity,
+                      final_window, samples):
+    """:func:`integrate`, reducing the samples on the fly instead of (or as well as) storing them.
+
+    The same loop as :func:`integrate` (one code path: the outputs differ, the motion
+    does not). Each output sample at ``sample_times`` is folded into a reduction
+    vector, indexed by the ``R_*`` constants: each arm's first shoulder hit
+    (``R_OPENING_ARM1``, ``R_OPENING_ARM2``, NaN if none) and the later of the two
+    (``R_OPENED_AT``; 0 with fixed arms), the largest ``|theta|`` and ``|psi|`` over the
+    samples at or after it (``R_PEAK_THETA_AFTER``, ``R_PEAK_PSI_AFTER``, NaN if none),
+    the largest ``|psi|`` before it (``R_PEAK_PSI_BEFORE``), the largest ``|psi|`` over
+    the samples in the last ``final_window`` seconds (``R_FINAL_PSI``), and the energy
+    of the first and last samples (``R_ENERGY_FIRST``, ``R_ENERGY_LAST``), J. These are
+    the sample-based quantities of :func:`siro.analysis.metrics.swing_metrics`, computed
+    on the same samples, so they are the same numbers. A sample that falls exactly on
+    the opening instant counts as before it.
+
+    Parameters
+    ----------
+    y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, event_capacity
+        As in :func:`integrate`.
+    final_window : float
+        Length of the closing window, s.
+    samples : ndarray, shape (n, 8) or (0, 8)
+        Filled with the samples as :func:`integrate` returns them when it has a row per
+        sample time; empty to keep none.
+
+    Returns
+    -------
+    tuple
+        ``(reduction (N_REDUCTION,), n_samples_written, event arrays, n_events, status,
+        statistics)``.
+    """
+    reduction = _new_reduction(sample_times, final_window, arm_mode)
+    written, records, n_events, status, statistics = _run(
+        y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, event_capacity, samples, reduction)
+    _scan_openings(reduction, records, n_events)
+    return reduction, written, records, n_events, status, statistics
+
+
+@numba.njit(cache=True)
+def _run(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, event_capacity, samples, reduction):
+    """The integration loop behind :func:`integrate` and :func:`integrate_reduced`.
+
+    Each output sample goes to ``samples`` if it has rows and into ``reduction`` if it
+    has entries; returns ``(n_samples_written, event arrays, n_events, status,
+    statistics)``.
+    """
     n_samples = sample_times.shape[0]
-    samples = np.empty((n_samples, 8))
     records = (
         np.empty(event_capacity), np.empty(event_capacity, dtype=np.int64),
         np.empty(event_capacity, dtype=np.int64), np.empty(event_capacity, dtype=np.int64),
@@ -488,7 +607,7 @@ def integrate(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solve
                                     contact_stop))
     next_sample = 0
     while next_sample < n_samples and sample_times[next_sample] <= 0.0:
-        samples[next_sample] = y
+        _emit(samples, reduction, next_sample, sample_times, y, records, count, model, p)
         next_sample += 1
     status = OK
     while t < t_end:
@@ -526,7 +645,8 @@ def integrate(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solve
         step_end = t_end if h >= t_end - t else t + h
         t_next = step_end if which < 0 else t + fraction * h
         while next_sample < n_samples and sample_times[next_sample] <= t_next:
-            samples[next_sample] = interpolate_state(coefficients, y, (sample_times[next_sample] - t) / h)
+            _emit(samples, reduction, next_sample, sample_times,
+                  interpolate_state(coefficients, y, (sample_times[next_sample] - t) / h), records, count, model, p)
             next_sample += 1
         if which < 0:
             t = t_next
@@ -579,7 +699,7 @@ def integrate(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solve
             records[6][open_event[arm]] = total_energy(model, records[4][open_event[arm]][:4],
                                                        records[4][open_event[arm]][4:], p) \
                 - total_energy(model, y[:4], y[4:], p)
-    return samples, next_sample, records, min(count, event_capacity), status, statistics
+    return next_sample, records, min(count, event_capacity), status, statistics
 
 
 @numba.njit(cache=True)

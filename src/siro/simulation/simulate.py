@@ -95,6 +95,69 @@ def _check(name: str, value: float, rule: str, ok: bool) -> None:
         raise ValueError(f"{name} = {value!r}: {rule}")
 
 
+def prepare_run(
+    robot: Robot,
+    *,
+    theta0: float = 0.0,
+    psi0: float = 0.0,
+    theta_rate0: float = 0.0,
+    psi_rate0: float = 0.0,
+    alpha0: float | None = None,
+    state0: np.ndarray | None = None,
+    arms: str = "independent",
+    model: str = "rigid-body",
+    duration: float = 10.0,
+    sample_rate: float = 1000.0,
+    solver: SolverSettings = SolverSettings(),
+) -> tuple[np.ndarray, np.ndarray, dict[str, object]]:
+    """Validate the arguments of a run and pack them for the compiled engine.
+
+    The arguments are those of :func:`simulate`, which calls this first; so does the
+    batch engine (:mod:`siro.simulation.batch`), so both accept and reject the same runs.
+
+    Returns
+    -------
+    y0 : ndarray, shape (8,)
+        Initial state, rad and rad/s.
+    times : ndarray, shape (n,)
+        Sample times, s (:func:`sample_times`).
+    inputs : dict
+        :func:`engine_inputs`.
+
+    Raises
+    ------
+    ValueError
+        On an invalid argument, naming it with its value and the rule.
+    """
+    _check("arms", arms, f"must be one of {sorted(ARM_MODES)}", arms in ARM_MODES)
+    _check("model", model, f"must be one of {sorted(MODEL_IDS)}", model in MODEL_IDS)
+    _check("arms", arms, "the paper's model has symmetric arms: use 'symmetric' or 'fixed'",
+           not (MODEL_IDS[model] == PAPER_EQ6 and ARM_MODES[arms] == INDEPENDENT))
+    for name, value in (("theta0", theta0), ("psi0", psi0), ("theta_rate0", theta_rate0),
+                        ("psi_rate0", psi_rate0)):
+        _check(name, value, "must be a finite number", math.isfinite(value))
+    _check("duration", duration, "must be positive and finite", math.isfinite(duration) and duration > 0)
+    _check("sample_rate", sample_rate, "must be positive and finite",
+           math.isfinite(sample_rate) and sample_rate > 0)
+    fold, stop = robot.arms.fold_angle, robot.arms.stop_angle
+    alpha_start = robot.arms.release_angle if alpha0 is None else float(alpha0)
+    _check("alpha0", alpha_start, f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad",
+           math.isfinite(alpha_start) and fold <= alpha_start <= stop)
+
+    if state0 is None:
+        y0 = np.array([theta0, psi0, alpha_start, alpha_start, theta_rate0, psi_rate0, 0.0, 0.0])
+    else:
+        y0 = np.array(state0, dtype=np.float64)
+        _check("state0", state0, "must be 8 finite numbers (theta, psi, alpha1, alpha2 and their rates)",
+               y0.shape == (8,) and bool(np.all(np.isfinite(y0))))
+        for name, value in (("state0 alpha1", y0[2]), ("state0 alpha2", y0[3])):
+            _check(name, float(value), f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad",
+                   fold <= value <= stop)
+        symmetric_ok = ARM_MODES[arms] != SYMMETRIC or (y0[2] == y0[3] and y0[6] == y0[7])
+        _check("state0", state0, "symmetric arms need equal angles and rates", symmetric_ok)
+    return y0, sample_times(duration, sample_rate), engine_inputs(robot, arms=arms, model=model, solver=solver)
+
+
 def simulate(
     robot: Robot,
     *,
@@ -151,36 +214,11 @@ def simulate(
     SimulationError
         When the integrator stops early; ``error.result`` holds what was computed.
     """
-    _check("arms", arms, f"must be one of {sorted(ARM_MODES)}", arms in ARM_MODES)
-    _check("model", model, f"must be one of {sorted(MODEL_IDS)}", model in MODEL_IDS)
-    _check("arms", arms, "the paper's model has symmetric arms: use 'symmetric' or 'fixed'",
-           not (MODEL_IDS[model] == PAPER_EQ6 and ARM_MODES[arms] == INDEPENDENT))
-    for name, value in (("theta0", theta0), ("psi0", psi0), ("theta_rate0", theta_rate0),
-                        ("psi_rate0", psi_rate0)):
-        _check(name, value, "must be a finite number", math.isfinite(value))
-    _check("duration", duration, "must be positive and finite", math.isfinite(duration) and duration > 0)
-    _check("sample_rate", sample_rate, "must be positive and finite",
-           math.isfinite(sample_rate) and sample_rate > 0)
-    fold, stop = robot.arms.fold_angle, robot.arms.stop_angle
-    alpha_start = robot.arms.release_angle if alpha0 is None else float(alpha0)
-    _check("alpha0", alpha_start, f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad",
-           math.isfinite(alpha_start) and fold <= alpha_start <= stop)
-
-    if state0 is None:
-        y0 = np.array([theta0, psi0, alpha_start, alpha_start, theta_rate0, psi_rate0, 0.0, 0.0])
-    else:
-        y0 = np.array(state0, dtype=np.float64)
-        _check("state0", state0, "must be 8 finite numbers (theta, psi, alpha1, alpha2 and their rates)",
-               y0.shape == (8,) and bool(np.all(np.isfinite(y0))))
-        for name, value in (("state0 alpha1", y0[2]), ("state0 alpha2", y0[3])):
-            _check(name, float(value), f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad",
-                   fold <= value <= stop)
-        symmetric_ok = ARM_MODES[arms] != SYMMETRIC or (y0[2] == y0[3] and y0[6] == y0[7])
-        _check("state0", state0, "symmetric arms need equal angles and rates", symmetric_ok)
+    y0, times, inputs = prepare_run(
+        robot, theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0, alpha0=alpha0,
+        state0=state0, arms=arms, model=model, duration=duration, sample_rate=sample_rate, solver=solver)
     initial = InitialConditions(theta=float(y0[0]), psi=float(y0[1]), theta_rate=float(y0[4]),
                                 psi_rate=float(y0[5]), alpha=float(y0[2]))
-    times = sample_times(duration, sample_rate)
-    inputs = engine_inputs(robot, arms=arms, model=model, solver=solver)
     p = inputs["p"]
     model_id = inputs["model"]
     samples, written, records, n_events, status, statistics = hybrid.integrate(
