@@ -48,20 +48,30 @@ def test_simulating_loads_neither_sympy_nor_matplotlib():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+def _imports_anywhere(path: pathlib.Path, package: str) -> bool:
+    """Whether ``path`` imports ``package`` at any depth (a lazy import counts too)."""
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import) and any(a.name.split(".")[0] == package for a in node.names):
+            return True
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").split(".")[0] == package:
+            return True
+    return False
+
+
 def test_only_the_derivation_imports_sympy():
     for path in PACKAGE.rglob("*.py"):
         if path.name != "derivation.py":
-            assert "import sympy" not in path.read_text(), path
+            assert not _imports_anywhere(path, "sympy"), path
 
 
 def test_only_the_mujoco_engine_imports_mujoco():
     engine = PACKAGE / "engines" / "mujoco"
     for path in PACKAGE.rglob("*.py"):
         if engine not in path.parents:
-            assert "import mujoco" not in path.read_text(), path
+            assert not _imports_anywhere(path, "mujoco"), path
 
 
 def test_only_presentation_imports_matplotlib():
     for path in PACKAGE.rglob("*.py"):
         if "presentation" not in path.parts:
-            assert "import matplotlib" not in path.read_text(), path
+            assert not _imports_anywhere(path, "matplotlib"), path

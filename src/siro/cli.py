@@ -7,7 +7,6 @@ nothing is written in that case.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
 import pathlib
@@ -17,8 +16,9 @@ from typing import Annotated, Optional
 
 import typer
 
-from siro.commands import fail
+from siro.commands import fail, progress_bars
 from siro.commands import mujoco as mujoco_commands
+from siro.commands import sweep as sweep_commands
 
 app = typer.Typer(
     add_completion=False,
@@ -216,29 +216,11 @@ def paper(
         changes["workers"] = workers
     settings = dataclasses.replace(settings, **changes)
     started = time.perf_counter()
-    with _stage_progress() as progress:
+    with progress_bars() as progress:
         study = run_study(description, settings, progress=progress)
         report = write_report(study, out, elapsed=time.perf_counter() - started,
                               progress=lambda stage: progress(stage, 0, 1))
     typer.echo(f"wrote {report} (and report.md, figures/, data/) in {time.perf_counter() - started:.0f} s")
-
-
-@contextlib.contextmanager
-def _stage_progress():
-    """A rich progress display with one bar per stage: ``progress(stage, done, total)``."""
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
-                               TimeRemainingColumn)
-
-    columns = (TextColumn("{task.description:<36}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-               TextColumn("eta"), TimeRemainingColumn())
-    tasks: dict[str, int] = {}
-    with Progress(*columns, transient=False) as display:
-        def progress(stage: str, done: int, total: int) -> None:
-            if stage not in tasks:
-                tasks[stage] = display.add_task(stage, total=total)
-            display.update(tasks[stage], completed=done, total=total)
-
-        yield progress
 
 
 @app.command()
@@ -267,6 +249,7 @@ def animate(
 
 
 mujoco_commands.register(app)
+sweep_commands.register(app)
 
 
 def main() -> None:  # pragma: no cover - console entry point

@@ -10,49 +10,15 @@ partial file that ``--resume`` completes.
 from __future__ import annotations
 
 import contextlib
+import functools
 import pathlib
-from collections.abc import Iterator
 from typing import Annotated
 
 import typer
 
+from siro.commands import fail, progress_bars
+
 INTERRUPTED = 130
-
-
-def _fail(message: str, code: int = 2) -> None:
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code)
-
-
-@contextlib.contextmanager
-def _progress_bar(description: str) -> Iterator:
-    """A rich bar with runs done, rate (runs/s), elapsed time and ETA: ``progress(done, total)``."""
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn())
-    with Progress(*columns) as display:
-        task = display.add_task(description, total=None, rate="")
-        first: list[int] = []
-
-        def progress(done: int, total: int) -> None:
-            if not first:
-                first.append(done)  # runs taken up from a partial file do not count in the rate
-                display.reset(task, total=total, completed=done, rate="")
-                return
-            display.update(task, completed=done, total=total)
-            elapsed = display.tasks[task].elapsed or 0.0
-            if elapsed > 0:
-                display.update(task, rate=f"{(done - first[0]) / elapsed:.1f} runs/s")
-
-        yield progress
 
 
 def sweep(
@@ -71,34 +37,34 @@ def sweep(
     from siro.analysis.sweep_store import ResumeError, SweepStore
 
     if workers < 1:
-        _fail(f"workers = {workers!r}: must be a positive integer")
+        fail(f"workers = {workers!r}: must be a positive integer")
     try:
         spec = load_spec(spec_path)
     except SpecError as error:
-        _fail(f"{spec_path}: {error}" if not str(error).startswith(str(spec_path)) else str(error))
+        fail(f"{spec_path}: {error}" if not str(error).startswith(str(spec_path)) else str(error))
     try:
         SweepStore(out, spec)  # the output's extension and format
     except ValueError as error:
-        _fail(str(error))
+        fail(str(error))
     try:
         backend = make_backend(workers, scheduler)
     except MissingDependency as error:
-        _fail(str(error))
+        fail(str(error))
     except OSError as error:
-        _fail(f"scheduler = {scheduler!r}: cannot connect ({error})")
+        fail(f"scheduler = {scheduler!r}: cannot connect ({error})")
     typer.echo(f"{spec.n_runs} runs over {' x '.join(spec.dims)} {spec.shape} on {backend.describe()}")
     try:
         with contextlib.ExitStack() as stack:
             if hasattr(backend, "close"):
                 stack.callback(backend.close)
-            progress = stack.enter_context(_progress_bar("sweep"))
+            progress = functools.partial(stack.enter_context(progress_bars()), "sweep")
             outcome = run_sweep(spec, out, backend=backend, resume=resume, progress=progress)
     except ResumeError as error:
-        _fail(str(error))
+        fail(str(error))
     except KeyboardInterrupt:
-        _fail(f"interrupted: the finished runs are in {out}; complete it with --resume", code=INTERRUPTED)
+        fail(f"interrupted: the finished runs are in {out}; complete it with --resume", code=INTERRUPTED)
     except WorkerLost as error:
-        _fail(f"{error}: the finished runs are in {out}; complete it with --resume", code=1)
+        fail(f"{error}: the finished runs are in {out}; complete it with --resume", code=1)
     failed = f", {outcome.failed} failed (see the error variable)" if outcome.failed else ""
     taken = f" ({outcome.resumed} of them already in the file)" if outcome.resumed else ""
     typer.echo(f"wrote {outcome.path}: {outcome.done} runs{failed}{taken} in {outcome.elapsed:.1f} s")
