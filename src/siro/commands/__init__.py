@@ -35,8 +35,8 @@ def progress_bars() -> Iterator[Callable[[str, int, int], None]]:
         TimeRemainingColumn,
     )
 
-    columns = (TextColumn("{task.description:<36}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("{task.fields[rate]:>12}"), TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn())
+    columns = (TextColumn("{task.description:<30}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("{task.fields[rate]:>9}"), TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn())
     tasks: dict[str, tuple[int, int]] = {}
     with Progress(*columns) as display:
         def progress(stage: str, done: int, total: int) -> None:

@@ -136,12 +136,30 @@ def constrained_accelerations(
         ``J^T (M qdd - f)``: zero on active coordinates; on the others the generalised
         torque (N m) that the stop or actuator applies to produce the motion.
     """
+    # Explicit loops: with k <= 4 and a basis of 0/1 entries, BLAS calls and temporary
+    # arrays cost several times the arithmetic (this is the engine's innermost call).
     k = basis.shape[1]
-    reduced_mass = basis.T @ mass @ basis
-    reduced_forcing = basis.T @ forcing
-    udd = np.where(active, 0.0, prescribed)
-    free = np.nonzero(active)[0]
-    n_free = free.shape[0]
+    reduced_mass = np.zeros((k, k))
+    reduced_forcing = np.zeros(k)
+    for a in range(k):
+        for i in range(4):
+            if basis[i, a] == 0.0:
+                continue
+            reduced_forcing[a] += basis[i, a] * forcing[i]
+            for b in range(k):
+                for j in range(4):
+                    if basis[j, b] != 0.0:
+                        reduced_mass[a, b] += basis[i, a] * mass[i, j] * basis[j, b]
+    udd = np.empty(k)
+    free = np.empty(k, dtype=np.int64)
+    n_free = 0
+    for c in range(k):
+        if active[c]:
+            free[n_free] = c
+            n_free += 1
+            udd[c] = 0.0
+        else:
+            udd[c] = prescribed[c]
     if n_free > 0:
         block = np.empty((n_free, n_free))
         rhs = np.empty(n_free)
@@ -155,6 +173,13 @@ def constrained_accelerations(
         solution = solve_spd(block, rhs)
         for a in range(n_free):
             udd[free[a]] = solution[a]
-    qdd = basis @ udd
-    residual = reduced_mass @ udd - reduced_forcing
+    qdd = np.zeros(4)
+    residual = np.empty(k)
+    for a in range(k):
+        for i in range(4):
+            qdd[i] += basis[i, a] * udd[a]
+        acc = -reduced_forcing[a]
+        for b in range(k):
+            acc += reduced_mass[a, b] * udd[b]
+        residual[a] = acc
     return qdd, residual

@@ -142,12 +142,21 @@ def derivative(y, model, arm_mode, p, basis, active, stops, contact):
 @numba.njit(cache=True)
 def event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase, contact_stop):
     """The four event functions (two slots per arm), each triggering on a rise through 0."""
+    return _event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase,
+                         contact_stop, True)
+
+
+@numba.njit(cache=True)
+def _event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase, contact_stop,
+                  with_forces):
+    """:func:`event_values`; without ``with_forces`` the stop-force slots of locked arms are
+    left unused, which spares the solve for the accelerations."""
     values = np.full(4, NEVER)
     if arm_mode == FIXED:
         return values
     n_arms = 1 if arm_mode == SYMMETRIC else 2
-    residual = np.zeros(0)
-    if contact[COMPLIANT] == 0.0 and (phase[0] != FREE or phase[1] != FREE):
+    residual = np.zeros(4)
+    if with_forces and contact[COMPLIANT] == 0.0 and (phase[0] != FREE or phase[1] != FREE):
         _, residual = accelerations(y, model, arm_mode, p, basis, active, stops, contact)
     for arm in range(n_arms):
         alpha = y[2 + arm]
@@ -220,29 +229,41 @@ def _earliest_event(g_old, g_new, coefficients, y_old, h, t, model, arm_mode, p,
     of locked arms vary slowly and are checked at the step's ends only.
     """
     fraction, which = 2.0, -1
+    scanned = np.zeros(4, dtype=np.bool_)
     for slot in range(4):
         if g_old[slot] == NEVER and g_new[slot] == NEVER:
             continue
-        arm = slot // 2
-        cheap = contact[COMPLIANT] != 0.0 or phase[arm] == FREE
-        points = SCAN_POINTS if cheap else 1
-        x_low, f_low = 0.0, g_old[slot]
-        for j in range(1, points + 1):
-            x_high = j / points
-            if j == points:
-                f_high = g_new[slot]
-            else:
-                f_high = event_values(interpolate_state(coefficients, y_old, x_high), model, arm_mode, p, basis,
-                                      active, stops, contact, phase, contact_phase, contact_stop)[slot]
-            if f_low < 0.0 and f_high >= 0.0:
-                x = _locate(slot, x_low, f_low, x_high, f_high, coefficients, y_old, h, t, model, arm_mode, p,
-                            basis, active, stops, contact, phase, contact_phase, contact_stop)
+        if contact[COMPLIANT] != 0.0 or phase[slot // 2] == FREE:
+            scanned[slot] = True
+        elif g_old[slot] < 0.0 and g_new[slot] >= 0.0:
+            x = _locate(slot, 0.0, g_old[slot], 1.0, g_new[slot], coefficients, y_old, h, t, model, arm_mode, p,
+                        basis, active, stops, contact, phase, contact_phase, contact_stop)
+            if x < fraction:
+                fraction, which = x, slot
+    if not scanned.any():
+        return fraction, which
+    # one evaluation per interior point serves every scanned slot
+    x_low, f_low = 0.0, g_old
+    for j in range(1, SCAN_POINTS + 1):
+        if x_low >= fraction:
+            break
+        x_high = j / SCAN_POINTS
+        if j == SCAN_POINTS:
+            f_high = g_new
+        else:
+            f_high = _event_values(interpolate_state(coefficients, y_old, x_high), model, arm_mode, p, basis,
+                                   active, stops, contact, phase, contact_phase, contact_stop, False)
+        crossed = False
+        for slot in range(4):
+            if scanned[slot] and f_low[slot] < 0.0 and f_high[slot] >= 0.0:
+                x = _locate(slot, x_low, f_low[slot], x_high, f_high[slot], coefficients, y_old, h, t, model,
+                            arm_mode, p, basis, active, stops, contact, phase, contact_phase, contact_stop)
+                crossed = True
                 if x < fraction:
                     fraction, which = x, slot
-                break
-            if x_high >= fraction:
-                break
-            x_low, f_low = x_high, f_high
+        if crossed:
+            break
+        x_low, f_low = x_high, f_high
     return fraction, which
 
 
