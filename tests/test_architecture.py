@@ -75,3 +75,12 @@ def test_only_presentation_imports_matplotlib():
     for path in PACKAGE.rglob("*.py"):
         if "presentation" not in path.parts:
             assert not _imports_anywhere(path, "matplotlib"), path
+
+
+def test_every_compiled_module_keys_the_numba_cache():
+    """A module with compiled functions missing from the list would keep stale caches."""
+    from siro._numba_cache import COMPILED_SOURCES
+
+    compiled = {str(path.relative_to(PACKAGE)) for path in PACKAGE.rglob("*.py")
+                if "@numba.njit" in path.read_text() and path.name != "derivation.py"}
+    assert compiled <= set(COMPILED_SOURCES)

@@ -18,6 +18,7 @@ import typer
 
 from siro.commands import fail, progress_bars
 from siro.commands import mujoco as mujoco_commands
+from siro.commands import plan as plan_commands
 from siro.commands import sweep as sweep_commands
 
 app = typer.Typer(
@@ -250,6 +251,7 @@ def animate(
 
 mujoco_commands.register(app)
 sweep_commands.register(app)
+plan_commands.register(app)
 
 
 def main() -> None:  # pragma: no cover - console entry point

@@ -1,6 +1,7 @@
 """The robot description: frozen dataclasses, validated from TOML.
 
-A description is a TOML document with one top-level key and five sections::
+A description is a TOML document with one top-level key, five sections and one
+optional section::
 
     gravity = 9.81            # m/s^2
     [cable]                   # length (m), hook_mass (kg)
@@ -8,6 +9,7 @@ A description is a TOML document with one top-level key and five sections::
     [arms]                    # mass (kg), length (m), inertia (kg m^2), *_angle (deg)
     [contact]                 # model, restitution, stiffness, exponent, damping
     [damping]                 # pivot, hook, arms (N m s/rad)
+    [operation]               # optional: ball screws, pads, winches, payload, cleaning jet
 
 Everything is SI except angles, which the file gives in degrees and the
 dataclasses hold in radians. Every rule a value must obey lives in one table
@@ -38,7 +40,7 @@ import os
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 from importlib.resources import files
 from importlib.resources.abc import Traversable
 from pathlib import Path
@@ -53,6 +55,7 @@ __all__ = [
     "Cable",
     "Contact",
     "Damping",
+    "Operation",
     "Platform",
     "Robot",
     "default_robot",
@@ -192,6 +195,64 @@ class Damping:
 
 
 @dataclass(frozen=True)
+class Operation:
+    """What working in a silo needs beyond the unfolding (``siro plan``).
+
+    Every key is optional; the defaults are documented in ``default_robot.toml``.
+
+    Attributes
+    ----------
+    stroke : float
+        Stroke of the ball screw that extends each arm along its own axis, m.
+    max_push_force : float
+        Largest axial force one arm's ball screw produces (or holds), N.
+    screw_speed : float
+        Extension rate of the ball screws, m/s.
+    grip_clearance : float
+        How far a pad is pulled back along the arm to release the wall, m.
+    pad_width, pad_height : float
+        The contact pad at each arm tip: width along the wall's circumference and
+        height, m.
+    suspension_speed, crawling_speed : float
+        Cable speeds of the suspension winch (top platform) and the crawling winch
+        (between the platforms), m/s.
+    load_transfer_time : float
+        Time to take a platform's weight on a cable or to hand it back to the
+        grip, s.
+    payload : float
+        What the robot carries besides its own mass (hose, air jets), on the
+        bottom platform, kg.
+    jet_reach : float
+        Largest distance from the nozzle at which the air jet still cleans, m.
+    jet_spread : float
+        Full opening angle of the jet's fan in the vertical plane, rad.
+    jet_standoff : float
+        Horizontal distance from the nozzle to the wall; the tool's telescopic arm
+        keeps it, m.
+    tool_period : float
+        Time of one revolution of the cleaning tool about the platform axis, s.
+    tool_turns : float
+        Revolutions of the tool at each stop, dimensionless.
+    """
+
+    stroke: float
+    max_push_force: float
+    screw_speed: float
+    grip_clearance: float
+    pad_width: float
+    pad_height: float
+    suspension_speed: float
+    crawling_speed: float
+    load_transfer_time: float
+    payload: float
+    jet_reach: float
+    jet_spread: float
+    jet_standoff: float
+    tool_period: float
+    tool_turns: float
+
+
+@dataclass(frozen=True)
 class Robot:
     """A complete, validated robot description (SI units, angles in radians).
 
@@ -207,6 +268,8 @@ class Robot:
     arms : Arms
     contact : Contact
     damping : Damping
+    operation : Operation
+        Resolved: every key at its default when the file has no ``[operation]``.
     """
 
     gravity: float
@@ -215,12 +278,15 @@ class Robot:
     arms: Arms
     contact: Contact
     damping: Damping
+    operation: Operation
 
     def to_dict(self) -> dict[str, Any]:
         """Return the description as a TOML-shaped nested dict.
 
         Every key is present, defaults resolved, angles in degrees, so that
-        ``robot_from_dict(robot.to_dict()) == robot``.
+        ``robot_from_dict(robot.to_dict()) == robot``. The optional
+        ``[operation]`` section is left out while every key in it has its
+        default, so that a file without it reads and writes unchanged.
 
         Returns
         -------
@@ -231,10 +297,12 @@ class Robot:
         data: dict[str, Any] = {key: getattr(self, key) for key in _TOP_LEVEL}
         for section, fields in _SECTIONS.items():
             part = getattr(self, section)
-            data[section] = {
+            table = {
                 key: _exact_degrees(getattr(part, key)) if spec.angle else getattr(part, key)
                 for key, spec in fields.items()
             }
+            if section not in _OPTIONAL_SECTIONS or table != _section_defaults(section):
+                data[section] = table
         return data
 
     def to_toml(self) -> str:
@@ -248,7 +316,7 @@ class Robot:
         data = self.to_dict()
         lines = ["# siro robot description: SI units, angles in degrees", ""]
         lines += [f"{key} = {_toml_value(data[key])}" for key in _TOP_LEVEL]
-        for section in _SECTIONS:
+        for section in (name for name in _SECTIONS if name in data):
             lines += ["", f"[{section}]"]
             lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()]
         return "\n".join(lines) + "\n"
@@ -317,6 +385,9 @@ _UNIT_INTERVAL = _Rule(
 _AT_LEAST_ONE = _Rule(lambda v: math.isfinite(v) and v >= 1.0, "must be a finite number >= 1")
 _ANGLE = _Rule(
     lambda v: math.isfinite(v) and 0.0 <= v < 180.0, "angles must be finite and in [0, 180) deg"
+)
+_OPEN_ANGLE = _Rule(
+    lambda v: math.isfinite(v) and 0.0 < v < 180.0, "must be a finite angle in (0, 180) deg"
 )
 
 #: Computes an omitted key from the section's already-validated values.
@@ -387,7 +458,28 @@ _SECTIONS: Final[dict[str, dict[str, _Field]]] = {
         "hook": _Field(_NON_NEGATIVE),
         "arms": _Field(_NON_NEGATIVE),
     },
+    # Every default here is documented in default_robot.toml.
+    "operation": {
+        "stroke": _Field(_POSITIVE, default=_constant(0.4)),
+        "max_push_force": _Field(_POSITIVE, default=_constant(3000.0)),
+        "screw_speed": _Field(_POSITIVE, default=_constant(0.01)),
+        "grip_clearance": _Field(_POSITIVE, default=_constant(0.02)),
+        "pad_width": _Field(_POSITIVE, default=_constant(0.15)),
+        "pad_height": _Field(_POSITIVE, default=_constant(0.15)),
+        "suspension_speed": _Field(_POSITIVE, default=_constant(0.1)),
+        "crawling_speed": _Field(_POSITIVE, default=_constant(0.1)),
+        "load_transfer_time": _Field(_NON_NEGATIVE, default=_constant(2.0)),
+        "payload": _Field(_NON_NEGATIVE, default=_constant(20.0)),
+        "jet_reach": _Field(_POSITIVE, default=_constant(1.5)),
+        "jet_spread": _Field(_OPEN_ANGLE, default=_constant(80.0), angle=True),
+        "jet_standoff": _Field(_POSITIVE, default=_constant(0.8)),
+        "tool_period": _Field(_POSITIVE, default=_constant(12.0)),
+        "tool_turns": _Field(_POSITIVE, default=_constant(2.0)),
+    },
 }
+
+#: Sections a file may leave out; every key in them has a default.
+_OPTIONAL_SECTIONS: Final[frozenset[str]] = frozenset({"operation"})
 
 _DATACLASSES: Final[dict[str, type]] = {
     "cable": Cable,
@@ -395,6 +487,7 @@ _DATACLASSES: Final[dict[str, type]] = {
     "arms": Arms,
     "contact": Contact,
     "damping": Damping,
+    "operation": Operation,
 }
 
 #: A failed cross-key check: (dotted key, shown value, rule text).
@@ -497,6 +590,55 @@ def _validate_table(
     return values
 
 
+def _check_names(
+    source: str,
+    data: Any,
+    top_level: Mapping[str, _Field],
+    sections: Mapping[str, Any],
+    *,
+    what: str,
+) -> None:
+    """Require a table whose every name is a known top-level key or section.
+
+    Unknown names are reported before anything else, so that a typo is named
+    as itself rather than as the required key it hides.
+    """
+    if not isinstance(data, Mapping):
+        raise DescriptionError(
+            f"{source}: a {what} description must be a table, not {_kind(data)}", source=source
+        )
+    known = ", ".join([*top_level, *(f"[{s}]" for s in sections)])
+    for name, value in data.items():
+        if name not in top_level and name not in sections:
+            kind = "section" if isinstance(value, Mapping) else "key"
+            raise _fail(
+                source, str(name), _format_value(value), f"unknown {kind} (expected {known})"
+            )
+
+
+def _validate_section(
+    source: str, section: str, table: Any, fields: Mapping[str, _Field]
+) -> dict[str, Any]:
+    """Validate one section: a table with known keys, each obeying its rule."""
+    if not isinstance(table, Mapping):
+        raise _fail(source, section, _format_value(table), f"must be a table, not {_kind(table)}")
+    for key, value in table.items():
+        if key not in fields:
+            raise _fail(
+                source,
+                f"{section}.{key}",
+                _format_value(value),
+                f"unknown key (expected one of {', '.join(fields)})",
+            )
+    return _validate_table(source, f"{section}.", table, fields)
+
+
+@cache
+def _section_defaults(section: str) -> dict[str, Any]:
+    """The values an optional section takes when the file leaves it out (TOML units)."""
+    return _validate_table("<defaults>", f"{section}.", {}, _SECTIONS[section])
+
+
 def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot:
     """Validate a TOML-shaped mapping and build a :class:`Robot`.
 
@@ -504,8 +646,9 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
     ----------
     data : Mapping
         As parsed from the TOML file: ``gravity`` and the sections ``cable``,
-        ``platform``, ``arms``, ``contact``, ``damping``; SI units, angles in
-        degrees. Integers are accepted wherever a float is.
+        ``platform``, ``arms``, ``contact``, ``damping`` and optionally
+        ``operation``; SI units, angles in degrees. Integers are accepted
+        wherever a float is.
     source : str, optional
         Where ``data`` came from, put at the start of error messages.
 
@@ -524,41 +667,19 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
         a mass, length, inertia, gravity or stiffness that is not positive, a
         geometric distance or damping that is negative, ``exponent < 1``,
         ``restitution`` outside [0, 1], an unknown contact model, an angle
-        outside [0, 180) degrees, or angles not ordered
-        ``fold_angle <= release_angle < stop_angle``.
+        outside [0, 180) degrees, angles not ordered
+        ``fold_angle <= release_angle < stop_angle``, or an operation value
+        that is not positive (``payload`` and ``load_transfer_time`` may be 0;
+        ``jet_spread`` lies in (0, 180) degrees).
     """
-    if not isinstance(data, Mapping):
-        raise DescriptionError(
-            f"{source}: a robot description must be a table, not {_kind(data)}", source=source
-        )
-    # Unknown names first: a typo is reported as itself, not as the key it hides.
-    known = ", ".join([*_TOP_LEVEL, *(f"[{s}]" for s in _SECTIONS)])
-    for name, value in data.items():
-        if name not in _TOP_LEVEL and name not in _SECTIONS:
-            what = "section" if isinstance(value, Mapping) else "key"
-            raise _fail(
-                source, str(name), _format_value(value), f"unknown {what} (expected {known})"
-            )
-
+    _check_names(source, data, _TOP_LEVEL, _SECTIONS, what="robot")
     values: dict[str, Any] = {"": _validate_table(source, "", data, _TOP_LEVEL)}
     for section, fields in _SECTIONS.items():
-        if section not in data:
+        if section not in data and section not in _OPTIONAL_SECTIONS:
             raise DescriptionError(
                 f"{source}: [{section}]: missing required section", key=section, source=source
             )
-        table = data[section]
-        if not isinstance(table, Mapping):
-            rule = f"must be a table, not {_kind(table)}"
-            raise _fail(source, section, _format_value(table), rule)
-        for key, value in table.items():
-            if key not in fields:
-                raise _fail(
-                    source,
-                    f"{section}.{key}",
-                    _format_value(value),
-                    f"unknown key (expected one of {', '.join(fields)})",
-                )
-        values[section] = _validate_table(source, f"{section}.", table, fields)
+        values[section] = _validate_section(source, section, data.get(section, {}), fields)
 
     for check in _CROSS_CHECKS:
         failure = check(values)
@@ -580,14 +701,17 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
 # ----------------------------------------------------------------------------
 
 
-def _parse_toml(read: Callable[[], bytes], source: str) -> dict[str, Any]:
-    """Read and parse a TOML document, turning every failure into one line."""
+def _parse_toml(read: Callable[[], bytes], source: str, what: str = "robot") -> dict[str, Any]:
+    """Read and parse a TOML document, turning every failure into one line.
+
+    ``what`` names the kind of description in the message for an unreadable file.
+    """
     try:
         raw = read()
     except OSError as exc:
         reason = exc.strerror or str(exc)
         raise DescriptionError(
-            f"{source}: cannot read robot description: {reason}", source=source
+            f"{source}: cannot read {what} description: {reason}", source=source
         ) from exc
     try:
         text = raw.decode("utf-8")

@@ -310,7 +310,8 @@ def generated_source(system: PlanarSystem, title: str) -> str:
         '"""\n\n'
         "# fmt: off\n"
         "# ruff: noqa\n"
-        "import math\n\nimport numba\nimport numpy as np\n\n\n"
+        "import math\n\nimport siro._numba_cache  # noqa: F401  (before numba compiles anything)\n"
+        "import numba\nimport numpy as np\n\n\n"
     )
     functions = [
         _function_source(

@@ -17,6 +17,7 @@ or the actuator must supply, which is how stop forces and drive torques are comp
 
 from __future__ import annotations
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 

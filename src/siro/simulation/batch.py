@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 

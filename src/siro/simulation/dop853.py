@@ -13,6 +13,7 @@ order-7 exponent, safety factor 0.9, growth bounded to [0.2, 10].
 
 from __future__ import annotations
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 

@@ -32,6 +32,7 @@ the swing metrics need (the batch engine, :mod:`siro.simulation.batch`).
 
 from __future__ import annotations
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 

@@ -15,6 +15,7 @@ import pathlib
 from dataclasses import dataclass, field
 from typing import Any
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 

@@ -1,0 +1,455 @@
+"""The silo description: frozen dataclasses, validated from TOML like the robot.
+
+A silo is a TOML document with three sections and two optional ones::
+
+    [cylinder]      # diameter, height (m), wall_friction (pads on the wall)
+    [hopper]        # optional conical bottom: angle (deg), outlet_diameter (m)
+    [roof]          # optional: angle (deg) of a conical roof, 0 = flat (the default)
+    [hole]          # the inspection hole on the roof: shape, diameter or width and
+                    # length (m), offset (m) of its centre from the silo axis
+    [lifting_arm]   # the support unit's arm: reach, depth (m)
+
+Everything is SI except angles, which the file gives in degrees and the dataclasses
+hold in radians. The rules and the one-line errors are those of
+:mod:`siro.description.robot` (``source: key = value: rule``), read by the same
+validation code; :func:`silo_from_dict` is the only way in.
+
+Geometry: ``z`` is height above the bottom of the cylindrical wall (the top of the
+hopper, or the floor when there is none); the roof meets the wall at ``z = height``
+and rises towards the axis by its angle; the hopper narrows from the cylinder's
+diameter at ``z = 0`` to its outlet below.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib.resources import files
+from importlib.resources.abc import Traversable
+from pathlib import Path
+from typing import Any, Final
+
+import numpy as np
+
+from siro.description.errors import DescriptionError
+from siro.description.robot import (
+    _NON_NEGATIVE,
+    _POSITIVE,
+    _check_names,
+    _constant,
+    _exact_degrees,
+    _fail,
+    _Failure,
+    _Field,
+    _format_value,
+    _parse_toml,
+    _Rule,
+    _toml_value,
+    _validate_field,
+    _validate_section,
+)
+
+__all__ = [
+    "DEFAULT_SILO_PATH",
+    "HOLE_SHAPES",
+    "Cylinder",
+    "Hole",
+    "Hopper",
+    "LiftingArm",
+    "Roof",
+    "Silo",
+    "default_silo",
+    "load_silo",
+    "silo_from_dict",
+]
+
+#: The built-in default silo, shipped as package data.
+DEFAULT_SILO_PATH: Final[Traversable] = files("siro") / "data" / "default_silo.toml"
+
+#: Shapes of the inspection hole (paper section 1: circular, or rectangular 80 x 80 cm).
+HOLE_SHAPES: Final[tuple[str, ...]] = ("circular", "rectangular")
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """The silo's cylindrical wall.
+
+    Attributes
+    ----------
+    diameter : float
+        Inner diameter, m.
+    height : float
+        From the bottom of the cylindrical wall (the top of the hopper or the floor)
+        to where the roof meets the wall, m.
+    wall_friction : float
+        Static friction coefficient between the robot's arm pads and the wall,
+        dimensionless.
+    """
+
+    diameter: float
+    height: float
+    wall_friction: float
+
+
+@dataclass(frozen=True)
+class Hopper:
+    """A conical hopper below the cylinder.
+
+    Attributes
+    ----------
+    angle : float
+        Angle of the cone's wall from the horizontal, rad, in (0, pi/2).
+    outlet_diameter : float
+        Diameter of the outlet at the cone's lower end, m (0: a pointed cone).
+    """
+
+    angle: float
+    outlet_diameter: float
+
+
+@dataclass(frozen=True)
+class Roof:
+    """The roof.
+
+    Attributes
+    ----------
+    angle : float
+        Slope of a conical roof from the horizontal, rising towards the axis, rad
+        (0: flat).
+    """
+
+    angle: float
+
+
+@dataclass(frozen=True)
+class Hole:
+    """The inspection hole on the roof, through which the folded robot enters.
+
+    Attributes
+    ----------
+    shape : str
+        ``"circular"`` or ``"rectangular"``.
+    width, length : float
+        The sides of a rectangular hole, m; both equal the diameter of a circular one.
+    offset : float
+        Distance of the hole's centre from the silo axis, m.
+    """
+
+    shape: str
+    width: float
+    length: float
+    offset: float
+
+
+@dataclass(frozen=True)
+class LiftingArm:
+    """The support unit's lifting arm, which carries the robot from the hole to the axis.
+
+    Attributes
+    ----------
+    reach : float
+        Horizontal distance the arm's tip travels inside the silo from the hole's
+        centre, m.
+    depth : float
+        Depth of the arm's tip (the suspension cable's pivot) below the roof when it
+        holds the robot on the axis, m.
+    """
+
+    reach: float
+    depth: float
+
+
+@dataclass(frozen=True)
+class Silo:
+    """A complete, validated silo description (SI units, angles in radians).
+
+    Build one with :func:`silo_from_dict`, :func:`load_silo` or :func:`default_silo`.
+
+    Attributes
+    ----------
+    cylinder : Cylinder
+    hopper : Hopper or None
+        ``None``: a flat floor at ``z = 0``.
+    roof : Roof
+    hole : Hole
+    lifting_arm : LiftingArm
+    """
+
+    cylinder: Cylinder
+    hopper: Hopper | None
+    roof: Roof
+    hole: Hole
+    lifting_arm: LiftingArm
+
+    @property
+    def radius(self) -> float:
+        """Inner radius of the cylinder, m."""
+        return self.cylinder.diameter / 2.0
+
+    @property
+    def hopper_depth(self) -> float:
+        """Vertical depth of the hopper below the cylinder, m (0 without one)."""
+        if self.hopper is None:
+            return 0.0
+        return (self.radius - self.hopper.outlet_diameter / 2.0) * math.tan(self.hopper.angle)
+
+    def wall_radius(self, z: np.ndarray) -> np.ndarray:
+        """Distance of the wall from the axis at heights ``z``, m.
+
+        Parameters
+        ----------
+        z : ndarray
+            Heights, m, from ``-hopper_depth`` to ``cylinder.height``.
+
+        Returns
+        -------
+        ndarray
+            The cylinder's radius for ``z >= 0``, the hopper cone's below.
+        """
+        z = np.asarray(z, dtype=float)
+        if self.hopper is None:
+            return np.full_like(z, self.radius)
+        cone = self.radius + np.minimum(z, 0.0) / math.tan(self.hopper.angle)
+        return np.where(z >= 0.0, self.radius, cone)
+
+    def roof_height(self, r: np.ndarray) -> np.ndarray:
+        """Height of the roof's underside at distances ``r`` from the axis, m."""
+        r = np.minimum(np.abs(np.asarray(r, dtype=float)), self.radius)
+        return self.cylinder.height + (self.radius - r) * math.tan(self.roof.angle)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return the description as a TOML-shaped nested dict (angles in degrees).
+
+        Every key is present and resolved, the hole's with the keys of its shape;
+        ``silo_from_dict(silo.to_dict()) == silo``.
+        """
+        data: dict[str, Any] = {}
+        for section in _SECTIONS:
+            part = getattr(self, section)
+            if part is None:
+                continue
+            fields = _hole_fields(part.shape) if section == "hole" else _SECTIONS[section]
+            data[section] = {
+                key: _exact_degrees(getattr(part, key)) if spec.angle else _hole_value(part, key)
+                for key, spec in fields.items()
+            }
+        return data
+
+    def to_toml(self) -> str:
+        """Return the description as TOML text that :func:`load_silo` reads back equal."""
+        data = self.to_dict()
+        lines = ["# siro silo description: SI units, angles in degrees"]
+        for section, table in data.items():
+            lines += ["", f"[{section}]"]
+            lines += [f"{key} = {_toml_value(value)}" for key, value in table.items()]
+        return "\n".join(lines) + "\n"
+
+
+def _hole_value(part: Any, key: str) -> Any:
+    """A dataclass value by its TOML key; a circular hole's diameter is its width."""
+    return part.width if isinstance(part, Hole) and key == "diameter" else getattr(part, key)
+
+
+# ----------------------------------------------------------------------------
+# The rules
+# ----------------------------------------------------------------------------
+
+_STEEP_ANGLE = _Rule(lambda v: math.isfinite(v) and 0.0 < v < 90.0, "must be a finite angle in (0, 90) deg")
+_SLOPE_ANGLE = _Rule(lambda v: math.isfinite(v) and 0.0 <= v < 90.0, "must be a finite angle in [0, 90) deg")
+
+_SECTIONS: Final[dict[str, dict[str, _Field]]] = {
+    "cylinder": {
+        "diameter": _Field(_POSITIVE),
+        "height": _Field(_POSITIVE),
+        "wall_friction": _Field(_POSITIVE),
+    },
+    "hopper": {
+        "angle": _Field(_STEEP_ANGLE, angle=True),
+        "outlet_diameter": _Field(_NON_NEGATIVE),
+    },
+    "roof": {
+        "angle": _Field(_SLOPE_ANGLE, default=_constant(0.0), angle=True),
+    },
+    # The hole's keys depend on its shape: see _hole_fields.
+    "hole": {
+        "shape": _Field(choices=HOLE_SHAPES),
+        "offset": _Field(_NON_NEGATIVE),
+    },
+    "lifting_arm": {
+        "reach": _Field(_NON_NEGATIVE),
+        "depth": _Field(_NON_NEGATIVE),
+    },
+}
+
+#: Sections a file may leave out: no hopper means a flat floor, no roof a flat roof.
+_OPTIONAL_SECTIONS: Final[frozenset[str]] = frozenset({"hopper", "roof"})
+
+_HOLE_SIZES: Final[dict[str, dict[str, _Field]]] = {
+    "circular": {"diameter": _Field(_POSITIVE)},
+    "rectangular": {"width": _Field(_POSITIVE), "length": _Field(_POSITIVE)},
+}
+
+
+def _hole_fields(shape: str) -> dict[str, _Field]:
+    """The keys of a hole of ``shape``, in the order they are written."""
+    fields = _SECTIONS["hole"]
+    return {"shape": fields["shape"], **_HOLE_SIZES[shape], "offset": fields["offset"]}
+
+
+def _check_hole_in_roof(silo: Silo) -> _Failure | None:
+    """The hole must lie on the roof: its farthest point inside the silo's radius."""
+    hole = silo.hole
+    half = hole.width / 2.0 if hole.shape == "circular" else math.hypot(hole.width, hole.length) / 2.0
+    edge = hole.offset + half
+    if edge <= silo.radius:
+        return None
+    return ("hole.offset", f"{_format_value(hole.offset)} m",
+            f"the hole must lie on the roof: its far edge is {edge:.6g} m from the axis, "
+            f"beyond the silo radius {silo.radius:.6g} m")
+
+
+def _check_outlet(silo: Silo) -> _Failure | None:
+    """A hopper narrows: its outlet is smaller than the cylinder."""
+    if silo.hopper is None or silo.hopper.outlet_diameter < silo.cylinder.diameter:
+        return None
+    return ("hopper.outlet_diameter", f"{_format_value(silo.hopper.outlet_diameter)} m",
+            f"must be smaller than the cylinder's diameter {silo.cylinder.diameter:.6g} m")
+
+
+_CROSS_CHECKS: Final = (_check_hole_in_roof, _check_outlet)
+
+_DATACLASSES: Final[dict[str, type]] = {
+    "cylinder": Cylinder,
+    "hopper": Hopper,
+    "roof": Roof,
+    "hole": Hole,
+    "lifting_arm": LiftingArm,
+}
+
+
+# ----------------------------------------------------------------------------
+# Validation
+# ----------------------------------------------------------------------------
+
+
+def _validate_hole(source: str, table: Any) -> dict[str, Any]:
+    """Validate ``[hole]``: its shape first, then the size keys that shape takes."""
+    if not isinstance(table, Mapping):
+        return _validate_section(source, "hole", table, _SECTIONS["hole"])  # says it must be a table
+    if "shape" not in table:  # before the size keys, which only the shape makes known
+        raise DescriptionError(f"{source}: hole.shape: missing required key", key="hole.shape", source=source)
+    shape = _validate_field(source, "hole.shape", _SECTIONS["hole"]["shape"], table["shape"])
+    sizes = _HOLE_SIZES[shape]
+    for other in HOLE_SHAPES:
+        for key in _HOLE_SIZES[other].keys() - sizes.keys():
+            if key in table:
+                raise _fail(source, f"hole.{key}", _format_value(table[key]),
+                            f"a {shape} hole is sized by {' and '.join(sizes)}, not {key}")
+    values = _validate_section(source, "hole", table, _hole_fields(shape))
+    if shape == "circular":
+        values["width"] = values["length"] = values.pop("diameter")
+    return values
+
+
+def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
+    """Validate a TOML-shaped mapping and build a :class:`Silo`.
+
+    Parameters
+    ----------
+    data : Mapping
+        As parsed from the TOML file: the sections ``cylinder``, ``hole``,
+        ``lifting_arm`` and optionally ``hopper`` and ``roof``; SI units, angles in
+        degrees.
+    source : str, optional
+        Where ``data`` came from, put at the start of error messages.
+
+    Returns
+    -------
+    Silo
+
+    Raises
+    ------
+    DescriptionError
+        On the first broken rule, one line ``source: key = value: rule``: a missing
+        or unknown key or section, a value of the wrong type, NaN or infinity, a
+        diameter, height, friction coefficient or hole size that is not positive,
+        a negative offset, reach or depth, a hopper angle outside (0, 90) degrees or
+        a roof angle outside [0, 90), a hole of unknown shape or with the size keys
+        of the other shape (``diameter`` for a circle, ``width`` and ``length`` for
+        a rectangle), a hole that does not lie on the roof, or a hopper outlet as
+        wide as the cylinder.
+    """
+    _check_names(source, data, {}, _SECTIONS, what="silo")
+    values: dict[str, dict[str, Any] | None] = {}
+    for section, fields in _SECTIONS.items():
+        if section not in data:
+            if section not in _OPTIONAL_SECTIONS:
+                raise DescriptionError(
+                    f"{source}: [{section}]: missing required section", key=section, source=source)
+            # an absent hopper is a flat floor; an absent roof takes its defaults
+            values[section] = None if section == "hopper" else _validate_section(source, section, {}, fields)
+        elif section == "hole":
+            values[section] = _validate_hole(source, data[section])
+        else:
+            values[section] = _validate_section(source, section, data[section], fields)
+    parts: dict[str, Any] = {}
+    for section, cls in _DATACLASSES.items():
+        table = values[section]
+        if table is None:
+            parts[section] = None
+            continue
+        fields = _SECTIONS[section]
+        parts[section] = cls(**{
+            key: math.radians(value) if key in fields and fields[key].angle else value
+            for key, value in table.items()
+        })
+    silo = Silo(**parts)
+    for check in _CROSS_CHECKS:
+        failure = check(silo)
+        if failure is not None:
+            raise _fail(source, *failure)
+    return silo
+
+
+# ----------------------------------------------------------------------------
+# Files
+# ----------------------------------------------------------------------------
+
+
+@lru_cache(maxsize=1)
+def default_silo() -> Silo:
+    """Return the built-in default silo (``siro/data/default_silo.toml``), parsed once."""
+    source = str(DEFAULT_SILO_PATH)
+    return silo_from_dict(_parse_toml(DEFAULT_SILO_PATH.read_bytes, source, "silo"), source=source)
+
+
+def load_silo(path: str | os.PathLike[str] | Traversable | None = None) -> Silo:
+    """Load and validate a silo description from a TOML file.
+
+    Parameters
+    ----------
+    path : str, os.PathLike, Traversable or None, optional
+        The file; ``None`` gives :func:`default_silo`.
+
+    Returns
+    -------
+    Silo
+
+    Raises
+    ------
+    DescriptionError
+        If the file cannot be read, is not TOML, or breaks a rule; the message
+        starts with the path.
+    """
+    if path is None:
+        return default_silo()
+    if isinstance(path, str | os.PathLike):
+        source = os.fsdecode(path)
+        read = Path(path).read_bytes
+    else:
+        source = str(path)
+        read = path.read_bytes
+    return silo_from_dict(_parse_toml(read, source, "silo"), source=source)
