@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import siro
+from siro.description.silo import default_silo, silo_from_dict
 from siro.description.robot3d import body3d_from_dict
 from siro.engines.mujoco import MujocoSettings, simulate_mujoco
 
@@ -77,15 +78,18 @@ def stop_models(robot, planar):
 
 
 def effects(robot, planar, equivalent):
-    cases = {
-        "full robot, arm 1 in the swing plane": body3d_from_dict({}, robot),
-        "full robot, arms at 90/210/330 deg": body3d_from_dict({"arms3d": {"azimuth": 90.0}}, robot),
-        "full robot, 4 m silo, theta0 = 6 deg": body3d_from_dict({"silo": {"diameter": 4.0}}, robot),
+    wide = default_silo().to_dict()
+    wide["cylinder"].update(diameter=6.0, height=25.0)
+    wide = silo_from_dict(wide)
+    cases = {  # (3-D description, silo): a 6 m silo, clear of the wall, unless stated
+        "full robot, arm 1 in the swing plane": (body3d_from_dict({}, robot), wide),
+        "full robot, arms at 90/210/330 deg": (body3d_from_dict({"arms3d": {"azimuth": 90.0}}, robot), wide),
+        "full robot, 4 m silo, theta0 = 6 deg": (body3d_from_dict({}, robot), default_silo()),
     }
     runs = {}
-    for label, body in cases.items():
+    for label, (body, silo) in cases.items():
         theta0 = math.radians(6.0) if "4 m" in label else THETA0
-        runs[label] = simulate_mujoco(robot, body, theta0=theta0, duration=DURATION, sample_rate=500)
+        runs[label] = simulate_mujoco(robot, body, theta0=theta0, duration=DURATION, sample_rate=500, silo=silo)
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
     axes[0].plot(planar.time, np.degrees(planar["psi"]), "k", lw=2, alpha=0.4, label="planar engine")
     for label, run in runs.items():

@@ -121,6 +121,9 @@ def simulate(
     engine: Annotated[Engine, typer.Option(
         help="planar: siro's hybrid engine; mujoco: the 3-D robot in MuJoCo (also writes FILE.3d.nc); "
              "mujoco-planar: MuJoCo's planar-equivalent model.")] = Engine.planar,
+    silo: Annotated[Optional[pathlib.Path], typer.Option(
+        help="Silo description (TOML) for --engine mujoco [default: the built-in silo].",
+        show_default=False)] = None,
 ) -> None:
     """Simulate the unfolding and write the state table plus FILE.events.json."""
     from siro.simulation import SimulationError, SolverSettings
@@ -129,12 +132,15 @@ def simulate(
 
     if out.suffix.lower() not in SUFFIXES:
         fail(f"out = {str(out)!r}: the extension must be one of {', '.join(SUFFIXES)}")
+    if silo is not None and engine is not Engine.mujoco:
+        fail(f"silo = {str(silo)!r}: only --engine mujoco models the silo wall")
     if engine is not Engine.planar:
         if arms is not ArmMode.independent or model is not ModelChoice.rigid_body:
             fail(f"engine = {engine.value!r}: MuJoCo runs independent arms with the rigid-body model only")
         mujoco_run = mujoco_commands.simulate_mujoco_files(
             robot, out, theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0, alpha0=alpha0,
-            duration=duration, sample_rate=sample_rate, planar_equivalent=engine is Engine.mujoco_planar)
+            duration=duration, sample_rate=sample_rate, planar_equivalent=engine is Engine.mujoco_planar,
+            silo_path=silo)
         _print_summary(mujoco_run.result.summary())
         return
     description = _load(robot)

@@ -10,6 +10,7 @@ import typer
 from typer.testing import CliRunner
 
 import siro
+from siro.description.silo import default_silo
 from siro.commands.mujoco import register, simulate_mujoco_files
 from siro.description.robot3d import body3d_from_dict, default_body3d
 from siro.engines.mujoco import read_state3d, simulate_mujoco, write_run
@@ -55,9 +56,9 @@ def test_a_swing_across_the_arms_leaves_the_plane(robot):
     assert np.abs(run.state3d.psi_out).max() > math.radians(0.05)
 
 
-def test_in_a_narrow_silo_the_arms_touch_the_wall(robot):
-    body = body3d_from_dict({"silo": {"diameter": 4.0}}, robot)
-    run = simulate_mujoco(robot, body, theta0=math.radians(6.0), duration=2.5, sample_rate=100)
+def test_in_the_default_4_m_silo_the_arms_touch_the_wall(robot):
+    assert default_silo().cylinder.diameter == 4.0
+    run = simulate_mujoco(robot, default_body3d(robot), theta0=math.radians(6.0), duration=2.5, sample_rate=100)
     assert run.state3d.wall_contacts.max() > 0
     assert run.state3d.wall_contacts[: int(1.5 * 100)].max() == 0  # not before the arms are out
 

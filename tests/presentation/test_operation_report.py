@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import json
 
 import pytest
@@ -53,7 +55,7 @@ def test_the_plan_file_and_the_descriptions_read_back(report, plan) -> None:
     assert data["cleaning_time"] == pytest.approx(plan.cleaning_time)
     assert load_silo(report.parent / "silo.toml") == plan.silo
     robot, body = load_robot3d(report.parent / "robot.toml")
-    assert robot == plan.robot and body == plan.body
+    assert robot == dataclasses.replace(plan.robot, body3d=plan.body) and body == plan.body
 
 
 def test_a_failed_report_leaves_the_old_folder(plan, tmp_path, monkeypatch) -> None:

@@ -29,6 +29,7 @@ def simulate_mujoco_files(
     duration: float = 10.0,
     sample_rate: float = 1000.0,
     planar_equivalent: bool = False,
+    silo_path: pathlib.Path | None = None,
 ):
     """Load a robot with its 3-D sections, run MuJoCo, write ``out``, ``FILE.events.json`` and ``FILE.3d.nc``.
 
@@ -49,6 +50,9 @@ def simulate_mujoco_files(
     planar_equivalent : bool
         Run the planar-equivalent model (one platform, two arms, in the plane)
         instead of the full robot.
+    silo_path : pathlib.Path or None
+        Silo description (TOML) whose wall the full robot may touch; ``None``: the
+        built-in default silo.
 
     Returns
     -------
@@ -57,6 +61,7 @@ def simulate_mujoco_files(
     """
     from siro.description import DescriptionError
     from siro.description.robot3d import load_robot3d
+    from siro.description.silo import load_silo
     from siro.engines.mujoco import simulate_mujoco, write_run
     from siro.simulation.result import SUFFIXES
 
@@ -64,10 +69,12 @@ def simulate_mujoco_files(
         fail(f"out = {str(out)!r}: the extension must be one of {', '.join(SUFFIXES)}")
     try:
         robot, body = load_robot3d(robot_path)
+        silo = load_silo(silo_path)
         run = simulate_mujoco(
             robot, None if planar_equivalent else body, theta0=math.radians(theta0), psi0=math.radians(psi0),
             theta_rate0=math.radians(theta_rate0), psi_rate0=math.radians(psi_rate0),
-            alpha0=None if alpha0 is None else math.radians(alpha0), duration=duration, sample_rate=sample_rate)
+            alpha0=None if alpha0 is None else math.radians(alpha0), duration=duration, sample_rate=sample_rate,
+            silo=silo)
     except (DescriptionError, ValueError) as error:
         fail(str(error))
     events_path, state_path = write_run(run, out)

@@ -34,6 +34,8 @@ the body, which hangs along ``-up``):
 
 from __future__ import annotations
 
+import dataclasses
+
 import json
 import math
 import os
@@ -44,9 +46,12 @@ from functools import cache, lru_cache
 from importlib.resources import files
 from importlib.resources.abc import Traversable
 from pathlib import Path
-from typing import Any, Final
+from typing import TYPE_CHECKING, Any, Final
 
 from siro.description.errors import DescriptionError
+
+if TYPE_CHECKING:
+    from siro.description.robot3d import Body3D
 
 __all__ = [
     "CONTACT_MODELS",
@@ -270,6 +275,10 @@ class Robot:
     damping : Damping
     operation : Operation
         Resolved: every key at its default when the file has no ``[operation]``.
+    body3d : Body3D or None
+        The 3-D sections (:data:`SECTIONS_3D`, :mod:`siro.description.robot3d`) when
+        the file has any, else ``None`` (the 3-D model then derives its default from
+        the planar description: :func:`siro.description.robot3d.body3d_of`).
     """
 
     gravity: float
@@ -279,6 +288,7 @@ class Robot:
     contact: Contact
     damping: Damping
     operation: Operation
+    body3d: Body3D | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Return the description as a TOML-shaped nested dict.
@@ -303,6 +313,8 @@ class Robot:
             }
             if section not in _OPTIONAL_SECTIONS or table != _section_defaults(section):
                 data[section] = table
+        if self.body3d is not None:
+            data.update(self.body3d.to_dict())
         return data
 
     def to_toml(self) -> str:
@@ -316,7 +328,7 @@ class Robot:
         data = self.to_dict()
         lines = ["# siro robot description: SI units, angles in degrees", ""]
         lines += [f"{key} = {_toml_value(data[key])}" for key in _TOP_LEVEL]
-        for section in (name for name in _SECTIONS if name in data):
+        for section in (name for name in (*_SECTIONS, *SECTIONS_3D) if name in data):
             lines += ["", f"[{section}]"]
             lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()]
         return "\n".join(lines) + "\n"
@@ -480,6 +492,9 @@ _SECTIONS: Final[dict[str, dict[str, _Field]]] = {
 
 #: Sections a file may leave out; every key in them has a default.
 _OPTIONAL_SECTIONS: Final[frozenset[str]] = frozenset({"operation"})
+
+#: The optional 3-D sections, validated by :func:`siro.description.robot3d.body3d_from_dict`.
+SECTIONS_3D: Final[tuple[str, ...]] = ("platforms", "arms3d", "tool", "attachment")
 
 _DATACLASSES: Final[dict[str, type]] = {
     "cable": Cable,
@@ -672,7 +687,7 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
         that is not positive (``payload`` and ``load_transfer_time`` may be 0;
         ``jet_spread`` lies in (0, 180) degrees).
     """
-    _check_names(source, data, _TOP_LEVEL, _SECTIONS, what="robot")
+    _check_names(source, data, _TOP_LEVEL, {**_SECTIONS, **dict.fromkeys(SECTIONS_3D)}, what="robot")
     values: dict[str, Any] = {"": _validate_table(source, "", data, _TOP_LEVEL)}
     for section, fields in _SECTIONS.items():
         if section not in data and section not in _OPTIONAL_SECTIONS:
@@ -693,7 +708,12 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
             for key, spec in fields.items()
         }
         parts[section] = _DATACLASSES[section](**kwargs)
-    return Robot(**values[""], **parts)
+    robot = Robot(**values[""], **parts)
+    if any(section in data for section in SECTIONS_3D):
+        from siro.description.robot3d import body3d_from_dict  # it builds on this module
+
+        robot = dataclasses.replace(robot, body3d=body3d_from_dict(data, robot, source=source))
+    return robot
 
 
 # ----------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""The 3-D description of SIRO: two platforms, six arms, the tool, the cable attachment, the silo.
+"""The 3-D description of SIRO: two platforms, six arms, the tool, the cable attachment.
 
 The planar description (:mod:`siro.description.robot`) lumps the robot into one
 platform with two arms (paper section 3). The 3-D model (paper section 2, Fig. 1)
@@ -8,7 +8,6 @@ needs more, given in optional TOML sections beside the planar ones::
     [arms3d]       # three arms per platform at 120 deg: mass, length, inertia, angles, azimuth, thickness
     [tool]         # mass (kg), depth (m): the cleaning tool, on the bottom platform's axis
     [attachment]   # x, y (m): where the suspension cable holds the top platform
-    [silo]         # diameter, height (m)
 
 Every key is optional; an omitted key takes the value :func:`default_body3d`
 derives from the planar robot (documented there), so a planar file alone describes
@@ -23,7 +22,8 @@ holds the top platform at ``(x, y)`` of its top face (the planar hook O1 when
 ``x = y = 0``). The bottom platform's top face hangs ``step`` (the crawling step,
 paper section 2) below the top platform's, on three crawling cables from the top
 platform's bottom face. The robot starts on the silo axis with the cable pivot at
-the centre of the silo's roof.
+the centre of the silo's roof; the silo itself is its own description
+(:mod:`siro.description.silo`), and :func:`check_fits` says whether the robot fits it.
 """
 
 from __future__ import annotations
@@ -32,7 +32,6 @@ import math
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Final
 
 from siro.description.robot import (
@@ -47,11 +46,11 @@ from siro.description.robot import (
     _Field,
     _format_value,
     _kind,
-    _parse_toml,
     _Rule,
     _validate_table,
-    robot_from_dict,
+    load_robot,
 )
+from siro.description.silo import Silo
 
 __all__ = [
     "ARM_COUNT",
@@ -60,9 +59,10 @@ __all__ = [
     "Attachment",
     "Body3D",
     "PlatformBody",
-    "Silo",
     "Tool",
     "body3d_from_dict",
+    "body3d_of",
+    "check_fits",
     "default_body3d",
     "load_robot3d",
 ]
@@ -169,20 +169,6 @@ class Attachment:
 
 
 @dataclass(frozen=True)
-class Silo:
-    """The silo, a vertical cylinder whose roof centre holds the cable pivot.
-
-    Attributes
-    ----------
-    diameter, height : float
-        m.
-    """
-
-    diameter: float
-    height: float
-
-
-@dataclass(frozen=True)
 class Body3D:
     """What the 3-D model needs beyond the planar :class:`~siro.description.robot.Robot`.
 
@@ -199,7 +185,6 @@ class Body3D:
         Height and radius of each platform's body cylinder, m.
     tool : Tool
     attachment : Attachment
-    silo : Silo
     """
 
     top: PlatformBody
@@ -210,7 +195,6 @@ class Body3D:
     radius: float
     tool: Tool
     attachment: Attachment
-    silo: Silo
 
     def crawl_cable_length(self) -> float:
         """Length of each crawling cable, top platform's bottom face to bottom platform's top face, m."""
@@ -233,7 +217,6 @@ class Body3D:
             "arms3d": {key: getattr(self.arms, key) for key in _ARM_KEYS},
             "tool": {"mass": self.tool.mass, "depth": self.tool.depth},
             "attachment": {"x": self.attachment.x, "y": self.attachment.y},
-            "silo": {"diameter": self.silo.diameter, "height": self.silo.height},
         }
         for key in _ANGLE_KEYS:
             values["arms3d"][key] = _exact_degrees(values["arms3d"][key])
@@ -297,10 +280,6 @@ def _fields(planar: Robot) -> dict[str, dict[str, _Field]]:
             "x": _Field(_FINITE, default=_constant(0.0)),
             "y": _Field(_FINITE, default=_constant(0.0)),
         },
-        "silo": {
-            "diameter": _Field(_POSITIVE, default=_constant(6.0)),  # paper section 1: 4-8 m
-            "height": _Field(_POSITIVE, default=_constant(25.0)),  # paper section 1: 20-30 m
-        },
     }
 
 
@@ -330,24 +309,27 @@ def _check_platforms(body: Body3D, planar: Robot) -> _Failure | None:
             f"at {tip_depth:.6g} m) must stay below the top platform's bottom face at {body.height:.6g} m")
 
 
-def _check_silo_radius(body: Body3D, planar: Robot) -> _Failure | None:
+_CROSS_CHECKS: Final = (_check_attachment, _check_platforms)
+
+
+def check_fits(body: Body3D, planar: Robot, silo: Silo, *, source: str = "<silo>") -> None:
+    """Require the 3-D robot to fit in ``silo``: arms inside the wall, the whole robot above the floor.
+
+    Raises
+    ------
+    DescriptionError
+        One line naming the key that does not fit, its value and the rule.
+    """
     reach = max(body.arms.reach(), body.radius, abs(body.attachment.x) + body.radius)
-    if reach < body.silo.diameter / 2.0:
-        return None
-    return ("arms3d.length", f"{_format_value(body.arms.length)} m",
-            f"the arms do not fit inside the silo: they reach {reach:.6g} m from the axis, "
-            f"the silo radius is {body.silo.diameter / 2.0:.6g} m")
-
-
-def _check_silo_height(body: Body3D, planar: Robot) -> _Failure | None:
+    radius = silo.cylinder.diameter / 2.0
+    if reach >= radius:
+        raise _fail(source, "arms3d.length", f"{_format_value(body.arms.length)} m",
+                    f"the arms do not fit inside the silo: they reach {reach:.6g} m from the axis, "
+                    f"the silo radius is {radius:.6g} m")
     lowest = planar.cable.length + body.step + max(body.height, body.tool.depth)
-    if lowest < body.silo.height:
-        return None
-    return ("silo.height", f"{_format_value(body.silo.height)} m",
-            f"the robot does not fit in the silo: it hangs down to {lowest:.6g} m below the roof")
-
-
-_CROSS_CHECKS: Final = (_check_attachment, _check_platforms, _check_silo_radius, _check_silo_height)
+    if lowest >= silo.cylinder.height:
+        raise _fail(source, "cylinder.height", f"{_format_value(silo.cylinder.height)} m",
+                    f"the robot does not fit in the silo: it hangs down to {lowest:.6g} m below the roof")
 
 
 def body3d_from_dict(data: Mapping[str, Any], planar: Robot, *, source: str = "<dict>") -> Body3D:
@@ -358,8 +340,8 @@ def body3d_from_dict(data: Mapping[str, Any], planar: Robot, *, source: str = "<
     data : Mapping
         The parsed robot file; the planar keys and sections are skipped (they
         belong to :func:`~siro.description.robot.robot_from_dict`), the optional
-        sections ``platforms``, ``arms3d``, ``tool``, ``attachment`` and ``silo`` are
-        read; anything else is an error. SI units, angles in degrees.
+        sections ``platforms``, ``arms3d``, ``tool`` and ``attachment`` are read;
+        anything else is an error. SI units, angles in degrees.
     planar : Robot
         The planar robot the defaults are derived from (:func:`default_body3d`).
     source : str, optional
@@ -375,8 +357,8 @@ def body3d_from_dict(data: Mapping[str, Any], planar: Robot, *, source: str = "<
         One line ``source: key = value: rule`` for an unknown key or section, a
         value of the wrong type or out of range, angles not ordered
         ``fold_angle <= release_angle < stop_angle``, a cable attached outside the
-        body, platforms that intersect, arms that do not fit inside the silo, or a
-        robot that hangs below the silo's floor.
+        body, or platforms that intersect (whether it fits a silo is
+        :func:`check_fits`).
     """
     fields = _fields(planar)
     planar_names = set(_TOP_LEVEL) | set(_SECTIONS)
@@ -420,7 +402,7 @@ def _build(values: Mapping[str, Mapping[str, Any]], planar: Robot) -> Body3D:
                   hinge_depth=planar.platform.hinge_depth, hinge_radius=planar.platform.hinge_offset)
     return Body3D(top=platforms["top"], bottom=platforms["bottom"], arms=arms, step=p["step"],
                   height=p["height"], radius=p["radius"], tool=Tool(**values["tool"]),
-                  attachment=Attachment(**values["attachment"]), silo=Silo(**values["silo"]))
+                  attachment=Attachment(**values["attachment"]))
 
 
 def default_body3d(planar: Robot) -> Body3D:
@@ -441,8 +423,7 @@ def default_body3d(planar: Robot) -> Body3D:
       ``2 * hinge_depth``; the crawling step is that height plus the folded arm's
       rise above its hinge plus 0.4 m of clearance (2.5 m for the default robot);
     * the tool hangs on the bottom platform's axis one body height below its top
-      face; the cable holds the top platform on its axis (the planar hook O1);
-    * the silo is 6 m across and 25 m high (paper section 1: 4-8 m and 20-30 m).
+      face; the cable holds the top platform on its axis (the planar hook O1).
 
     Parameters
     ----------
@@ -455,33 +436,18 @@ def default_body3d(planar: Robot) -> Body3D:
     return body3d_from_dict({}, planar, source="default_body3d()")
 
 
+def body3d_of(planar: Robot) -> Body3D:
+    """The robot's 3-D description: its own 3-D sections, or the default derived from it."""
+    return planar.body3d if planar.body3d is not None else default_body3d(planar)
+
+
 def load_robot3d(path: str | os.PathLike[str] | None = None) -> tuple[Robot, Body3D]:
-    """Load a robot file with its optional 3-D sections.
-
-    Parameters
-    ----------
-    path : str or os.PathLike, optional
-        The TOML file; ``None`` gives the built-in default robot and its 3-D default.
-
-    Returns
-    -------
-    (Robot, Body3D)
-        The planar description (from the planar sections) and the 3-D one.
+    """Load a robot file and its 3-D description (:func:`body3d_of`).
 
     Raises
     ------
     DescriptionError
-        As :func:`~siro.description.robot.load_robot` and :func:`body3d_from_dict`.
+        As :func:`~siro.description.robot.load_robot`.
     """
-    from siro.description.robot import default_robot
-
-    if path is None:
-        planar = default_robot()
-        return planar, default_body3d(planar)
-    source = os.fsdecode(path)
-    data = _parse_toml(Path(path).read_bytes, source)
-    planar_names = set(_TOP_LEVEL) | set(_SECTIONS)
-    # until robot.py knows the 3-D sections, each reader gets its own part of the file;
-    # names that belong to neither are reported by body3d_from_dict
-    planar = robot_from_dict({k: v for k, v in data.items() if k in planar_names}, source=source)
-    return planar, body3d_from_dict(data, planar, source=source)
+    robot = load_robot(path)
+    return robot, body3d_of(robot)

@@ -9,6 +9,8 @@ in at the end, so a failed run leaves the previous report intact.
 
 from __future__ import annotations
 
+import dataclasses
+
 import json
 import math
 import os
@@ -156,11 +158,8 @@ def build_document(plan: Plan, folder: pathlib.Path) -> Document:
 
 
 def _robot_toml(plan: Plan) -> str:
-    """The planar description and, after it, the 3-D sections the plan read (all numbers)."""
-    lines = [plan.robot.to_toml()]
-    for section, table in plan.body.to_dict().items():
-        lines += [f"[{section}]", *(f"{key} = {float(value)!r}" for key, value in table.items()), ""]
-    return "\n".join(lines)
+    """The robot the plan read, its 3-D sections included (all numbers resolved)."""
+    return dataclasses.replace(plan.robot, body3d=plan.body).to_toml()
 
 
 def write_report(plan: Plan, out: str | os.PathLike) -> pathlib.Path:

@@ -16,6 +16,7 @@ import tomllib
 
 from siro._files import atomic_path
 from siro.description import robot_from_dict
+from siro.description.silo import silo_from_dict
 from siro.description.robot3d import body3d_from_dict
 from siro.engines.mujoco.model import MujocoSettings
 from siro.engines.mujoco.run import MujocoRun, Result3D
@@ -73,6 +74,7 @@ def _dataset(state: Result3D):
     dataset = xr.Dataset(variables, coords=coords)
     dataset.attrs["robot_toml"] = state.robot_toml
     dataset.attrs["body3d_json"] = json.dumps(state.body3d)
+    dataset.attrs["silo_toml"] = state.silo_toml
     dataset.attrs["settings_json"] = json.dumps(dataclasses.asdict(state.settings))
     return dataset
 
@@ -97,17 +99,18 @@ def read_state3d(path: str | os.PathLike) -> Result3D:
         body3d = json.loads(attrs["body3d_json"])
         settings = MujocoSettings(**json.loads(attrs["settings_json"]))
         robot_toml = attrs["robot_toml"]
+        silo_toml = attrs["silo_toml"]
     except (OSError, ValueError, KeyError) as error:
         raise ValueError(f"result3d = {os.fspath(path)!r}: not a siro 3-D state ({error})") from None
     return Result3D(time=time, body_names=bodies, arm_names=arms, robot_toml=robot_toml, body3d=body3d,
-                    settings=settings, **arrays)
+                    silo_toml=silo_toml, settings=settings, **arrays)
 
 
 def rebuild_description(state: Result3D):
-    """The ``(Robot, Body3D or None)`` a 3-D state was computed from."""
+    """The ``(Robot, Body3D or None, Silo)`` a 3-D state was computed from."""
     robot = robot_from_dict(tomllib.loads(state.robot_toml), source="result3d")
     body = None if state.body3d is None else body3d_from_dict(state.body3d, robot, source="result3d")
-    return robot, body
+    return robot, body, silo_from_dict(tomllib.loads(state.silo_toml), source="result3d")
 
 
 __all__ = ["SUFFIX_3D", "read_state3d", "rebuild_description", "state3d_path", "write_run"]

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from siro.description.silo import Silo, default_silo
 from siro.description import Robot
 from siro.description.robot3d import ARM_COUNT, ARM_SPACING, Body3D
 
@@ -227,7 +228,8 @@ def _add_wall(spec: mujoco.MjSpec, radius: float, height: float) -> None:
             group=HIDDEN_GROUP if math.sin(angle) < 0 else WALL_GROUP)
 
 
-def build_spec(robot: Robot, body: Body3D | None, settings: MujocoSettings) -> tuple[mujoco.MjSpec, Names]:
+def build_spec(robot: Robot, body: Body3D | None, settings: MujocoSettings,
+               silo: Silo | None = None) -> tuple[mujoco.MjSpec, Names]:
     """Build the model as an ``MjSpec`` (compile it with ``spec.compile()``).
 
     Parameters
@@ -240,6 +242,9 @@ def build_spec(robot: Robot, body: Body3D | None, settings: MujocoSettings) -> t
         model (one platform, two arms at azimuths 0 and 180 deg, every joint a hinge
         about ``-y`` so that the motion stays in the x-z plane).
     settings : MujocoSettings
+    silo : Silo, optional
+        The silo whose wall the full robot can touch (default: the built-in default
+        silo, :func:`siro.description.silo.default_silo`).
 
     Returns
     -------
@@ -317,7 +322,8 @@ def build_spec(robot: Robot, body: Body3D | None, settings: MujocoSettings) -> t
             crawl.append(tendon.name)
         arms.append(bottom_arms)
         platforms.append("bottom")
-        _add_wall(spec, body.silo.diameter / 2, body.silo.height)
+        cylinder = (silo if silo is not None else default_silo()).cylinder
+        _add_wall(spec, cylinder.diameter / 2, cylinder.height)
     if settings.cable == "inextensible":
         spec.add_sensor(name="cable_tension", type=mujoco.mjtSensor.mjSENS_JOINTLIMITFRC, objname="cable",
                         objtype=mujoco.mjtObj.mjOBJ_JOINT)

@@ -72,8 +72,8 @@ def render(result3d: str | os.PathLike, out: str | os.PathLike, *, fps: float = 
     if not (0 < fps <= 240):
         raise ValueError(f"fps = {fps!r}: must lie in (0, 240] Hz")
     state = read_state3d(result3d)
-    robot, body = rebuild_description(state)
-    spec, _ = build_spec(robot, body, state.settings)
+    robot, body, silo = rebuild_description(state)
+    spec, _ = build_spec(robot, body, state.settings, silo)
     model = spec.compile()
     data = mujoco.MjData(model)
     if suffix == ".png":

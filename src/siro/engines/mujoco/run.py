@@ -22,6 +22,8 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from siro.description.robot3d import check_fits
+from siro.description.silo import Silo, default_silo
 from siro.description import Robot
 from siro.description.robot3d import Body3D
 from siro.engines.mujoco.model import MujocoSettings, Names, build_spec
@@ -72,6 +74,8 @@ class Result3D:
         The planar description.
     body3d : dict or None
         The 3-D sections (TOML units), ``None`` for the planar-equivalent model.
+    silo_toml : str
+        The silo description (its wall is in the full model).
     settings : MujocoSettings
     """
 
@@ -91,6 +95,7 @@ class Result3D:
     wall_contacts: np.ndarray
     robot_toml: str
     body3d: dict | None
+    silo_toml: str
     settings: MujocoSettings
 
 
@@ -237,6 +242,7 @@ def simulate_mujoco(
     duration: float = 10.0,
     sample_rate: float = 1000.0,
     settings: MujocoSettings = MujocoSettings(),
+    silo: Silo | None = None,
 ) -> MujocoRun:
     """Simulate the unfolding with MuJoCo.
 
@@ -290,7 +296,10 @@ def simulate_mujoco(
     _check("alpha0", alpha, f"must lie in [fold_angle, stop_angle] = [{arms.fold_angle!r}, {arms.stop_angle!r}] rad",
            math.isfinite(alpha) and arms.fold_angle <= alpha <= arms.stop_angle)
 
-    spec, names = build_spec(robot, body, settings)
+    silo = silo if silo is not None else default_silo()
+    if body is not None:
+        check_fits(body, robot, silo)
+    spec, names = build_spec(robot, body, settings, silo)
     model = spec.compile()
     reader = _Reader(model, names)
     y0 = np.array([theta0, psi0, alpha, alpha, theta_rate0, psi_rate0, 0.0, 0.0])
@@ -335,7 +344,7 @@ def simulate_mujoco(
         crawl_tension=np.array(recorder.crawl).reshape(samples, len(names.crawl_cables)),
         theta_out=np.array(recorder.out[0::3]), psi_out=np.array(recorder.out[1::3]),
         yaw=np.array(recorder.out[2::3]), wall_contacts=np.array(recorder.contacts), robot_toml=robot.to_toml(),
-        body3d=None if body is None else body.to_dict(), settings=settings,
+        body3d=None if body is None else body.to_dict(), silo_toml=silo.to_toml(), settings=settings,
     )
     return MujocoRun(result=result, state3d=state3d)
 
