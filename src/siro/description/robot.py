@@ -35,11 +35,8 @@ the body, which hangs along ``-up``):
 from __future__ import annotations
 
 import dataclasses
-
-import json
 import math
 import os
-import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import cache, lru_cache
@@ -49,6 +46,25 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Final
 
 from siro.description.errors import DescriptionError
+from siro.description.rules import (
+    ANGLE,
+    AT_LEAST_ONE,
+    NON_NEGATIVE,
+    OPEN_ANGLE,
+    POSITIVE,
+    UNIT_INTERVAL,
+    Failure,
+    Field,
+    check_names,
+    constant,
+    exact_degrees,
+    fail,
+    format_value,
+    parse_toml,
+    toml_value,
+    validate_section,
+    validate_table,
+)
 
 if TYPE_CHECKING:
     from siro.description.robot3d import Body3D
@@ -308,7 +324,7 @@ class Robot:
         for section, fields in _SECTIONS.items():
             part = getattr(self, section)
             table = {
-                key: _exact_degrees(getattr(part, key)) if spec.angle else getattr(part, key)
+                key: exact_degrees(getattr(part, key)) if spec.angle else getattr(part, key)
                 for key, spec in fields.items()
             }
             if section not in _OPTIONAL_SECTIONS or table != _section_defaults(section):
@@ -327,10 +343,10 @@ class Robot:
         """
         data = self.to_dict()
         lines = ["# siro robot description: SI units, angles in degrees", ""]
-        lines += [f"{key} = {_toml_value(data[key])}" for key in _TOP_LEVEL]
+        lines += [f"{key} = {toml_value(data[key])}" for key in _TOP_LEVEL]
         for section in (name for name in (*_SECTIONS, *SECTIONS_3D) if name in data):
             lines += ["", f"[{section}]"]
-            lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()]
+            lines += [f"{key} = {toml_value(value)}" for key, value in data[section].items()]
         return "\n".join(lines) + "\n"
 
     def replace(self, **changes: Any) -> Robot:
@@ -380,113 +396,60 @@ class Robot:
 # The rules: one table, read by robot_from_dict
 # ----------------------------------------------------------------------------
 
-
-@dataclass(frozen=True)
-class _Rule:
-    """A predicate on a number (in TOML units) and the text that explains it."""
-
-    test: Callable[[float], bool]
-    text: str
-
-
-_POSITIVE = _Rule(lambda v: math.isfinite(v) and v > 0.0, "must be a positive finite number")
-_NON_NEGATIVE = _Rule(lambda v: math.isfinite(v) and v >= 0.0, "must be a finite number >= 0")
-_UNIT_INTERVAL = _Rule(
-    lambda v: math.isfinite(v) and 0.0 <= v <= 1.0, "must be a finite number in [0, 1]"
-)
-_AT_LEAST_ONE = _Rule(lambda v: math.isfinite(v) and v >= 1.0, "must be a finite number >= 1")
-_ANGLE = _Rule(
-    lambda v: math.isfinite(v) and 0.0 <= v < 180.0, "angles must be finite and in [0, 180) deg"
-)
-_OPEN_ANGLE = _Rule(
-    lambda v: math.isfinite(v) and 0.0 < v < 180.0, "must be a finite angle in (0, 180) deg"
-)
-
-#: Computes an omitted key from the section's already-validated values.
-_DefaultFn = Callable[[Mapping[str, Any]], Any]
-
-
-@dataclass(frozen=True)
-class _Field:
-    """What one key accepts.
-
-    Attributes
-    ----------
-    rule : _Rule or None
-        For a numeric key; ``None`` for a key that takes one of ``choices``.
-    choices : tuple of str
-        The allowed strings of a choice key.
-    default : callable or None
-        ``None`` for a required key, else computes the value when omitted.
-    angle : bool
-        Degrees in the file, radians in the dataclass.
-    """
-
-    rule: _Rule | None = None
-    choices: tuple[str, ...] = ()
-    default: _DefaultFn | None = None
-    angle: bool = False
-
-
-def _constant(value: Any) -> _DefaultFn:
-    """Return a default function that ignores the section and gives ``value``."""
-    return lambda _section: value
-
-
-_TOP_LEVEL: Final[dict[str, _Field]] = {"gravity": _Field(_POSITIVE)}
+_TOP_LEVEL: Final[dict[str, Field]] = {"gravity": Field(POSITIVE)}
 
 # Order matters twice: a default may read only keys listed before it, and the
 # order is the order of to_dict / to_toml.
-_SECTIONS: Final[dict[str, dict[str, _Field]]] = {
+_SECTIONS: Final[dict[str, dict[str, Field]]] = {
     "cable": {
-        "length": _Field(_POSITIVE),
-        "hook_mass": _Field(_POSITIVE),
+        "length": Field(POSITIVE),
+        "hook_mass": Field(POSITIVE),
     },
     "platform": {
-        "mass": _Field(_POSITIVE),
-        "inertia": _Field(_POSITIVE),
-        "hinge_depth": _Field(_NON_NEGATIVE),
-        "hinge_offset": _Field(_NON_NEGATIVE),
-        "cm_depth": _Field(_NON_NEGATIVE, default=lambda s: s["hinge_depth"]),
+        "mass": Field(POSITIVE),
+        "inertia": Field(POSITIVE),
+        "hinge_depth": Field(NON_NEGATIVE),
+        "hinge_offset": Field(NON_NEGATIVE),
+        "cm_depth": Field(NON_NEGATIVE, default=lambda s: s["hinge_depth"]),
     },
     "arms": {
-        "mass": _Field(_POSITIVE),
-        "length": _Field(_POSITIVE),
+        "mass": Field(POSITIVE),
+        "length": Field(POSITIVE),
         # A thin uniform rod about its centre.
-        "inertia": _Field(_POSITIVE, default=lambda s: s["mass"] * s["length"] ** 2 / 12.0),
-        "fold_angle": _Field(_ANGLE, angle=True),
-        "release_angle": _Field(_ANGLE, angle=True),
-        "stop_angle": _Field(_ANGLE, angle=True),
+        "inertia": Field(POSITIVE, default=lambda s: s["mass"] * s["length"] ** 2 / 12.0),
+        "fold_angle": Field(ANGLE, angle=True),
+        "release_angle": Field(ANGLE, angle=True),
+        "stop_angle": Field(ANGLE, angle=True),
     },
     "contact": {
-        "model": _Field(choices=CONTACT_MODELS),
-        "restitution": _Field(_UNIT_INTERVAL),
-        "stiffness": _Field(_POSITIVE, default=_constant(1.0e8)),
-        "exponent": _Field(_AT_LEAST_ONE, default=_constant(1.5)),
-        "damping": _Field(_NON_NEGATIVE, default=_constant(3.0e8)),
+        "model": Field(choices=CONTACT_MODELS),
+        "restitution": Field(UNIT_INTERVAL),
+        "stiffness": Field(POSITIVE, default=constant(1.0e8)),
+        "exponent": Field(AT_LEAST_ONE, default=constant(1.5)),
+        "damping": Field(NON_NEGATIVE, default=constant(3.0e8)),
     },
     "damping": {
-        "pivot": _Field(_NON_NEGATIVE),
-        "hook": _Field(_NON_NEGATIVE),
-        "arms": _Field(_NON_NEGATIVE),
+        "pivot": Field(NON_NEGATIVE),
+        "hook": Field(NON_NEGATIVE),
+        "arms": Field(NON_NEGATIVE),
     },
     # Every default here is documented in default_robot.toml.
     "operation": {
-        "stroke": _Field(_POSITIVE, default=_constant(0.4)),
-        "max_push_force": _Field(_POSITIVE, default=_constant(3000.0)),
-        "screw_speed": _Field(_POSITIVE, default=_constant(0.01)),
-        "grip_clearance": _Field(_POSITIVE, default=_constant(0.02)),
-        "pad_width": _Field(_POSITIVE, default=_constant(0.15)),
-        "pad_height": _Field(_POSITIVE, default=_constant(0.15)),
-        "suspension_speed": _Field(_POSITIVE, default=_constant(0.1)),
-        "crawling_speed": _Field(_POSITIVE, default=_constant(0.1)),
-        "load_transfer_time": _Field(_NON_NEGATIVE, default=_constant(2.0)),
-        "payload": _Field(_NON_NEGATIVE, default=_constant(20.0)),
-        "jet_reach": _Field(_POSITIVE, default=_constant(1.5)),
-        "jet_spread": _Field(_OPEN_ANGLE, default=_constant(80.0), angle=True),
-        "jet_standoff": _Field(_POSITIVE, default=_constant(0.8)),
-        "tool_period": _Field(_POSITIVE, default=_constant(12.0)),
-        "tool_turns": _Field(_POSITIVE, default=_constant(2.0)),
+        "stroke": Field(POSITIVE, default=constant(0.4)),
+        "max_push_force": Field(POSITIVE, default=constant(3000.0)),
+        "screw_speed": Field(POSITIVE, default=constant(0.01)),
+        "grip_clearance": Field(POSITIVE, default=constant(0.02)),
+        "pad_width": Field(POSITIVE, default=constant(0.15)),
+        "pad_height": Field(POSITIVE, default=constant(0.15)),
+        "suspension_speed": Field(POSITIVE, default=constant(0.1)),
+        "crawling_speed": Field(POSITIVE, default=constant(0.1)),
+        "load_transfer_time": Field(NON_NEGATIVE, default=constant(2.0)),
+        "payload": Field(NON_NEGATIVE, default=constant(20.0)),
+        "jet_reach": Field(POSITIVE, default=constant(1.5)),
+        "jet_spread": Field(OPEN_ANGLE, default=constant(80.0), angle=True),
+        "jet_standoff": Field(POSITIVE, default=constant(0.8)),
+        "tool_period": Field(POSITIVE, default=constant(12.0)),
+        "tool_turns": Field(POSITIVE, default=constant(2.0)),
     },
 }
 
@@ -505,11 +468,8 @@ _DATACLASSES: Final[dict[str, type]] = {
     "operation": Operation,
 }
 
-#: A failed cross-key check: (dotted key, shown value, rule text).
-_Failure = tuple[str, str, str]
 
-
-def _check_angle_order(values: Mapping[str, Mapping[str, Any]]) -> _Failure | None:
+def _check_angle_order(values: Mapping[str, Mapping[str, Any]]) -> Failure | None:
     """Require fold_angle <= release_angle < stop_angle (degrees).
 
     Any violation shows up at ``release_angle``, so that is the key named.
@@ -520,13 +480,13 @@ def _check_angle_order(values: Mapping[str, Mapping[str, Any]]) -> _Failure | No
         return None
     return (
         "arms.release_angle",
-        f"{_format_value(release)} deg",
+        f"{format_value(release)} deg",
         "angles must satisfy fold_angle <= release_angle < stop_angle "
-        f"(fold {_format_value(fold)}, stop {_format_value(stop)})",
+        f"(fold {format_value(fold)}, stop {format_value(stop)})",
     )
 
 
-_CROSS_CHECKS: Final[tuple[Callable[[Mapping[str, Mapping[str, Any]]], _Failure | None], ...]] = (
+_CROSS_CHECKS: Final[tuple[Callable[[Mapping[str, Mapping[str, Any]]], Failure | None], ...]] = (
     _check_angle_order,
 )
 
@@ -536,122 +496,10 @@ _CROSS_CHECKS: Final[tuple[Callable[[Mapping[str, Mapping[str, Any]]], _Failure 
 # ----------------------------------------------------------------------------
 
 
-def _format_value(value: Any) -> str:
-    """Show a value the way TOML would write it (strings quoted, true/false)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, Mapping):
-        return "{...}"
-    return str(value)
-
-
-def _kind(value: Any) -> str:
-    """Name the TOML type of a value, for wrong-type messages."""
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, Mapping):
-        return "a table"
-    if isinstance(value, list | tuple):
-        return "an array"
-    return f"a {type(value).__name__}"
-
-
-def _fail(source: str, key: str, shown: str, rule: str) -> DescriptionError:
-    """Build the one-line error ``<source>: <key> = <value>: <rule>``."""
-    return DescriptionError(f"{source}: {key} = {shown}: {rule}", key=key, source=source)
-
-
-def _validate_field(source: str, dotted: str, spec: _Field, value: Any) -> Any:
-    """Check one present value against its field; return it in TOML units."""
-    if spec.rule is None:  # a choice key
-        allowed = ", ".join(_format_value(c) for c in spec.choices)
-        if not isinstance(value, str) or value not in spec.choices:
-            raise _fail(source, dotted, _format_value(value), f"must be one of {allowed}")
-        return value
-    # bool is an int subclass but True is no mass; TOML strings are never numbers.
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise _fail(source, dotted, _format_value(value), f"must be a number, not {_kind(value)}")
-    try:
-        number = float(value)
-    except OverflowError:  # an integer too large for a float
-        number = math.inf
-    if not spec.rule.test(number):
-        unit = " deg" if spec.angle else ""
-        raise _fail(source, dotted, _format_value(value) + unit, spec.rule.text)
-    return number
-
-
-def _validate_table(
-    source: str, prefix: str, table: Mapping[str, Any], fields: Mapping[str, _Field]
-) -> dict[str, Any]:
-    """Validate the keys of one table (the top level or a section)."""
-    values: dict[str, Any] = {}
-    for key, spec in fields.items():
-        dotted = f"{prefix}{key}"
-        if key in table:
-            values[key] = _validate_field(source, dotted, spec, table[key])
-        elif spec.default is not None:
-            values[key] = spec.default(values)
-        else:
-            raise DescriptionError(
-                f"{source}: {dotted}: missing required key", key=dotted, source=source
-            )
-    return values
-
-
-def _check_names(
-    source: str,
-    data: Any,
-    top_level: Mapping[str, _Field],
-    sections: Mapping[str, Any],
-    *,
-    what: str,
-) -> None:
-    """Require a table whose every name is a known top-level key or section.
-
-    Unknown names are reported before anything else, so that a typo is named
-    as itself rather than as the required key it hides.
-    """
-    if not isinstance(data, Mapping):
-        raise DescriptionError(
-            f"{source}: a {what} description must be a table, not {_kind(data)}", source=source
-        )
-    known = ", ".join([*top_level, *(f"[{s}]" for s in sections)])
-    for name, value in data.items():
-        if name not in top_level and name not in sections:
-            kind = "section" if isinstance(value, Mapping) else "key"
-            raise _fail(
-                source, str(name), _format_value(value), f"unknown {kind} (expected {known})"
-            )
-
-
-def _validate_section(
-    source: str, section: str, table: Any, fields: Mapping[str, _Field]
-) -> dict[str, Any]:
-    """Validate one section: a table with known keys, each obeying its rule."""
-    if not isinstance(table, Mapping):
-        raise _fail(source, section, _format_value(table), f"must be a table, not {_kind(table)}")
-    for key, value in table.items():
-        if key not in fields:
-            raise _fail(
-                source,
-                f"{section}.{key}",
-                _format_value(value),
-                f"unknown key (expected one of {', '.join(fields)})",
-            )
-    return _validate_table(source, f"{section}.", table, fields)
-
-
 @cache
 def _section_defaults(section: str) -> dict[str, Any]:
     """The values an optional section takes when the file leaves it out (TOML units)."""
-    return _validate_table("<defaults>", f"{section}.", {}, _SECTIONS[section])
+    return validate_table("<defaults>", f"{section}.", {}, _SECTIONS[section])
 
 
 def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot:
@@ -687,19 +535,19 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
         that is not positive (``payload`` and ``load_transfer_time`` may be 0;
         ``jet_spread`` lies in (0, 180) degrees).
     """
-    _check_names(source, data, _TOP_LEVEL, {**_SECTIONS, **dict.fromkeys(SECTIONS_3D)}, what="robot")
-    values: dict[str, Any] = {"": _validate_table(source, "", data, _TOP_LEVEL)}
+    check_names(source, data, _TOP_LEVEL, {**_SECTIONS, **dict.fromkeys(SECTIONS_3D)}, what="robot")
+    values: dict[str, Any] = {"": validate_table(source, "", data, _TOP_LEVEL)}
     for section, fields in _SECTIONS.items():
         if section not in data and section not in _OPTIONAL_SECTIONS:
             raise DescriptionError(
                 f"{source}: [{section}]: missing required section", key=section, source=source
             )
-        values[section] = _validate_section(source, section, data.get(section, {}), fields)
+        values[section] = validate_section(source, section, data.get(section, {}), fields)
 
     for check in _CROSS_CHECKS:
         failure = check(values)
         if failure is not None:
-            raise _fail(source, *failure)
+            raise fail(source, *failure)
 
     parts = {}
     for section, fields in _SECTIONS.items():
@@ -721,31 +569,6 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
 # ----------------------------------------------------------------------------
 
 
-def _parse_toml(read: Callable[[], bytes], source: str, what: str = "robot") -> dict[str, Any]:
-    """Read and parse a TOML document, turning every failure into one line.
-
-    ``what`` names the kind of description in the message for an unreadable file.
-    """
-    try:
-        raw = read()
-    except OSError as exc:
-        reason = exc.strerror or str(exc)
-        raise DescriptionError(
-            f"{source}: cannot read {what} description: {reason}", source=source
-        ) from exc
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise DescriptionError(
-            f"{source}: not valid TOML: not UTF-8 text ({exc.reason} at byte {exc.start})",
-            source=source,
-        ) from exc
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DescriptionError(f"{source}: not valid TOML: {exc}", source=source) from exc
-
-
 @lru_cache(maxsize=1)
 def default_robot() -> Robot:
     """Return the built-in default robot (``siro/data/default_robot.toml``).
@@ -756,7 +579,7 @@ def default_robot() -> Robot:
         Parsed once and cached; safe to share because it is immutable.
     """
     source = str(DEFAULT_ROBOT_PATH)
-    return robot_from_dict(_parse_toml(DEFAULT_ROBOT_PATH.read_bytes, source), source=source)
+    return robot_from_dict(parse_toml(DEFAULT_ROBOT_PATH.read_bytes, source, "robot"), source=source)
 
 
 def load_robot(path: str | os.PathLike[str] | Traversable | None = None) -> Robot:
@@ -786,43 +609,4 @@ def load_robot(path: str | os.PathLike[str] | Traversable | None = None) -> Robo
     else:  # an importlib.resources Traversable, e.g. inside a zip
         source = str(path)
         read = path.read_bytes
-    return robot_from_dict(_parse_toml(read, source), source=source)
-
-
-# ----------------------------------------------------------------------------
-# Writing
-# ----------------------------------------------------------------------------
-
-
-def _exact_degrees(radians: float) -> float:
-    """Convert to degrees, choosing the value that converts back exactly.
-
-    ``math.radians(math.degrees(x))`` can miss ``x`` by an ulp, which would
-    break the promise that :meth:`Robot.to_dict` round-trips; prefer the
-    shortest decimal (``2.0`` rather than ``2.0000000000000004``) that maps back
-    to the same radians, else the plain conversion.
-    """
-    raw = math.degrees(radians)
-    if not math.isfinite(raw):
-        return raw
-    candidates = [round(raw, digits) for digits in range(17)] + [raw]
-    up = down = raw
-    for _ in range(4):  # a few ulps either side covers conversion round-off
-        up, down = math.nextafter(up, math.inf), math.nextafter(down, -math.inf)
-        candidates += [up, down]
-    for candidate in candidates:
-        if math.radians(candidate) == radians:
-            return candidate
-    return raw
-
-
-def _toml_value(value: Any) -> str:
-    """Write one scalar as TOML (float repr is exact and valid TOML)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        # A JSON string is a valid TOML basic string.
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, int | float):
-        return repr(value)
-    raise TypeError(f"cannot write {type(value).__name__} as a TOML scalar")
+    return robot_from_dict(parse_toml(read, source, "robot"), source=source)

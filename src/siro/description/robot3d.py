@@ -30,25 +30,24 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Final
 
-from siro.description.robot import (
-    _ANGLE,
-    _NON_NEGATIVE,
-    _POSITIVE,
-    _SECTIONS,
-    _TOP_LEVEL,
-    Robot,
-    _exact_degrees,
-    _fail,
-    _Field,
-    _format_value,
-    _kind,
-    _Rule,
-    _validate_table,
-    load_robot,
+from siro.description.robot import _SECTIONS, _TOP_LEVEL, Robot, load_robot
+from siro.description.rules import (
+    ANGLE,
+    NON_NEGATIVE,
+    POSITIVE,
+    Failure,
+    Field,
+    Rule,
+    check_names,
+    constant,
+    exact_degrees,
+    fail,
+    format_value,
+    validate_section,
 )
 from siro.description.silo import Silo
 
@@ -219,22 +218,18 @@ class Body3D:
             "attachment": {"x": self.attachment.x, "y": self.attachment.y},
         }
         for key in _ANGLE_KEYS:
-            values["arms3d"][key] = _exact_degrees(values["arms3d"][key])
+            values["arms3d"][key] = exact_degrees(values["arms3d"][key])
         return values
 
 
 _ARM_KEYS: Final[tuple[str, ...]] = (
     "mass", "length", "inertia", "fold_angle", "release_angle", "stop_angle", "azimuth", "thickness")
 _ANGLE_KEYS: Final[tuple[str, ...]] = ("fold_angle", "release_angle", "stop_angle", "azimuth")
-_AZIMUTH = _Rule(lambda v: math.isfinite(v) and -360.0 <= v <= 360.0,
-                 "must be a finite number of degrees in [-360, 360]")
+_AZIMUTH = Rule(lambda v: math.isfinite(v) and -360.0 <= v <= 360.0,
+                "must be a finite number of degrees in [-360, 360]")
 
 
-def _constant(value: float) -> Callable[[Mapping[str, Any]], float]:
-    return lambda _values: value
-
-
-def _fields(planar: Robot) -> dict[str, dict[str, _Field]]:
+def _fields(planar: Robot) -> dict[str, dict[str, Field]]:
     """The rules of the 3-D sections, with defaults derived from ``planar`` (TOML units).
 
     The mapping, written out in :func:`default_body3d`, keeps the whole robot's mass:
@@ -246,65 +241,62 @@ def _fields(planar: Robot) -> dict[str, dict[str, _Field]]:
     share = MASS_SHARES
     height = 2.0 * platform.hinge_depth  # hinges half-way down the body
     per_arm = 2.0 / (2 * ARM_COUNT)  # the planar pair of arms stands for six
-    platforms: dict[str, _Field] = {
+    platforms: dict[str, Field] = {
         # the bottom platform's folded arms must clear the top platform (see _check_platforms)
-        "step": _Field(_POSITIVE, default=_constant(
+        "step": Field(POSITIVE, default=constant(
             height + max(0.0, arms.length - platform.hinge_depth) + 0.4)),
-        "height": _Field(_POSITIVE, default=_constant(height)),
-        "radius": _Field(_POSITIVE, default=_constant(platform.hinge_offset)),
+        "height": Field(POSITIVE, default=constant(height)),
+        "radius": Field(POSITIVE, default=constant(platform.hinge_offset)),
     }
     for name in ("top", "bottom"):
-        platforms[f"{name}_mass"] = _Field(_POSITIVE, default=_constant(share[name] * platform.mass))
-        platforms[f"{name}_inertia"] = _Field(_POSITIVE, default=_constant(share[name] * platform.inertia))
+        platforms[f"{name}_mass"] = Field(POSITIVE, default=constant(share[name] * platform.mass))
+        platforms[f"{name}_inertia"] = Field(POSITIVE, default=constant(share[name] * platform.inertia))
         # a solid cylinder of the body radius about its axis
-        platforms[f"{name}_yaw_inertia"] = _Field(
-            _POSITIVE, default=lambda v, name=name: 0.5 * v[f"{name}_mass"] * v["radius"] ** 2)
+        platforms[f"{name}_yaw_inertia"] = Field(
+            POSITIVE, default=lambda v, name=name: 0.5 * v[f"{name}_mass"] * v["radius"] ** 2)
     return {
         "platforms": platforms,
         "arms3d": {
-            "mass": _Field(_POSITIVE, default=_constant(per_arm * arms.mass)),
-            "length": _Field(_POSITIVE, default=_constant(arms.length)),
-            "inertia": _Field(_POSITIVE, default=lambda v: arms.inertia * v["mass"] / arms.mass
-                              * (v["length"] / arms.length) ** 2),
-            "fold_angle": _Field(_ANGLE, default=_constant(math.degrees(arms.fold_angle)), angle=True),
-            "release_angle": _Field(_ANGLE, default=_constant(math.degrees(arms.release_angle)), angle=True),
-            "stop_angle": _Field(_ANGLE, default=_constant(math.degrees(arms.stop_angle)), angle=True),
-            "azimuth": _Field(_AZIMUTH, default=_constant(0.0), angle=True),
-            "thickness": _Field(_POSITIVE, default=_constant(0.04)),
+            "mass": Field(POSITIVE, default=constant(per_arm * arms.mass)),
+            "length": Field(POSITIVE, default=constant(arms.length)),
+            "inertia": Field(POSITIVE, default=lambda v: arms.inertia * v["mass"] / arms.mass
+                             * (v["length"] / arms.length) ** 2),
+            "fold_angle": Field(ANGLE, default=constant(math.degrees(arms.fold_angle)), angle=True),
+            "release_angle": Field(ANGLE, default=constant(math.degrees(arms.release_angle)), angle=True),
+            "stop_angle": Field(ANGLE, default=constant(math.degrees(arms.stop_angle)), angle=True),
+            "azimuth": Field(_AZIMUTH, default=constant(0.0), angle=True),
+            "thickness": Field(POSITIVE, default=constant(0.04)),
         },
         "tool": {
-            "mass": _Field(_NON_NEGATIVE, default=_constant(share["tool"] * platform.mass)),
-            "depth": _Field(_NON_NEGATIVE, default=_constant(height)),
+            "mass": Field(NON_NEGATIVE, default=constant(share["tool"] * platform.mass)),
+            "depth": Field(NON_NEGATIVE, default=constant(height)),
         },
         "attachment": {
-            "x": _Field(_FINITE, default=_constant(0.0)),
-            "y": _Field(_FINITE, default=_constant(0.0)),
+            "x": Field(_FINITE, default=constant(0.0)),
+            "y": Field(_FINITE, default=constant(0.0)),
         },
     }
 
 
-_FINITE = _Rule(math.isfinite, "must be a finite number")
-
-#: A failed cross-key check: (dotted key, shown value, rule text).
-_Failure = tuple[str, str, str]
+_FINITE = Rule(math.isfinite, "must be a finite number")
 
 
-def _check_attachment(body: Body3D, planar: Robot) -> _Failure | None:
+def _check_attachment(body: Body3D, planar: Robot) -> Failure | None:
     offset = math.hypot(body.attachment.x, body.attachment.y)
     if offset <= body.radius:
         return None
-    return ("attachment.x", f"{_format_value(body.attachment.x)} (y = {_format_value(body.attachment.y)})",
+    return ("attachment.x", f"{format_value(body.attachment.x)} (y = {format_value(body.attachment.y)})",
             f"the cable is attached outside the body: {offset:.6g} m from the axis, "
             f"more than the platform radius {body.radius:.6g} m")
 
 
-def _check_platforms(body: Body3D, planar: Robot) -> _Failure | None:
+def _check_platforms(body: Body3D, planar: Robot) -> Failure | None:
     arms = body.arms
     # highest point of a bottom arm between the fold and the release angle, below the bottom top face
     tip_depth = body.step + arms.hinge_depth - arms.length * math.cos(arms.fold_angle)
     if body.step > body.height and tip_depth >= body.height:
         return None
-    return ("platforms.step", f"{_format_value(body.step)} m",
+    return ("platforms.step", f"{format_value(body.step)} m",
             "the platforms intersect: the bottom platform (its top face at the step, its folded arm tips "
             f"at {tip_depth:.6g} m) must stay below the top platform's bottom face at {body.height:.6g} m")
 
@@ -323,13 +315,13 @@ def check_fits(body: Body3D, planar: Robot, silo: Silo, *, source: str = "<silo>
     reach = max(body.arms.reach(), body.radius, abs(body.attachment.x) + body.radius)
     radius = silo.cylinder.diameter / 2.0
     if reach >= radius:
-        raise _fail(source, "arms3d.length", f"{_format_value(body.arms.length)} m",
-                    f"the arms do not fit inside the silo: they reach {reach:.6g} m from the axis, "
-                    f"the silo radius is {radius:.6g} m")
+        raise fail(source, "arms3d.length", f"{format_value(body.arms.length)} m",
+                   f"the arms do not fit inside the silo: they reach {reach:.6g} m from the axis, "
+                   f"the silo radius is {radius:.6g} m")
     lowest = planar.cable.length + body.step + max(body.height, body.tool.depth)
     if lowest >= silo.cylinder.height:
-        raise _fail(source, "cylinder.height", f"{_format_value(silo.cylinder.height)} m",
-                    f"the robot does not fit in the silo: it hangs down to {lowest:.6g} m below the roof")
+        raise fail(source, "cylinder.height", f"{format_value(silo.cylinder.height)} m",
+                   f"the robot does not fit in the silo: it hangs down to {lowest:.6g} m below the roof")
 
 
 def body3d_from_dict(data: Mapping[str, Any], planar: Robot, *, source: str = "<dict>") -> Body3D:
@@ -361,32 +353,22 @@ def body3d_from_dict(data: Mapping[str, Any], planar: Robot, *, source: str = "<
         :func:`check_fits`).
     """
     fields = _fields(planar)
+    # the planar names are robot_from_dict's to check; every other name must be a 3-D section
     planar_names = set(_TOP_LEVEL) | set(_SECTIONS)
-    known = ", ".join(f"[{s}]" for s in fields)
-    for name, value in data.items():
-        if name not in planar_names and name not in fields:
-            what = "section" if isinstance(value, Mapping) else "key"
-            raise _fail(source, str(name), _format_value(value), f"unknown {what} (expected {known})")
-    values: dict[str, dict[str, Any]] = {}
-    for section, section_fields in fields.items():
-        table = data.get(section, {})
-        if not isinstance(table, Mapping):
-            raise _fail(source, section, _format_value(table), f"must be a table, not {_kind(table)}")
-        for key, value in table.items():
-            if key not in section_fields:
-                raise _fail(source, f"{section}.{key}", _format_value(value),
-                            f"unknown key (expected one of {', '.join(section_fields)})")
-        values[section] = _validate_table(source, f"{section}.", table, section_fields)
+    own = {name: value for name, value in data.items() if name not in planar_names}
+    check_names(source, own, {}, fields, what="robot")
+    values = {section: validate_section(source, section, data.get(section, {}), section_fields)
+              for section, section_fields in fields.items()}
     arms = values["arms3d"]
     if not arms["fold_angle"] <= arms["release_angle"] < arms["stop_angle"]:
-        raise _fail(source, "arms3d.release_angle", f"{_format_value(arms['release_angle'])} deg",
-                    "angles must satisfy fold_angle <= release_angle < stop_angle "
-                    f"(fold {_format_value(arms['fold_angle'])}, stop {_format_value(arms['stop_angle'])})")
+        raise fail(source, "arms3d.release_angle", f"{format_value(arms['release_angle'])} deg",
+                   "angles must satisfy fold_angle <= release_angle < stop_angle "
+                   f"(fold {format_value(arms['fold_angle'])}, stop {format_value(arms['stop_angle'])})")
     body = _build(values, planar)
     for check in _CROSS_CHECKS:
         failure = check(body, planar)
         if failure is not None:
-            raise _fail(source, *failure)
+            raise fail(source, *failure)
     return body
 
 

@@ -10,9 +10,9 @@ A silo is a TOML document with three sections and two optional ones::
     [lifting_arm]   # the support unit's arm: reach, depth (m)
 
 Everything is SI except angles, which the file gives in degrees and the dataclasses
-hold in radians. The rules and the one-line errors are those of
-:mod:`siro.description.robot` (``source: key = value: rule``), read by the same
-validation code; :func:`silo_from_dict` is the only way in.
+hold in radians. The rules and the one-line errors are those of the robot
+(``source: key = value: rule``), read by the same validation code
+(:mod:`siro.description.rules`); :func:`silo_from_dict` is the only way in.
 
 Geometry: ``z`` is height above the bottom of the cylindrical wall (the top of the
 hopper, or the floor when there is none); the roof meets the wall at ``z = height``
@@ -35,21 +35,21 @@ from typing import Any, Final
 import numpy as np
 
 from siro.description.errors import DescriptionError
-from siro.description.robot import (
-    _NON_NEGATIVE,
-    _POSITIVE,
-    _check_names,
-    _constant,
-    _exact_degrees,
-    _fail,
-    _Failure,
-    _Field,
-    _format_value,
-    _parse_toml,
-    _Rule,
-    _toml_value,
-    _validate_field,
-    _validate_section,
+from siro.description.rules import (
+    NON_NEGATIVE,
+    POSITIVE,
+    Failure,
+    Field,
+    Rule,
+    check_names,
+    constant,
+    exact_degrees,
+    fail,
+    format_value,
+    parse_toml,
+    toml_value,
+    validate_field,
+    validate_section,
 )
 
 __all__ = [
@@ -233,7 +233,7 @@ class Silo:
                 continue
             fields = _hole_fields(part.shape) if section == "hole" else _SECTIONS[section]
             data[section] = {
-                key: _exact_degrees(getattr(part, key)) if spec.angle else _hole_value(part, key)
+                key: exact_degrees(getattr(part, key)) if spec.angle else _hole_value(part, key)
                 for key, spec in fields.items()
             }
         return data
@@ -244,7 +244,7 @@ class Silo:
         lines = ["# siro silo description: SI units, angles in degrees"]
         for section, table in data.items():
             lines += ["", f"[{section}]"]
-            lines += [f"{key} = {_toml_value(value)}" for key, value in table.items()]
+            lines += [f"{key} = {toml_value(value)}" for key, value in table.items()]
         return "\n".join(lines) + "\n"
 
 
@@ -257,65 +257,65 @@ def _hole_value(part: Any, key: str) -> Any:
 # The rules
 # ----------------------------------------------------------------------------
 
-_STEEP_ANGLE = _Rule(lambda v: math.isfinite(v) and 0.0 < v < 90.0, "must be a finite angle in (0, 90) deg")
-_SLOPE_ANGLE = _Rule(lambda v: math.isfinite(v) and 0.0 <= v < 90.0, "must be a finite angle in [0, 90) deg")
+_STEEP_ANGLE = Rule(lambda v: math.isfinite(v) and 0.0 < v < 90.0, "must be a finite angle in (0, 90) deg")
+_SLOPE_ANGLE = Rule(lambda v: math.isfinite(v) and 0.0 <= v < 90.0, "must be a finite angle in [0, 90) deg")
 
-_SECTIONS: Final[dict[str, dict[str, _Field]]] = {
+_SECTIONS: Final[dict[str, dict[str, Field]]] = {
     "cylinder": {
-        "diameter": _Field(_POSITIVE),
-        "height": _Field(_POSITIVE),
-        "wall_friction": _Field(_POSITIVE),
+        "diameter": Field(POSITIVE),
+        "height": Field(POSITIVE),
+        "wall_friction": Field(POSITIVE),
     },
     "hopper": {
-        "angle": _Field(_STEEP_ANGLE, angle=True),
-        "outlet_diameter": _Field(_NON_NEGATIVE),
+        "angle": Field(_STEEP_ANGLE, angle=True),
+        "outlet_diameter": Field(NON_NEGATIVE),
     },
     "roof": {
-        "angle": _Field(_SLOPE_ANGLE, default=_constant(0.0), angle=True),
+        "angle": Field(_SLOPE_ANGLE, default=constant(0.0), angle=True),
     },
     # The hole's keys depend on its shape: see _hole_fields.
     "hole": {
-        "shape": _Field(choices=HOLE_SHAPES),
-        "offset": _Field(_NON_NEGATIVE),
+        "shape": Field(choices=HOLE_SHAPES),
+        "offset": Field(NON_NEGATIVE),
     },
     "lifting_arm": {
-        "reach": _Field(_NON_NEGATIVE),
-        "depth": _Field(_NON_NEGATIVE),
+        "reach": Field(NON_NEGATIVE),
+        "depth": Field(NON_NEGATIVE),
     },
 }
 
 #: Sections a file may leave out: no hopper means a flat floor, no roof a flat roof.
 _OPTIONAL_SECTIONS: Final[frozenset[str]] = frozenset({"hopper", "roof"})
 
-_HOLE_SIZES: Final[dict[str, dict[str, _Field]]] = {
-    "circular": {"diameter": _Field(_POSITIVE)},
-    "rectangular": {"width": _Field(_POSITIVE), "length": _Field(_POSITIVE)},
+_HOLE_SIZES: Final[dict[str, dict[str, Field]]] = {
+    "circular": {"diameter": Field(POSITIVE)},
+    "rectangular": {"width": Field(POSITIVE), "length": Field(POSITIVE)},
 }
 
 
-def _hole_fields(shape: str) -> dict[str, _Field]:
+def _hole_fields(shape: str) -> dict[str, Field]:
     """The keys of a hole of ``shape``, in the order they are written."""
     fields = _SECTIONS["hole"]
     return {"shape": fields["shape"], **_HOLE_SIZES[shape], "offset": fields["offset"]}
 
 
-def _check_hole_in_roof(silo: Silo) -> _Failure | None:
+def _check_hole_in_roof(silo: Silo) -> Failure | None:
     """The hole must lie on the roof: its farthest point inside the silo's radius."""
     hole = silo.hole
     half = hole.width / 2.0 if hole.shape == "circular" else math.hypot(hole.width, hole.length) / 2.0
     edge = hole.offset + half
     if edge <= silo.radius:
         return None
-    return ("hole.offset", f"{_format_value(hole.offset)} m",
+    return ("hole.offset", f"{format_value(hole.offset)} m",
             f"the hole must lie on the roof: its far edge is {edge:.6g} m from the axis, "
             f"beyond the silo radius {silo.radius:.6g} m")
 
 
-def _check_outlet(silo: Silo) -> _Failure | None:
+def _check_outlet(silo: Silo) -> Failure | None:
     """A hopper narrows: its outlet is smaller than the cylinder."""
     if silo.hopper is None or silo.hopper.outlet_diameter < silo.cylinder.diameter:
         return None
-    return ("hopper.outlet_diameter", f"{_format_value(silo.hopper.outlet_diameter)} m",
+    return ("hopper.outlet_diameter", f"{format_value(silo.hopper.outlet_diameter)} m",
             f"must be smaller than the cylinder's diameter {silo.cylinder.diameter:.6g} m")
 
 
@@ -338,17 +338,17 @@ _DATACLASSES: Final[dict[str, type]] = {
 def _validate_hole(source: str, table: Any) -> dict[str, Any]:
     """Validate ``[hole]``: its shape first, then the size keys that shape takes."""
     if not isinstance(table, Mapping):
-        return _validate_section(source, "hole", table, _SECTIONS["hole"])  # says it must be a table
+        return validate_section(source, "hole", table, _SECTIONS["hole"])  # says it must be a table
     if "shape" not in table:  # before the size keys, which only the shape makes known
         raise DescriptionError(f"{source}: hole.shape: missing required key", key="hole.shape", source=source)
-    shape = _validate_field(source, "hole.shape", _SECTIONS["hole"]["shape"], table["shape"])
+    shape = validate_field(source, "hole.shape", _SECTIONS["hole"]["shape"], table["shape"])
     sizes = _HOLE_SIZES[shape]
     for other in HOLE_SHAPES:
         for key in _HOLE_SIZES[other].keys() - sizes.keys():
             if key in table:
-                raise _fail(source, f"hole.{key}", _format_value(table[key]),
-                            f"a {shape} hole is sized by {' and '.join(sizes)}, not {key}")
-    values = _validate_section(source, "hole", table, _hole_fields(shape))
+                raise fail(source, f"hole.{key}", format_value(table[key]),
+                           f"a {shape} hole is sized by {' and '.join(sizes)}, not {key}")
+    values = validate_section(source, "hole", table, _hole_fields(shape))
     if shape == "circular":
         values["width"] = values["length"] = values.pop("diameter")
     return values
@@ -382,7 +382,7 @@ def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
         a rectangle), a hole that does not lie on the roof, or a hopper outlet as
         wide as the cylinder.
     """
-    _check_names(source, data, {}, _SECTIONS, what="silo")
+    check_names(source, data, {}, _SECTIONS, what="silo")
     values: dict[str, dict[str, Any] | None] = {}
     for section, fields in _SECTIONS.items():
         if section not in data:
@@ -390,11 +390,11 @@ def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
                 raise DescriptionError(
                     f"{source}: [{section}]: missing required section", key=section, source=source)
             # an absent hopper is a flat floor; an absent roof takes its defaults
-            values[section] = None if section == "hopper" else _validate_section(source, section, {}, fields)
+            values[section] = None if section == "hopper" else validate_section(source, section, {}, fields)
         elif section == "hole":
             values[section] = _validate_hole(source, data[section])
         else:
-            values[section] = _validate_section(source, section, data[section], fields)
+            values[section] = validate_section(source, section, data[section], fields)
     parts: dict[str, Any] = {}
     for section, cls in _DATACLASSES.items():
         table = values[section]
@@ -410,7 +410,7 @@ def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
     for check in _CROSS_CHECKS:
         failure = check(silo)
         if failure is not None:
-            raise _fail(source, *failure)
+            raise fail(source, *failure)
     return silo
 
 
@@ -423,7 +423,7 @@ def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
 def default_silo() -> Silo:
     """Return the built-in default silo (``siro/data/default_silo.toml``), parsed once."""
     source = str(DEFAULT_SILO_PATH)
-    return silo_from_dict(_parse_toml(DEFAULT_SILO_PATH.read_bytes, source, "silo"), source=source)
+    return silo_from_dict(parse_toml(DEFAULT_SILO_PATH.read_bytes, source, "silo"), source=source)
 
 
 def load_silo(path: str | os.PathLike[str] | Traversable | None = None) -> Silo:
@@ -452,4 +452,4 @@ def load_silo(path: str | os.PathLike[str] | Traversable | None = None) -> Silo:
     else:
         source = str(path)
         read = path.read_bytes
-    return silo_from_dict(_parse_toml(read, source, "silo"), source=source)
+    return silo_from_dict(parse_toml(read, source, "silo"), source=source)

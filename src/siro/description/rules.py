@@ -1,0 +1,489 @@
+"""Table-driven validation of TOML descriptions, shared by the robot, its 3-D body and the silo.
+
+A description module states what each key accepts as a table of :class:`Field`
+values (a :class:`Rule` on a number, or a set of choices, an optional default and
+whether the key is an angle); the functions here read a parsed TOML document
+against such tables, key by key, and report the first broken rule as one
+:class:`~siro.description.errors.DescriptionError` line
+``<source>: <key> = <value>: <rule>``. They also parse the TOML file itself and
+write values back (:func:`toml_value`, :func:`exact_degrees`), so that every
+description reads, reports and round-trips the same way.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from siro.description.errors import DescriptionError
+
+__all__ = [
+    "ANGLE",
+    "AT_LEAST_ONE",
+    "NON_NEGATIVE",
+    "OPEN_ANGLE",
+    "POSITIVE",
+    "UNIT_INTERVAL",
+    "DefaultFn",
+    "Failure",
+    "Field",
+    "Rule",
+    "check_names",
+    "constant",
+    "exact_degrees",
+    "fail",
+    "format_value",
+    "kind",
+    "parse_toml",
+    "toml_value",
+    "validate_field",
+    "validate_section",
+    "validate_table",
+]
+
+
+# ----------------------------------------------------------------------------
+# The tables
+# ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A predicate on a number (in TOML units) and the text that explains it.
+
+    Attributes
+    ----------
+    test : callable
+        ``test(value) -> bool``, true when the value obeys the rule.
+    text : str
+        What the value must be, the end of the error message.
+    """
+
+    test: Callable[[float], bool]
+    text: str
+
+
+#: A positive finite number.
+POSITIVE = Rule(lambda v: math.isfinite(v) and v > 0.0, "must be a positive finite number")
+#: A finite number >= 0.
+NON_NEGATIVE = Rule(lambda v: math.isfinite(v) and v >= 0.0, "must be a finite number >= 0")
+#: A finite number in [0, 1].
+UNIT_INTERVAL = Rule(
+    lambda v: math.isfinite(v) and 0.0 <= v <= 1.0, "must be a finite number in [0, 1]"
+)
+#: A finite number >= 1.
+AT_LEAST_ONE = Rule(lambda v: math.isfinite(v) and v >= 1.0, "must be a finite number >= 1")
+#: A finite angle in [0, 180) degrees.
+ANGLE = Rule(
+    lambda v: math.isfinite(v) and 0.0 <= v < 180.0, "angles must be finite and in [0, 180) deg"
+)
+#: A finite angle in (0, 180) degrees.
+OPEN_ANGLE = Rule(
+    lambda v: math.isfinite(v) and 0.0 < v < 180.0, "must be a finite angle in (0, 180) deg"
+)
+
+#: Computes an omitted key from the section's already-validated values.
+DefaultFn = Callable[[Mapping[str, Any]], Any]
+
+
+@dataclass(frozen=True)
+class Field:
+    """What one key accepts.
+
+    Attributes
+    ----------
+    rule : Rule or None
+        For a numeric key; ``None`` for a key that takes one of ``choices``.
+    choices : tuple of str
+        The allowed strings of a choice key.
+    default : callable or None
+        ``None`` for a required key, else computes the value when omitted.
+    angle : bool
+        Degrees in the file, radians in the dataclass.
+    """
+
+    rule: Rule | None = None
+    choices: tuple[str, ...] = ()
+    default: DefaultFn | None = None
+    angle: bool = False
+
+
+def constant(value: Any) -> DefaultFn:
+    """Return a default function that ignores the section and gives ``value``.
+
+    Parameters
+    ----------
+    value : Any
+        The default, in TOML units.
+
+    Returns
+    -------
+    callable
+        A :data:`DefaultFn` for :attr:`Field.default`.
+    """
+    return lambda _section: value
+
+
+#: A failed cross-key check: (dotted key, shown value, rule text).
+Failure = tuple[str, str, str]
+
+
+# ----------------------------------------------------------------------------
+# Validation
+# ----------------------------------------------------------------------------
+
+
+def format_value(value: Any) -> str:
+    """Show a value the way TOML would write it (strings quoted, true/false).
+
+    Parameters
+    ----------
+    value : Any
+        A parsed TOML value.
+
+    Returns
+    -------
+    str
+        The value as shown in an error message; a table is ``{...}``.
+    """
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, Mapping):
+        return "{...}"
+    return str(value)
+
+
+def kind(value: Any) -> str:
+    """Name the TOML type of a value, for wrong-type messages.
+
+    Parameters
+    ----------
+    value : Any
+        A parsed TOML value.
+
+    Returns
+    -------
+    str
+        E.g. ``"a boolean"``, ``"a string"``, ``"a table"``, ``"an array"``.
+    """
+    if isinstance(value, bool):
+        return "a boolean"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, Mapping):
+        return "a table"
+    if isinstance(value, list | tuple):
+        return "an array"
+    return f"a {type(value).__name__}"
+
+
+def fail(source: str, key: str, shown: str, rule: str) -> DescriptionError:
+    """Build the one-line error ``<source>: <key> = <value>: <rule>``.
+
+    Parameters
+    ----------
+    source : str
+        Where the description came from.
+    key : str
+        The dotted key at fault.
+    shown : str
+        Its value as shown (:func:`format_value`, with a unit where one helps).
+    rule : str
+        The rule it breaks.
+
+    Returns
+    -------
+    DescriptionError
+        For the caller to raise.
+    """
+    return DescriptionError(f"{source}: {key} = {shown}: {rule}", key=key, source=source)
+
+
+def validate_field(source: str, dotted: str, spec: Field, value: Any) -> Any:
+    """Check one present value against its field; return it in TOML units.
+
+    Parameters
+    ----------
+    source : str
+        Where the description came from, for the message.
+    dotted : str
+        The value's dotted key, for the message.
+    spec : Field
+        What the key accepts.
+    value : Any
+        The parsed TOML value.
+
+    Returns
+    -------
+    float or str
+        A number as a float (an integer too large for one is infinite, and fails
+        any finite rule), or the chosen string.
+
+    Raises
+    ------
+    DescriptionError
+        If the value is of the wrong type, breaks the rule or is not a choice.
+    """
+    if spec.rule is None:  # a choice key
+        allowed = ", ".join(format_value(c) for c in spec.choices)
+        if not isinstance(value, str) or value not in spec.choices:
+            raise fail(source, dotted, format_value(value), f"must be one of {allowed}")
+        return value
+    # bool is an int subclass but True is no mass; TOML strings are never numbers.
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise fail(source, dotted, format_value(value), f"must be a number, not {kind(value)}")
+    try:
+        number = float(value)
+    except OverflowError:  # an integer too large for a float
+        number = math.inf
+    if not spec.rule.test(number):
+        unit = " deg" if spec.angle else ""
+        raise fail(source, dotted, format_value(value) + unit, spec.rule.text)
+    return number
+
+
+def validate_table(
+    source: str, prefix: str, table: Mapping[str, Any], fields: Mapping[str, Field]
+) -> dict[str, Any]:
+    """Validate the keys of one table (the top level or a section).
+
+    Keys of ``table`` not in ``fields`` are not looked at; :func:`check_names`
+    and :func:`validate_section` reject them.
+
+    Parameters
+    ----------
+    source : str
+        Where the description came from, for the message.
+    prefix : str
+        Put before each key in messages: ``""`` or ``"<section>."``.
+    table : Mapping
+        The parsed table.
+    fields : Mapping of str to Field
+        Its keys in order; a default may read only the keys before it.
+
+    Returns
+    -------
+    dict
+        Every key of ``fields``, in order, in TOML units, defaults resolved.
+
+    Raises
+    ------
+    DescriptionError
+        For the first value that breaks its field, or a missing required key.
+    """
+    values: dict[str, Any] = {}
+    for key, spec in fields.items():
+        dotted = f"{prefix}{key}"
+        if key in table:
+            values[key] = validate_field(source, dotted, spec, table[key])
+        elif spec.default is not None:
+            values[key] = spec.default(values)
+        else:
+            raise DescriptionError(
+                f"{source}: {dotted}: missing required key", key=dotted, source=source
+            )
+    return values
+
+
+def check_names(
+    source: str,
+    data: Any,
+    top_level: Mapping[str, Field],
+    sections: Mapping[str, Any],
+    *,
+    what: str,
+) -> None:
+    """Require a table whose every name is a known top-level key or section.
+
+    Unknown names are reported before anything else, so that a typo is named
+    as itself rather than as the required key it hides.
+
+    Parameters
+    ----------
+    source : str
+        Where the description came from, for the message.
+    data : Any
+        The parsed document.
+    top_level : Mapping of str to Field
+        The known top-level keys.
+    sections : Mapping
+        The known sections, by name.
+    what : str
+        The kind of description, for the message when ``data`` is no table.
+
+    Raises
+    ------
+    DescriptionError
+        If ``data`` is not a table or holds an unknown name.
+    """
+    if not isinstance(data, Mapping):
+        raise DescriptionError(
+            f"{source}: a {what} description must be a table, not {kind(data)}", source=source
+        )
+    known = ", ".join([*top_level, *(f"[{s}]" for s in sections)])
+    for name, value in data.items():
+        if name not in top_level and name not in sections:
+            noun = "section" if isinstance(value, Mapping) else "key"
+            raise fail(
+                source, str(name), format_value(value), f"unknown {noun} (expected {known})"
+            )
+
+
+def validate_section(
+    source: str, section: str, table: Any, fields: Mapping[str, Field]
+) -> dict[str, Any]:
+    """Validate one section: a table with known keys, each obeying its rule.
+
+    Parameters
+    ----------
+    source : str
+        Where the description came from, for the message.
+    section : str
+        The section's name.
+    table : Any
+        The parsed section.
+    fields : Mapping of str to Field
+        Its keys, as for :func:`validate_table`.
+
+    Returns
+    -------
+    dict
+        As :func:`validate_table`.
+
+    Raises
+    ------
+    DescriptionError
+        If ``table`` is not a table, holds an unknown key, or a value breaks its
+        field.
+    """
+    if not isinstance(table, Mapping):
+        raise fail(source, section, format_value(table), f"must be a table, not {kind(table)}")
+    for key, value in table.items():
+        if key not in fields:
+            raise fail(
+                source,
+                f"{section}.{key}",
+                format_value(value),
+                f"unknown key (expected one of {', '.join(fields)})",
+            )
+    return validate_table(source, f"{section}.", table, fields)
+
+
+# ----------------------------------------------------------------------------
+# Files
+# ----------------------------------------------------------------------------
+
+
+def parse_toml(read: Callable[[], bytes], source: str, what: str) -> dict[str, Any]:
+    """Read and parse a TOML document, turning every failure into one line.
+
+    Parameters
+    ----------
+    read : callable
+        Returns the file's bytes.
+    source : str
+        Where the document comes from, for the message.
+    what : str
+        The kind of description, for the message for an unreadable file.
+
+    Returns
+    -------
+    dict
+        The parsed document.
+
+    Raises
+    ------
+    DescriptionError
+        If the file cannot be read, is not UTF-8 or is not TOML.
+    """
+    try:
+        raw = read()
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise DescriptionError(
+            f"{source}: cannot read {what} description: {reason}", source=source
+        ) from exc
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise DescriptionError(
+            f"{source}: not valid TOML: not UTF-8 text ({exc.reason} at byte {exc.start})",
+            source=source,
+        ) from exc
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DescriptionError(f"{source}: not valid TOML: {exc}", source=source) from exc
+
+
+# ----------------------------------------------------------------------------
+# Writing
+# ----------------------------------------------------------------------------
+
+
+def exact_degrees(radians: float) -> float:
+    """Convert to degrees, choosing the value that converts back exactly.
+
+    ``math.radians(math.degrees(x))`` can miss ``x`` by an ulp, which would
+    break the promise that a description's ``to_dict`` round-trips; prefer the
+    shortest decimal (``2.0`` rather than ``2.0000000000000004``) that maps back
+    to the same radians, else the plain conversion.
+
+    Parameters
+    ----------
+    radians : float
+        An angle, rad.
+
+    Returns
+    -------
+    float
+        The angle, deg.
+    """
+    raw = math.degrees(radians)
+    if not math.isfinite(raw):
+        return raw
+    candidates = [round(raw, digits) for digits in range(17)] + [raw]
+    up = down = raw
+    for _ in range(4):  # a few ulps either side covers conversion round-off
+        up, down = math.nextafter(up, math.inf), math.nextafter(down, -math.inf)
+        candidates += [up, down]
+    for candidate in candidates:
+        if math.radians(candidate) == radians:
+            return candidate
+    return raw
+
+
+def toml_value(value: Any) -> str:
+    """Write one scalar as TOML (float repr is exact and valid TOML).
+
+    Parameters
+    ----------
+    value : bool, str, int or float
+        The scalar.
+
+    Returns
+    -------
+    str
+        Its TOML text.
+
+    Raises
+    ------
+    TypeError
+        For any other type.
+    """
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        # A JSON string is a valid TOML basic string.
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, int | float):
+        return repr(value)
+    raise TypeError(f"cannot write {type(value).__name__} as a TOML scalar")
