@@ -190,3 +190,16 @@ def test_render_a_still(tmp_path, monkeypatch):
     result = run("render", str(tmp_path / "mj.3d.nc"), "--out", str(tmp_path / "still.png"))
     assert result.exit_code == 0, result.output
     assert (tmp_path / "still.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_animate_draws_the_silo_of_a_silo_file_and_rejects_a_bad_one(tmp_path):
+    from siro.description.silo import DEFAULT_SILO_PATH
+
+    out = tmp_path / "run.csv"
+    run("simulate", "--theta0", "1", "--psi0", "0", "--duration", "0.2", "--out", str(out))
+    silo = tmp_path / "silo.toml"
+    silo.write_text(DEFAULT_SILO_PATH.read_text().replace("diameter = 4.0", "diameter = 6.0", 1))
+    assert run("animate", str(out), "--silo", str(silo), "--out", str(tmp_path / "a.gif")).exit_code == 0
+    silo.write_text(DEFAULT_SILO_PATH.read_text().replace("diameter = 4.0", "diameter = -6.0", 1))
+    bad = run("animate", str(out), "--silo", str(silo), "--out", str(tmp_path / "b.gif"))
+    assert bad.exit_code == 2 and "-6.0" in bad.output and not (tmp_path / "b.gif").exists()

@@ -234,17 +234,25 @@ def paper(
 def animate(
     result_path: Annotated[pathlib.Path, typer.Argument(metavar="RESULT", help="A result written by simulate.")],
     out: Annotated[pathlib.Path, typer.Option("--out", help="Animation file: .gif or .mp4.")] = ...,
-    silo_diameter: Annotated[float, typer.Option(help="Silo diameter drawn around the robot, m.")] = 4.0,
+    silo: Annotated[Optional[pathlib.Path], typer.Option(
+        help="Silo description (TOML) whose walls are drawn [default: the built-in 4 m silo].",
+        show_default=False)] = None,
     fps: Annotated[int, typer.Option(help="Frames per second of the animation.")] = 25,
     speed: Annotated[float, typer.Option(help="Playback speed (0.5 = slow motion).")] = 1.0,
 ) -> None:
     """Draw a simulation result in 2-D in the silo, with theta and psi beside it."""
+    from siro.description import DescriptionError
+    from siro.description.silo import load_silo
     from siro.presentation.animation import animate as draw
     from siro.simulation.result import read_result
 
     if out.suffix.lower() not in (".gif", ".mp4"):
         fail(f"out = {str(out)!r}: the extension must be .gif or .mp4")
-    for name, value in (("silo_diameter", silo_diameter), ("speed", speed), ("fps", fps)):
+    try:
+        silo_diameter = load_silo(silo).cylinder.diameter
+    except DescriptionError as error:
+        fail(str(error))
+    for name, value in (("speed", speed), ("fps", fps)):
         if not (math.isfinite(value) and value > 0):
             fail(f"{name} = {value!r}: must be positive")
     try:
