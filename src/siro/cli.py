@@ -23,6 +23,8 @@ from siro.commands import sweep as sweep_commands
 
 app = typer.Typer(
     add_completion=False,
+    # plain help text: rich markup would swallow "[default: ...]" and "[operation]"
+    rich_markup_mode=None,
     no_args_is_help=True,
     help="siro: model, simulate and analyse SIRO, the suspended silo-cleaning robot.",
 )
@@ -144,6 +146,10 @@ def simulate(
         _print_summary(mujoco_run.result.summary())
         return
     description = _load(robot)
+    arms_spec = description.arms
+    if alpha0 is not None and not (math.degrees(arms_spec.fold_angle) <= alpha0 <= math.degrees(arms_spec.stop_angle)):
+        fail(f"alpha0 = {alpha0!r} deg: must lie in [fold_angle, stop_angle] = "
+             f"[{math.degrees(arms_spec.fold_angle):g}, {math.degrees(arms_spec.stop_angle):g}] deg")
     try:
         solver = SolverSettings(rtol=rtol, atol=min(1e-12, rtol * 1e-2))
         result = run(
@@ -225,8 +231,16 @@ def paper(
     started = time.perf_counter()
     with progress_bars() as progress:
         study = run_study(description, settings, progress=progress)
-        report = write_report(study, out, elapsed=time.perf_counter() - started,
-                              progress=lambda stage: progress(stage, 0, 1))
+        stages: list[str] = []
+
+        def next_stage(stage: str) -> None:
+            if stages:
+                progress(stages[-1], 1, 1)
+            stages.append(stage)
+            progress(stage, 0, 1)
+
+        report = write_report(study, out, elapsed=time.perf_counter() - started, progress=next_stage)
+        progress(stages[-1], 1, 1)
     typer.echo(f"wrote {report} (and report.md, figures/, data/) in {time.perf_counter() - started:.0f} s")
 
 

@@ -90,7 +90,9 @@ def small_swing(study: PaperStudy) -> ClaimCheck:
                                   lambda v: v <= 5.0)
     sweep = study.theta_sweep
     below = sweep.theta0 < 0.5 * DEG
-    worst = {arms: float(sweep.peak_psi_after_opening.sel(arms=arms).where(below).max()) / DEG
+    # the sweep's points below 0.5 deg and the figure case itself
+    worst = {arms: max(float(sweep.peak_psi_after_opening.sel(arms=arms).where(below).max()),
+                       _metric(study, theta0, arms, "rigid", "peak_psi_after_opening")) / DEG
              for arms in ("independent", "symmetric")}
     gap = abs(_metric(study, theta0, "independent", "rigid", "opening_time_arm1")
               - _metric(study, theta0, "independent", "rigid", "opening_time_arm2"))
@@ -109,11 +111,14 @@ def larger_swing(study: PaperStudy) -> ClaimCheck:
     theta0 = FIGURE_THETA0[1]
     values, agrees = _per_variant(study, theta0, "peak_psi_after_opening", 1 / DEG, "{:.1f} deg",
                                   lambda v: 10.0 <= v <= 20.0)
+    ratios = {arms: _metric(study, theta0, arms, "compliant", "peak_psi_after_opening")
+              / _metric(study, theta0, arms, "rigid", "peak_psi_after_opening") for arms in ("independent", "symmetric")}
     reason = (
         "With independent arms the unequal opening times make the second impact land while the body is already "
         "swinging; the size of the tilt depends on the delay between the two impacts, which the initial swing "
         "sets. With coupled arms only the swing the cable carries into the opening remains. Compliant stops "
-        "lose a little less energy than plastic ones and change the tilt by a few percent."
+        f"change the tilt by a factor {ratios['independent']:.2f} with independent arms (their rebounds shift "
+        f"the impacts) and {ratios['symmetric']:.2f} with coupled arms."
     )
     return ClaimCheck("For theta0 = 2.5 deg the amplitude grows to +-15 deg (Fig 5).",
                       "largest |psi| after opening within 15 +- 5 deg", values, agrees, reason)
