@@ -285,7 +285,8 @@ def _robot_key_value(robot: Robot, name: str) -> Any:
 
 def _axis(name: str, table: Any, robot: Robot, samples: int) -> Axis:
     """The axis ``name`` from its table; a random axis holds its two parameters until drawn."""
-    key = f"axes.{name}"
+    # a dotted robot key is one TOML key: quote it in messages as the file must
+    key = f"axes.{json.dumps(name)}" if "." in name else f"axes.{name}"
     if name not in INITIAL_CONDITIONS:
         current = _robot_key_value(robot, name)
         if current is None or isinstance(current, dict):
