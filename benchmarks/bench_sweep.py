@@ -10,10 +10,10 @@ Baselines, all measured in this one run on this machine:
 
 (a) ``scipy.integrate.solve_ivp(DOP853)`` with events on a lambdified right-hand side:
     ``bench_core.ScipyBaseline`` (imported, not copied), the faster ``math`` back-end.
-(b) MuJoCo ``rollout`` on a planar-equivalent MJCF built here from the same robot
-    description (cable hinge with the hook as a point mass, body hinge, two arm hinges
-    whose joint limits are the stops), RK4 and Euler, at 1 ms and at smaller steps, each
-    against its own tight reference (1e-5 s) and against siro's rigid-stop reference.
+(b) MuJoCo ``rollout`` on siro's planar-equivalent MuJoCo model (``siro.engines.mujoco``,
+    built from the same robot description, stops as chosen in docs/3d.md), RK4 and
+    Euler, at 1 ms and at smaller steps, each against its own tight reference (1e-5 s)
+    and against siro's rigid-stop reference.
 (c) The limit: the right-hand-side evaluations the adaptive scheme needs times the cost
     of one compiled evaluation (``hybrid.derivative``) timed in a tight compiled loop.
 
@@ -45,7 +45,6 @@ W1_RTOL, W1_ATOL = 1e-10, 1e-12
 W2_RTOL, W2_ATOL = 1e-9, 1e-12
 W2_SAMPLE_RATE = 200.0
 REFERENCE_RTOL, REFERENCE_ATOL = 1e-13, 1e-15
-MUJOCO_TIMECONST = 0.002  # s: the stiffest joint limit MuJoCo accepts at a 1 ms step (>= 2 steps)
 MUJOCO_REFERENCE_STEP = 1e-5  # s, MuJoCo's own tight reference
 W2_SPEC = """
 duration = 20.0
@@ -222,70 +221,44 @@ def scipy_w2_subset(spec, indices: list[int]) -> dict:
 # --------------------------------------------------------------------------- (b) MuJoCo
 
 
-def planar_mjcf(robot, timestep: float, integrator: str) -> str:
-    """The planar-equivalent model as MJCF: four hinges about -y (siro's +z), x-z plane, gravity -z.
-
-    The cable is a hinge at the pivot carrying the hook as a point mass (inertia 1e-9 kg m^2,
-    needed by MuJoCo); the body hinges at the hook with its own mass and inertia; each arm
-    hinges at (+-b, -a) with its joint angle the opening angle alpha (arm along the body's
-    up axis at zero), its range [fold_angle, stop_angle] being the stops: a soft,
-    critically damped limit with time constant MUJOCO_TIMECONST and impedance 0.9999. The
-    body joint is relative, so psi = theta + q_body.
-    """
-    cable, platform, arms = robot.cable, robot.platform, robot.arms
-
-    def arm(name: str, lateral: float, axis: int) -> str:
-        return (f'<body name="{name}" pos="{lateral!r} 0 {-platform.hinge_depth!r}">'
-                f'<joint name="{name}" type="hinge" axis="0 {axis} 0" limited="true" '
-                f'range="{arms.fold_angle!r} {arms.stop_angle!r}" solreflimit="{MUJOCO_TIMECONST} 1" '
-                f'solimplimit="0.9999 0.9999 0.001"/>'
-                f'<inertial pos="0 0 {arms.length / 2!r}" mass="{arms.mass!r}" '
-                f'diaginertia="{arms.inertia!r} {arms.inertia!r} {arms.inertia!r}"/></body>')
-
-    return (f'<mujoco model="siro planar equivalent"><compiler angle="radian"/>'
-            f'<option timestep="{timestep!r}" integrator="{integrator}" gravity="0 0 {-robot.gravity!r}"/>'
-            f'<worldbody><body name="cable"><joint name="theta" type="hinge" axis="0 -1 0"/>'
-            f'<inertial pos="0 0 {-cable.length!r}" mass="{cable.hook_mass!r}" diaginertia="1e-9 1e-9 1e-9"/>'
-            f'<body name="platform" pos="0 0 {-cable.length!r}"><joint name="body" type="hinge" axis="0 -1 0"/>'
-            f'<inertial pos="0 0 {-platform.cm_depth!r}" mass="{platform.mass!r}" '
-            f'diaginertia="{platform.inertia!r} {platform.inertia!r} {platform.inertia!r}"/>'
-            f'{arm("arm1", platform.hinge_offset, 1)}{arm("arm2", -platform.hinge_offset, -1)}'
-            f'</body></body></worldbody></mujoco>')
-
-
 def mujoco_rollout(robot, initial: np.ndarray, timestep: float, integrator: str) -> tuple[np.ndarray, float]:
     """States at 20 s (siro's order and coordinates) of runs from ``initial`` (n, 2: theta0, psi0).
 
-    One ``rollout`` call per block of steps over all runs (one thread); returns the
-    states (n, 8) and the wall time.
+    The model is siro's own planar-equivalent MuJoCo model (``siro.engines.mujoco.build_spec``
+    with no 3-D body: the stops as validated in docs/3d.md), posed and read back by the engine's
+    ``pose`` and ``ModelReader``. One ``rollout`` call per block of steps over all runs (one
+    thread); returns the states (n, 8) and the wall time.
     """
     import mujoco
     from mujoco import rollout
 
-    model = mujoco.MjModel.from_xml_string(planar_mjcf(robot, timestep, integrator))
-    data = mujoco.MjData(model)
+    from siro.engines.mujoco import ModelReader, MujocoSettings, build_spec, pose
+
+    spec_model, names = build_spec(robot, None, MujocoSettings(timestep=timestep, integrator=integrator.lower()))
+    model = spec_model.compile()
+    reader = ModelReader(model, names)
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     size = mujoco.mj_stateSize(model, spec)
     states = np.empty((initial.shape[0], size))
     alpha = robot.arms.release_angle
     for row, (theta0, psi0) in enumerate(initial):
-        mujoco.mj_resetData(model, data)
-        data.qpos[:] = [theta0, psi0 - theta0, alpha, alpha]
-        mujoco.mj_forward(model, data)
-        mujoco.mj_getState(model, data, states[row], spec)
+        pose(reader, robot, None, np.array([theta0, psi0, alpha, alpha, 0.0, 0.0, 0.0, 0.0]))
+        mujoco.mj_getState(model, reader.data, states[row], spec)
     steps = round(DURATION / timestep)
     block = max(1, min(steps, 2_000_000 // initial.shape[0]))
     start = time.perf_counter()
     done = 0
     while done < steps:
         count = min(block, steps - done)
-        out, _ = rollout.rollout(model, data, states, nstep=count)
+        out, _ = rollout.rollout(model, reader.data, states, nstep=count)
         states = np.ascontiguousarray(out[:, -1])
         done += count
     elapsed = time.perf_counter() - start
-    q, v = states[:, 1:5], states[:, 5:9]
-    mapped = np.column_stack([q[:, 0], q[:, 0] + q[:, 1], q[:, 2], q[:, 3], v[:, 0], v[:, 0] + v[:, 1],
-                              v[:, 2], v[:, 3]])
+    mapped = np.empty((initial.shape[0], 8))
+    for row in range(initial.shape[0]):
+        mujoco.mj_setState(model, reader.data, states[row], spec)
+        mujoco.mj_forward(model, reader.data)
+        mapped[row] = reader.planar_state()
     return mapped, elapsed
 
 

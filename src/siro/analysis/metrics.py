@@ -86,13 +86,9 @@ def swing_metrics(result: SimulationResult, *, final_window: float = 2.0) -> Swi
         Length of the closing window for ``final_psi_amplitude``, s.
     """
     openings = result.opening_times()
-    if result.arms == "fixed":
-        opened_at = 0.0
-    else:
-        known = [t for t in openings.values() if t is not None]
-        opened_at = max(known) if len(known) == 2 else math.nan
+    opened_at = result.opened_at()
     time, theta, psi = result.time, result["theta"], result["psi"]
-    after = time >= opened_at if math.isfinite(opened_at) else np.zeros(time.shape, bool)
+    after = time >= opened_at  # all False while not open (NaN)
     before = ~after
     hits = [e for e in result.events if e.kind == "stop_hit"]
     shoulder = [e for e in hits if e.stop == "shoulder"]

@@ -179,7 +179,7 @@ def _stays_locked(result) -> bool:
 
 def attenuation_ratio(result) -> float:
     """Amplitude of |psi| over the last 5 s divided by that over the 5 s after the opening."""
-    opening = max(t for t in result.opening_times().values() if t is not None)
+    opening = result.opened_at()
     time, psi = result.time, np.abs(result["psi"])
     first = psi[(time >= opening) & (time < opening + 5.0)].max()
     last = psi[time >= time[-1] - 5.0].max()

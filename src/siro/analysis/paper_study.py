@@ -10,6 +10,7 @@ layer draws it.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -174,8 +175,6 @@ def run_study(robot: Robot, settings: StudySettings = StudySettings(), *,
     progress : callable, optional
         ``progress(stage, done, total)`` after each unit of work.
     """
-    import functools
-
     import xarray as xr
 
     def stage(name: str):

@@ -11,6 +11,7 @@ cloud.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,14 +58,12 @@ class PoincareSection:
 
 def _default_after(result: SimulationResult) -> float:
     """The later arm's opening time (s), or the start for fixed arms."""
-    if result.arms == "fixed":
-        return float(result.time[0]) if result.time.size else 0.0
-    openings = result.opening_times()
-    if any(value is None for value in openings.values()):
+    opened = result.opened_at()
+    if math.isnan(opened):
         raise ValueError(
-            f"after = None: the arms did not both open in this run (opening times {openings}); "
+            f"after = None: the arms did not both open in this run (opening times {result.opening_times()}); "
             "pass `after` explicitly")
-    return float(max(value for value in openings.values() if value is not None))
+    return opened
 
 
 def _hermite_turning_point(y0: np.ndarray, y1: np.ndarray, v0: np.ndarray, v1: np.ndarray,

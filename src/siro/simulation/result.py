@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import pathlib
 from dataclasses import dataclass, field
@@ -167,14 +168,20 @@ class SimulationResult:
                         times[arm] = event.time
         return times
 
+    def opened_at(self) -> float:
+        """When the robot is open: the later arm's first shoulder hit, s.
+
+        The start of the run with fixed arms; NaN if an arm never reaches its shoulder.
+        """
+        if self.arms == "fixed":
+            return float(self.time[0]) if self.time.size else 0.0
+        openings = self.opening_times().values()
+        return math.nan if None in openings else float(max(openings))
+
     def summary(self) -> dict[str, Any]:
         """Opening times, psi_dot across each impact, peak swing after the opening."""
         openings = self.opening_times()
-        known = [t for t in openings.values() if t is not None]
-        opened = max(known) if len(known) == 2 or self.arms == "symmetric" and known else None
-        after = self.time >= opened if opened is not None else np.zeros(self.time.shape, bool)
-        if self.arms == "fixed":
-            after = np.ones(self.time.shape, bool)
+        after = self.time >= self.opened_at()  # all False while not open (NaN)
         impacts = [
             {"time": e.time, "arm": e.arm, "stop": e.stop,
              "psi_dot_before": e.state_before["psi_dot"], "psi_dot_after": e.state_after["psi_dot"],

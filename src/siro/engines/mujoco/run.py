@@ -107,8 +107,8 @@ class MujocoRun:
     state3d: Result3D
 
 
-class _Reader:
-    """Derived quantities of a compiled model at a given state."""
+class ModelReader:
+    """Derived quantities of a compiled model at a given state (the planar angles among them)."""
 
     def __init__(self, model: mujoco.MjModel, names: Names) -> None:
         self.model = model
@@ -190,7 +190,7 @@ class _Reader:
         return math.atan2(y, -z), math.atan2(-up[1], up[2]), math.atan2(forward[1], forward[0])
 
 
-def _initial_state(reader: _Reader, robot: Robot, body: Body3D | None, y0: np.ndarray) -> None:
+def pose(reader: ModelReader, robot: Robot, body: Body3D | None, y0: np.ndarray) -> None:
     """Pose the model at the planar state ``y0`` (theta, psi, alpha, rates); loads it into the reader."""
     model, data, planar = reader.model, reader.data, reader.names.planar
     theta, psi, alpha = y0[0], y0[1], y0[2]
@@ -301,9 +301,9 @@ def simulate_mujoco(
         check_fits(body, robot, silo)
     spec, names = build_spec(robot, body, settings, silo)
     model = spec.compile()
-    reader = _Reader(model, names)
+    reader = ModelReader(model, names)
     y0 = np.array([theta0, psi0, alpha, alpha, theta_rate0, psi_rate0, 0.0, 0.0])
-    _initial_state(reader, robot, body, y0)
+    pose(reader, robot, body, y0)
     samples = int(math.floor(duration * sample_rate * (1 + 1e-12))) + 1
     total_steps = (samples - 1) * steps_per_sample
     recorder = _Recorder(reader, settings, samples, arms.stop_angle, arms.fold_angle)
@@ -352,7 +352,7 @@ def simulate_mujoco(
 class _Recorder:
     """Collects the samples and finds the stop hits of the two planar arms step by step."""
 
-    def __init__(self, reader: _Reader, settings: MujocoSettings, samples: int, stop: float, fold: float) -> None:
+    def __init__(self, reader: ModelReader, settings: MujocoSettings, samples: int, stop: float, fold: float) -> None:
         self.reader, self.settings = reader, settings
         self.stops = (stop, fold)
         self.planar: list[np.ndarray] = []
