@@ -133,11 +133,21 @@ def accelerations(y, model, arm_mode, p, basis, active, stops, contact):
 @numba.njit(cache=True)
 def derivative(y, model, arm_mode, p, basis, active, stops, contact):
     """Time derivative of the state ``y = (q, qd)``, shape (8,)."""
-    qdd, _ = accelerations(y, model, arm_mode, p, basis, active, stops, contact)
+    return derivative_and_forces(y, model, arm_mode, p, basis, active, stops, contact)[0]
+
+
+@numba.njit(cache=True)
+def derivative_and_forces(y, model, arm_mode, p, basis, active, stops, contact):
+    """``(derivative, residual)``: the state's rate and the stop forces of locked arms.
+
+    One solve gives both; the engine uses the forces for the event functions at the
+    points where it needs the derivative anyway.
+    """
+    qdd, residual = accelerations(y, model, arm_mode, p, basis, active, stops, contact)
     out = np.empty(8)
     out[:4] = y[4:]
     out[4:] = qdd
-    return out
+    return out, residual
 
 
 @numba.njit(cache=True)
@@ -152,13 +162,19 @@ def _event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, c
                   with_forces):
     """:func:`event_values`; without ``with_forces`` the stop-force slots of locked arms are
     left unused, which spares the solve for the accelerations."""
+    residual = np.zeros(4)
+    if with_forces and contact[COMPLIANT] == 0.0 and (phase[0] != FREE or phase[1] != FREE):
+        _, residual = accelerations(y, model, arm_mode, p, basis, active, stops, contact)
+    return _slot_values(y, residual, arm_mode, stops, contact, phase, contact_phase, contact_stop)
+
+
+@numba.njit(cache=True)
+def _slot_values(y, residual, arm_mode, stops, contact, phase, contact_phase, contact_stop):
+    """The event functions at ``y`` given the stop forces ``residual`` (see :func:`event_values`)."""
     values = np.full(4, NEVER)
     if arm_mode == FIXED:
         return values
     n_arms = 1 if arm_mode == SYMMETRIC else 2
-    residual = np.zeros(4)
-    if with_forces and contact[COMPLIANT] == 0.0 and (phase[0] != FREE or phase[1] != FREE):
-        _, residual = accelerations(y, model, arm_mode, p, basis, active, stops, contact)
     for arm in range(n_arms):
         alpha = y[2 + arm]
         alpha_dot = y[6 + arm]
@@ -623,10 +639,9 @@ def _run(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, ev
     h = min(solver[FIRST_STEP], max_step)
     t = 0.0
     k = np.empty((dop853.N_STAGES_EXTENDED, 8))
-    k[0] = derivative(y, model, arm_mode, p, basis, active, stops, contact)
+    k[0], forces = derivative_and_forces(y, model, arm_mode, p, basis, active, stops, contact)
     statistics[2] += 1
-    g_old = _departing(event_values(y, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase,
-                                    contact_stop))
+    g_old = _departing(_slot_values(y, forces, arm_mode, stops, contact, phase, contact_phase, contact_stop))
     next_sample = 0
     while next_sample < n_samples and sample_times[next_sample] <= 0.0:
         _emit(samples, reduction, next_sample, sample_times, y, records, count, model, p)
@@ -642,7 +657,8 @@ def _run(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, ev
                 k[s] = derivative(y + dop853.stage_increment(k, s, h), model, arm_mode, p, basis, active,
                                   stops, contact)
             y_new = y + dop853.solution_increment(k, h)
-            k[dop853.N_STAGES] = derivative(y_new, model, arm_mode, p, basis, active, stops, contact)
+            k[dop853.N_STAGES], forces = derivative_and_forces(y_new, model, arm_mode, p, basis, active, stops,
+                                                               contact)
             statistics[2] += dop853.N_STAGES
             norm = dop853.error_norm(k, h, y, y_new, rtol, atol)
             if np.isfinite(norm) and norm <= 1.0:
@@ -660,8 +676,7 @@ def _run(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, ev
                               stops, contact)
         statistics[2] += dop853.N_STAGES_EXTENDED - dop853.N_STAGES - 1
         coefficients = dop853.dense_coefficients(k, h, y, y_new)
-        g_new = event_values(y_new, model, arm_mode, p, basis, active, stops, contact, phase, contact_phase,
-                             contact_stop)
+        g_new = _slot_values(y_new, forces, arm_mode, stops, contact, phase, contact_phase, contact_stop)
         fraction, which = _earliest_event(g_old, g_new, coefficients, y, h, t, model, arm_mode, p, basis, active,
                                           stops, contact, phase, contact_phase, contact_stop)
         step_end = t_end if h >= t_end - t else t + h
@@ -710,10 +725,9 @@ def _run(y0, sample_times, t_end, model, arm_mode, p, stops, contact, solver, ev
             status = TOO_MANY_EVENTS
             break
         active = active_columns(arm_mode, phase)
-        k[0] = derivative(y, model, arm_mode, p, basis, active, stops, contact)
+        k[0], forces = derivative_and_forces(y, model, arm_mode, p, basis, active, stops, contact)
         statistics[2] += 1
-        g_old = _departing(event_values(y, model, arm_mode, p, basis, active, stops, contact, phase,
-                                        contact_phase, contact_stop))
+        g_old = _departing(_slot_values(y, forces, arm_mode, stops, contact, phase, contact_phase, contact_stop))
     # episodes still open at the end are closed with the final state
     for arm in range(2):
         if open_event[arm] >= 0 and open_event[arm] < event_capacity:
