@@ -462,7 +462,7 @@ def whole_process(repeats: int) -> dict:
     python = sys.executable
     out = {"repeats": repeats}
     out["python_startup"] = time_command([python, "-c", "import sys"], repeats)
-    out["import_siro_cli"] = time_command([python, "-c", "import siro.cli"], repeats)
+    out["import_siro_cli"] = time_command([python, "-c", "import siro.cli.app"], repeats)
     script = pathlib.Path(python).with_name("siro")
     if not script.exists():
         found = shutil.which("siro")
@@ -555,7 +555,7 @@ def report(results: dict) -> None:
 
     p = results["process"]
     print(f"\nwhole process (subprocesses, best of {p['repeats']})")
-    for key, label in (("python_startup", 'python -c "import sys"'), ("import_siro_cli", 'python -c "import siro.cli"'),
+    for key, label in (("python_startup", 'python -c "import sys"'), ("import_siro_cli", 'python -c "import siro.cli.app"'),
                        ("siro_simulate", "siro simulate --theta0 2.5 --duration 20 --out F.csv")):
         row = p[key]
         if row["skipped"]:

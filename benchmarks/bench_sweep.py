@@ -61,7 +61,7 @@ checkpoint_interval = 1000.0
 
 
 def w2_spec(theta: int = 100, psi: int = 100):
-    from siro.analysis.sweep_spec import spec_from_text
+    from siro.sweeps.spec import spec_from_text
 
     return spec_from_text(W2_SPEC.format(theta=theta, psi=psi), source="W2")
 
@@ -151,8 +151,8 @@ def siro_sweep_timing(spec, workers: int) -> dict:
     """``run_sweep`` of a SPEC on ``workers`` local processes, writing netCDF (wall time)."""
     import xarray as xr
 
-    from siro.analysis.backends import LocalProcesses
-    from siro.analysis.sweep_runner import run_sweep
+    from siro.sweeps.backends import LocalProcesses
+    from siro.sweeps.runner import run_sweep
 
     with tempfile.TemporaryDirectory() as folder:
         path = pathlib.Path(folder) / "w2.nc"
@@ -173,7 +173,7 @@ def w2_subset(spec, count: int) -> list[int]:
 
 def siro_subset(spec, indices: list[int]) -> dict:
     """The batch engine on some W2 runs in this process (one core), per run."""
-    from siro.analysis.sweep import run_chunk
+    from siro.sweeps.grid import run_chunk
 
     chunk = (np.array(indices), [spec.run_spec(i) for i in indices])
     run_chunk(spec.robot, spec.outputs, (chunk[0][:1], chunk[1][:1]))

@@ -6,10 +6,10 @@ Run: python examples/plan_default.py   (writes the report to plan_default/report
 import siro
 from siro.description.robot3d import default_body3d
 from siro.description.silo import default_silo, silo_from_dict
-from siro.operation import make_plan
-from siro.operation.holding import holding
-from siro.operation.layout import layout_of
-from siro.presentation.operation_report import quantity, write_report
+from siro.studies.operation import make_plan
+from siro.studies.operation.holding import holding
+from siro.studies.operation.layout import layout_of
+from siro.studies.operation.report import quantity, write_report
 
 robot = siro.default_robot()
 body = default_body3d(robot)

@@ -1,80 +1,76 @@
-"""The layers import only downward; sympy and matplotlib stay off the simulation path."""
+"""The house holds: layers import downward, no cycles, studies apart, heavy packages in one place each."""
 
 from __future__ import annotations
 
-import ast
 import pathlib
+import shutil
 import subprocess
 import sys
 
+import pytest
+
 import siro
+from house_rules import violations
 
 PACKAGE = pathlib.Path(siro.__file__).parent
-LAYERS = ["_files", "description", "model", "simulation", "engines", "analysis", "operation", "presentation",
-          "commands", "cli"]
 
 
-def _layer(module: str) -> int:
-    parts = module.split(".")
-    return LAYERS.index(parts[1]) if len(parts) > 1 and parts[1] in LAYERS else -1
+def test_the_package_breaks_no_rule_of_the_house():
+    assert violations(PACKAGE) == []
 
 
-def _top_level_imports(path: pathlib.Path):
-    """Module-level imports only: a lazy import inside a function is a deliberate facade."""
-    for node in ast.parse(path.read_text()).body:
-        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("siro"):
-            yield node.module
-        elif isinstance(node, ast.Import):
-            yield from (alias.name for alias in node.names if alias.name.startswith("siro"))
+@pytest.fixture()
+def package_copy(tmp_path: pathlib.Path) -> pathlib.Path:
+    copy = tmp_path / "siro"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    assert violations(copy) == []
+    return copy
 
 
-def test_no_layer_imports_a_higher_one():
-    for path in PACKAGE.rglob("*.py"):
-        module = "siro." + ".".join(path.relative_to(PACKAGE).with_suffix("").parts)
-        own = _layer(module)
-        if own < 0:
-            continue
-        for imported in _top_level_imports(path):
-            assert _layer(imported) <= own, f"{module} imports the higher layer {imported}"
+def _add(copy: pathlib.Path, module: str, line: str) -> None:
+    path = copy / module
+    path.write_text(path.read_text() + "\n" + line + "\n")
+
+
+@pytest.mark.parametrize(("module", "line", "expected"), [
+    ("simulation/batch.py", "from siro.analysis import metrics", "imports the higher layer siro.analysis.metrics"),
+    ("model/equations.py", "def lazy():\n    from siro.simulation import dop853", "higher layer"),
+    ("studies/paper/study.py", "from siro.studies.operation import gait", "the study paper imports the study operation"),
+    ("analysis/modes.py", "from siro import simulate", "public API"),
+    ("simulation/simulate.py", "import matplotlib.pyplot", "imports matplotlib outside"),
+    ("analysis/damping.py", "def lazy():\n    import sympy", "imports sympy outside"),
+    ("description/silo.py", "import mujoco", "imports mujoco outside"),
+    # a cycle inside one layer: simulation.result already imports simulation.simulate's layer-mates
+    ("simulation/dop853.py", "from siro.simulation import hybrid", "import cycle"),
+    ("analysis/lyapunov.py", "from siro.analysis import poincare", "import cycle"),
+])
+def test_a_bad_import_is_caught(package_copy: pathlib.Path, module: str, line: str, expected: str):
+    _add(package_copy, module, line)
+    if expected == "import cycle" and "poincare" in line:
+        _add(package_copy, "analysis/poincare.py", "from siro.analysis import lyapunov")
+    found = violations(package_copy)
+    assert any(expected in v for v in found), found
+
+
+def test_a_module_outside_every_layer_is_caught(package_copy: pathlib.Path):
+    (package_copy / "_helpers.py").write_text('"""A module no layer names."""\n')
+    assert any("belongs to no layer" in v for v in violations(package_copy))
+
+
+def test_type_checking_imports_do_not_count(package_copy: pathlib.Path):
+    _add(package_copy, "description/robot.py",
+         "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from siro.simulation.result import SimulationResult")
+    assert violations(package_copy) == []
 
 
 def test_simulating_loads_neither_sympy_nor_matplotlib():
     code = (
-        "import sys, siro.cli, siro\n"
+        "import sys, siro.cli.app, siro\n"
         "siro.simulate(siro.default_robot(), theta0=0.04, duration=0.5)\n"
-        "bad = [m for m in ('sympy', 'matplotlib') if m in sys.modules]\n"
+        "bad = [m for m in ('sympy', 'matplotlib', 'mujoco') if m in sys.modules]\n"
         "assert not bad, bad\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
-
-
-def _imports_anywhere(path: pathlib.Path, package: str) -> bool:
-    """Whether ``path`` imports ``package`` at any depth (a lazy import counts too)."""
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import) and any(a.name.split(".")[0] == package for a in node.names):
-            return True
-        if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").split(".")[0] == package:
-            return True
-    return False
-
-
-def test_only_the_derivation_imports_sympy():
-    for path in PACKAGE.rglob("*.py"):
-        if path.name != "derivation.py":
-            assert not _imports_anywhere(path, "sympy"), path
-
-
-def test_only_the_mujoco_engine_imports_mujoco():
-    engine = PACKAGE / "engines" / "mujoco"
-    for path in PACKAGE.rglob("*.py"):
-        if engine not in path.parents:
-            assert not _imports_anywhere(path, "mujoco"), path
-
-
-def test_only_presentation_imports_matplotlib():
-    for path in PACKAGE.rglob("*.py"):
-        if "presentation" not in path.parts:
-            assert not _imports_anywhere(path, "matplotlib"), path
 
 
 def test_every_compiled_module_keys_the_numba_cache():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -11,7 +12,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from siro._files import atomic_path  # noqa: E402
-from siro.simulation.result import SimulationResult  # noqa: E402
+
+if TYPE_CHECKING:
+    from siro.simulation.result import SimulationResult
 
 _STOP_STYLE = {"shoulder": ("tab:red", "-"), "body": ("tab:purple", "--")}
 

@@ -1,0 +1,1 @@
+"""The ``siro`` command line: :mod:`siro.cli.app` and one module per command."""

@@ -1,0 +1,63 @@
+"""``siro plan``: deployment, holding, crawling and cleaning of a robot in a silo, with a report.
+
+The command parses, calls :func:`siro.studies.operation.plan.make_plan` and
+:func:`siro.studies.operation.report.write_report`, and prints a verdict per
+check. Bad input (a description or an option) is one line ``error: ...`` on stderr
+and exit code 2, with nothing written; failed checks are results, not errors.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from typing import Annotated
+
+import typer
+
+from siro.cli.common import fail
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``plan`` command to ``app``."""
+
+    @app.command("plan")
+    def plan(
+        silo: Annotated[pathlib.Path | None, typer.Argument(
+            help="Silo description (TOML); the built-in default silo if omitted.", show_default=False)] = None,
+        robot: Annotated[pathlib.Path | None, typer.Argument(
+            help="Robot description (TOML, with optional [operation] and 3-D sections); the built-in default "
+                 "robot if omitted.", show_default=False)] = None,
+        out: Annotated[pathlib.Path, typer.Option("--out", help="Report folder (created or replaced).")] = ...,
+        safety_factor: Annotated[float, typer.Option(
+            "--safety-factor", help="Safety factor on the friction that holds the robot.")] = 2.0,
+        theta0: Annotated[float, typer.Option(
+            "--theta0", help="Initial cable swing when the arms are released, deg.")] = 0.5,
+        coverage_target: Annotated[float, typer.Option(
+            "--coverage-target", help="Share of the wall the cleaning must reach, in (0, 1].")] = 0.9,
+    ) -> None:
+        """Check deployment, holding and crawling of a robot in a silo; plan its cleaning; write report.html."""
+        from siro.description import DescriptionError
+        from siro.description.robot3d import load_robot3d
+        from siro.description.silo import load_silo
+        from siro.studies.operation.plan import PlanSettings, make_plan
+        from siro.studies.operation.report import quantity, write_report
+
+        try:
+            settings = PlanSettings(safety_factor=safety_factor, theta0=math.radians(theta0),
+                                    coverage_target=coverage_target)
+            silo_description = load_silo(silo)
+            planar, body = load_robot3d(robot)
+        except (DescriptionError, ValueError) as error:
+            fail(str(error))
+        result = make_plan(silo_description, planar, body, settings)
+        report = write_report(result, out)
+        for check in result.checks:
+            verdict = "pass" if check.passed else "FAIL"
+            note = f"; {check.advice}" if check.advice else ""
+            typer.echo(f"{verdict}  {check.name}: margin {quantity(check.margin, check.unit)}{note}")
+        cover = result.coverage
+        typer.echo(f"push force per ball screw {result.holding.push_force:.0f} N of "
+                   f"{result.holding.available_force:.0f} N; crawling {result.travel_time['down'] / 60:.1f} min down, "
+                   f"{result.travel_time['up'] / 60:.1f} min up; {cover.fraction:.1%} of the wall cleaned in "
+                   f"{len(cover.stops)} pass(es); the whole job {result.cleaning_time / 60:.1f} min")
+        typer.echo(f"wrote {report} (and report.md, plan.json, figures/)")

@@ -1,0 +1,1 @@
+"""The paper's dynamic study (``siro paper``): runs, claims, figures and report."""

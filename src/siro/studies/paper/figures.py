@@ -1,0 +1,280 @@
+"""The figures of the ``siro paper`` report, each with the data behind it.
+
+Every function draws one figure from a :class:`~siro.studies.paper.study.PaperStudy`,
+writes it as PNG and its data as netCDF into the report folder, and returns the
+:class:`~siro.presentation.document.Figure` that links both.
+"""
+
+from __future__ import annotations
+
+import pathlib
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from siro.studies.paper.claims import VARIANTS  # noqa: E402
+from siro.studies.paper.study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy  # noqa: E402
+from siro.description import mass_properties  # noqa: E402
+from siro.presentation.document import Figure  # noqa: E402
+from siro.presentation.timeplot import mark_impacts  # noqa: E402
+
+DPI = 110
+
+
+def _save(figure: plt.Figure, dataset: xr.Dataset, folder: pathlib.Path, name: str, caption: str) -> Figure:
+    (folder / "figures").mkdir(exist_ok=True)
+    (folder / "data").mkdir(exist_ok=True)
+    figure.savefig(folder / "figures" / f"{name}.png", dpi=DPI)
+    plt.close(figure)
+    dataset.to_netcdf(folder / "data" / f"{name}.nc", engine="netcdf4")
+    return Figure(path=f"figures/{name}.png", caption=caption, data=f"data/{name}.nc")
+
+
+def _runs_dataset(study: PaperStudy, cases: list[Case], names: tuple[str, ...]) -> xr.Dataset:
+    """Time histories of several runs on their common time grid, dimension ``case``."""
+    time = study.runs[cases[0]].time
+    data = {name: (("case", "t"), np.stack([study.runs[c][name] for c in cases]),
+                   {"units": "rad/s" if name.endswith("_dot") else "rad"}) for name in names}
+    return xr.Dataset(data, coords={"case": [c.label for c in cases], "t": ("t", time, {"units": "s"})})
+
+
+def swing_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
+    """Figs 4 and 5 recomputed: theta and psi for two initial swings, four variants."""
+    figure, axes = plt.subplots(len(FIGURE_THETA0), len(VARIANTS), figsize=(16, 6.5), sharex=True,
+                                sharey="row", constrained_layout=True)
+    cases = []
+    for row, theta0 in enumerate(FIGURE_THETA0):
+        for column, (arms, contact) in enumerate(VARIANTS):
+            case = Case(theta0, arms, contact)
+            cases.append(case)
+            run, axis = study.runs[case], axes[row, column]
+            axis.plot(run.time, run["theta"] / DEG, label=r"$\theta$")
+            axis.plot(run.time, run["psi"] / DEG, label=r"$\psi$")
+            mark_impacts(axis, run)
+            axis.set_title(f"$\\theta_0$ = {theta0 / DEG:g} deg, {arms} arms, {contact}", fontsize=9)
+            axis.grid(alpha=0.3)
+            if column == 0:
+                axis.set_ylabel("angle (deg)")
+            if row == len(FIGURE_THETA0) - 1:
+                axis.set_xlabel("time (s)")
+    axes[0, 0].legend(fontsize=8)
+    figure.suptitle("Figs 4-5 recomputed: cable angle and body tilt during and after the unfolding "
+                    "(vertical lines: impacts, solid on a shoulder, dashed on the body)", fontsize=11)
+    return _save(figure, _runs_dataset(study, cases, ("theta", "psi")), folder, "fig4_5_swing",
+                 "Figs 4-5 recomputed: theta and psi for theta0 = 0.4 and 2.5 deg, psi0 = 0, for independent "
+                 "and symmetric arms and rigid and compliant stops.")
+
+
+def fixed_arm_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
+    """Fig 6 recomputed: the arms held open."""
+    figure, axes = plt.subplots(1, len(FIGURE_THETA0), figsize=(12, 3.8), sharey=True, constrained_layout=True)
+    cases = [Case(theta0, "fixed", "rigid") for theta0 in FIGURE_THETA0]
+    for axis, case in zip(axes, cases):
+        run = study.runs[case]
+        axis.plot(run.time, run["theta"] / DEG, label=r"$\theta$")
+        axis.plot(run.time, run["psi"] / DEG, label=r"$\psi$")
+        axis.axhspan(-5, 5, color="tab:green", alpha=0.08, label="+-5 deg")
+        axis.set_title(f"arms fixed open, $\\theta_0$ = {case.theta0 / DEG:g} deg", fontsize=10)
+        axis.set_xlabel("time (s)")
+        axis.grid(alpha=0.3)
+    axes[0].set_ylabel("angle (deg)")
+    axes[0].legend(fontsize=8)
+    figure.suptitle("Fig 6 recomputed: the same swing with the arms fixed at the stop angle", fontsize=11)
+    return _save(figure, _runs_dataset(study, cases, ("theta", "psi")), folder, "fig6_fixed_arms",
+                 "Fig 6 recomputed: theta and psi with both arms held at the stop angle (no opening, no impact).")
+
+
+def psi_rate_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
+    """Fig 7 recomputed: psi_dot for theta0 = 2.5 deg, impacts marked."""
+    figure, axes = plt.subplots(2, 2, figsize=(12, 6.5), sharex=True, constrained_layout=True)
+    theta0 = FIGURE_THETA0[1]
+    cases = [Case(theta0, arms, contact) for arms, contact in VARIANTS]
+    for axis, case in zip(axes.flat, cases):
+        run = study.runs[case]
+        axis.plot(run.time, run["psi_dot"] / DEG, color="tab:green")
+        mark_impacts(axis, run)
+        axis.set_title(f"{case.arms} arms, {case.contact} stops", fontsize=10)
+        axis.set_ylabel(r"$\dot\psi$ (deg/s)")
+        axis.grid(alpha=0.3)
+    for axis in axes[-1]:
+        axis.set_xlabel("time (s)")
+    figure.suptitle(r"Fig 7 recomputed: body rate $\dot\psi$ for $\theta_0$ = 2.5 deg (lines: impacts)",
+                    fontsize=11)
+    return _save(figure, _runs_dataset(study, cases, ("psi_dot",)), folder, "fig7_psi_rate",
+                 "Fig 7 recomputed: psi_dot for theta0 = 2.5 deg; the impacts are marked.")
+
+
+def paper_model_comparison(study: PaperStudy, folder: pathlib.Path) -> Figure:
+    """The paper's eq (6) against the rigid-body model on the same robot."""
+    theta0 = FIGURE_THETA0[1]
+    cases = [Case(theta0, "symmetric", "rigid"), Case(theta0, "symmetric", "rigid", "paper")]
+    figure, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True, constrained_layout=True)
+    for case, style in zip(cases, ("-", "--")):
+        run = study.runs[case]
+        name = "rigid-body model" if case.model == "rigid-body" else "paper's eq (6)"
+        axes[0].plot(run.time, run["alpha1"] / DEG, style, label=name)
+        axes[1].plot(run.time, run["psi"] / DEG, style, label=name)
+        axes[2].plot(run.time, run["psi_dot"] / DEG, style, label=name)
+    for axis, label in zip(axes, (r"$\alpha$ (deg)", r"$\psi$ (deg)", r"$\dot\psi$ (deg/s)")):
+        axis.set_ylabel(label)
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8)
+    axes[-1].set_xlabel("time (s)")
+    figure.suptitle("Errata: the paper's Lagrangian (6) as printed against the rigid-body model, symmetric arms, "
+                    r"$\theta_0$ = 2.5 deg", fontsize=11)
+    return _save(figure, _runs_dataset(study, cases, ("alpha1", "psi", "psi_dot")), folder, "errata_paper_model",
+                 "The paper's eq (6) as printed opens the arms far too fast (no arm inertia near alpha = 0).")
+
+
+def theta_sensitivity(study: PaperStudy, folder: pathlib.Path) -> Figure:
+    """Peak tilt, peak cable angle, psi_dot jump and energy lost against theta0 and psi0."""
+    sweep, psi_sweep = study.theta_sweep, study.psi_sweep
+    figure, axes = plt.subplots(2, 2, figsize=(12, 7.5), constrained_layout=True)
+    theta0 = sweep.theta0 / DEG
+    for arms in sweep.arms.values:
+        cut = sweep.sel(arms=arms)
+        axes[0, 0].plot(theta0, cut.peak_psi_after_opening / DEG, label=f"|psi|, {arms} arms")
+        axes[0, 0].plot(theta0, cut.peak_theta_after_opening / DEG, ":", label=f"|theta|, {arms} arms")
+        axes[0, 1].plot(theta0, cut.largest_psi_dot_jump / DEG, label=f"{arms} arms")
+        axes[1, 0].plot(theta0, cut.energy_lost, label=f"{arms} arms")
+        psi_cut = psi_sweep.sel(arms=arms)
+        axes[1, 1].plot(psi_sweep.psi0 / DEG, psi_cut.peak_psi_after_opening / DEG, label=f"{arms} arms")
+    axes[0, 0].axhline(study.settings.tilt_limit / DEG, color="k", linewidth=0.8, linestyle="--",
+                       label="tilt limit")
+    titles = ("largest angle after the opening", r"largest $|\Delta\dot\psi|$ at an impact",
+              "energy lost (impacts)", r"largest $|\psi|$ after the opening against $\psi_0$ ($\theta_0$ = 0)")
+    ylabels = ("angle (deg)", "rate jump (deg/s)", "energy (J)", "angle (deg)")
+    for axis, title, ylabel in zip(axes.flat, titles, ylabels):
+        axis.set_title(title, fontsize=10)
+        axis.set_ylabel(ylabel)
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8)
+    for axis in (axes[0, 0], axes[0, 1], axes[1, 0]):
+        axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
+    axes[1, 1].set_xlabel(r"initial body tilt $\psi_0$ (deg)")
+    figure.suptitle(f"Sensitivity to the initial swing ({sweep.theta0.size} values of theta0, "
+                    f"{psi_sweep.psi0.size} of psi0, rigid stops, {study.settings.duration:g} s)", fontsize=11)
+    data = xr.merge([sweep.drop_vars("error"), psi_sweep.drop_vars("error").rename(
+        {name: f"psi0_{name}" for name in psi_sweep.data_vars if name != "error"})], compat="override")
+    return _save(figure, data, folder, "sensitivity", "Swing metrics against the initial cable angle theta0 "
+                 "(psi0 = 0) and against the initial tilt psi0 (theta0 = 0).")
+
+
+def lyapunov_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
+    data = study.lyapunov
+    figure, axis = plt.subplots(figsize=(9, 4.2), constrained_layout=True)
+    axis.errorbar(data.theta0 / DEG, data.exponent, yerr=data.spread, marker="o", capsize=3)
+    axis.axhline(0.0, color="k", linewidth=0.8)
+    axis.axvline(3.0, color="tab:red", linestyle="--", linewidth=0.8, label="paper: chaotic beyond about 3 deg")
+    axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
+    axis.set_ylabel("largest Lyapunov exponent (1/s)")
+    axis.set_title("Largest Lyapunov exponent, independent arms, rigid stops (bars: spread)", fontsize=10)
+    axis.grid(alpha=0.3)
+    axis.legend(fontsize=8)
+    return _save(figure, data, folder, "lyapunov", "Largest Lyapunov exponent against theta0, with its spread.")
+
+
+def poincare_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
+    sections = study.sections
+    figure, axes = plt.subplots(1, len(sections), figsize=(4 * len(sections), 4), constrained_layout=True)
+    arrays = {}
+    for axis, (theta0, section) in zip(np.atleast_1d(axes), sections.items()):
+        axis.plot(section.psi / DEG, section.psi_dot / DEG, ".", markersize=3)
+        axis.set_title(f"$\\theta_0$ = {theta0 / DEG:g} deg ({section.psi.size} points)", fontsize=10)
+        axis.set_xlabel(r"$\psi$ (deg)")
+        axis.grid(alpha=0.3)
+        key = f"{theta0 / DEG:g}".replace(".", "p")
+        arrays[f"psi_{key}"] = (f"crossing_{key}", section.psi, {"units": "rad"})
+        arrays[f"psi_dot_{key}"] = (f"crossing_{key}", section.psi_dot, {"units": "rad/s"})
+    np.atleast_1d(axes)[0].set_ylabel(r"$\dot\psi$ (deg/s)")
+    figure.suptitle(r"Poincare sections: $(\psi, \dot\psi)$ at each maximum of the cable angle "
+                    r"($\dot\theta$ = 0, decreasing), after the opening", fontsize=11)
+    return _save(figure, xr.Dataset(arrays), folder, "poincare", "Poincare sections after the opening: a closed "
+                 "curve means quasi-periodic motion, a scattered cloud chaotic motion.")
+
+
+def modes_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
+    along, against = study.modes_alpha, study.modes_length
+    figure, axes = plt.subplots(1, 3, figsize=(16, 4.5), constrained_layout=True)
+    alpha = along.alpha / DEG
+    for mode in along.mode.values:
+        name = f"mode {mode}: {along.label.sel(mode=mode).values[-1]}"
+        axes[0].plot(alpha, along.frequency.sel(mode=mode), label=name)
+        axes[1].plot(alpha, along.shape_psi.sel(mode=mode) / along.shape_theta.sel(mode=mode), label=name)
+        axes[2].plot(against.cable_length, against.frequency.sel(mode=mode), label=f"mode {mode}")
+    twin = axes[0].twinx()
+    twin.plot(alpha, along.r, color="tab:gray", linestyle=":")
+    twin.set_ylabel("dotted: hook to centre of mass r (m)", color="tab:gray")
+    crossing = mass_properties.sign_change_angle(study.robot)
+    if crossing is not None:
+        axes[0].axvline(crossing / DEG, color="tab:red", linestyle="--", label="r changes sign")
+    axes[0].set_xlabel(r"opening angle $\alpha$ (deg)")
+    axes[0].set_ylabel("natural frequency (Hz)")
+    axes[0].set_title("frequencies along the opening (arms fixed)", fontsize=10)
+    axes[1].set_xlabel(r"opening angle $\alpha$ (deg)")
+    axes[1].set_ylabel(r"mode shape $\psi / \theta$")
+    axes[1].set_title("mode shapes along the opening", fontsize=10)
+    axes[2].set_xlabel("cable length (m)")
+    axes[2].set_ylabel("natural frequency (Hz)")
+    axes[2].set_title("frequencies against cable length (arms open)", fontsize=10)
+    for axis in axes:
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8)
+    figure.suptitle("Linear modes of the fixed-arm double pendulum about the hanging equilibrium", fontsize=11)
+    length = against.reset_coords()
+    length = length.rename({name: f"length_{name}" for name in length.data_vars})
+    data = xr.merge([along, length], compat="override", combine_attrs="drop_conflicts")
+    return _save(figure, data, folder, "modes", "Natural frequencies and mode shapes against the opening angle "
+                 "and against the cable length.")
+
+
+def damping_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
+    runs = study.damped_runs
+    figure, axes = plt.subplots(1, 2, figsize=(15, 4.5), constrained_layout=True)
+    for name, run in runs.items():
+        axes[0].plot(run.time, run["psi"] / DEG, label=name, linewidth=0.9)
+    axes[0].set_xlabel("time (s)")
+    axes[0].set_ylabel(r"$\psi$ (deg)")
+    axes[0].set_title(r"body tilt, $\theta_0$ = 2.5 deg, with and without the damping preset", fontsize=10)
+    sweep = study.damped_sweep
+    axes[1].plot(sweep.theta0 / DEG, sweep.peak_psi_after_opening / DEG, label="largest after opening")
+    axes[1].plot(sweep.theta0 / DEG, sweep.final_psi_amplitude / DEG, label="over the last 2 s")
+    axes[1].set_xlabel(r"initial cable angle $\theta_0$ (deg)")
+    axes[1].set_ylabel(r"$|\psi|$ (deg)")
+    axes[1].set_title(f"with the damping preset ({study.settings.damped_duration:g} s runs)", fontsize=10)
+    for axis in axes:
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8)
+    damping = study.damped_robot.damping
+    figure.suptitle(f"Damping preset (an estimate): pivot {damping.pivot:.3g}, hook {damping.hook:.3g}, "
+                    f"arm hinges {damping.arms:.3g} N m s/rad", fontsize=11)
+    time = runs["damped"].time
+    data = xr.Dataset({name: ("t", run["psi"], {"units": "rad"}) for name, run in runs.items()},
+                      coords={"t": ("t", time, {"units": "s"})})
+    data = xr.merge([data, sweep.drop_vars("error").rename({"theta0": "sweep_theta0"})], compat="override")
+    return _save(figure, data, folder, "damping", "Swing with and without the damping preset, and the damped "
+                 "tilt against theta0.")
+
+
+def maps_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
+    limit = study.settings.tilt_limit / DEG
+    figure, axes = plt.subplots(1, len(study.maps), figsize=(16, 4.8), constrained_layout=True)
+    merged = {}
+    for axis, (key, data) in zip(axes, study.maps.items()):
+        label, unit, _ = MAP_AXES[key]
+        peak = data.peak_psi_after_opening.transpose(key, "theta0") / DEG
+        mesh = axis.pcolormesh(data.theta0 / DEG, data[key], peak, shading="nearest", cmap="viridis")
+        axis.contour(data.theta0 / DEG, data[key], peak, levels=[limit], colors="white", linewidths=1.5)
+        figure.colorbar(mesh, ax=axis, label=r"largest $|\psi|$ after opening (deg)")
+        axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
+        axis.set_ylabel(f"{label} ({unit})")
+        axis.set_title(f"white line: {limit:g} deg tilt limit", fontsize=10)
+        merged[key.replace(".", "_")] = data.peak_psi_after_opening.rename({key: key.replace(".", "_")})
+    figure.suptitle("Where the tilt stays below the limit: largest |psi| after opening (independent arms, "
+                    "rigid stops)", fontsize=11)
+    return _save(figure, xr.Dataset(merged), folder, "maps", f"Maps of the largest tilt after opening; inside "
+                 f"the white contour it stays below {limit:g} deg.")

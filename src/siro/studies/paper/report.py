@@ -1,0 +1,207 @@
+"""The ``siro paper`` report: the study's figures, tables and claims in Markdown and HTML.
+
+:func:`write_report` writes, into one folder, ``report.html`` (self-contained),
+``report.md``, ``figures/*.png``, ``data/*.nc`` (the data behind each figure) and the
+animation of the theta0 = 2.5 deg case. The folder is built beside the target and
+swapped in at the end, so a failed run leaves the previous report intact.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import pathlib
+from collections.abc import Callable
+
+import numpy as np
+
+from siro._files import atomic_folder
+from siro.studies.paper.claims import ClaimCheck, check_claims
+from siro.studies.paper.study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy
+from siro.description import mass_properties
+from siro.model.errata import ERRATA
+from siro.studies.paper import figures as paper_figures
+from siro.presentation.animation import animate
+from siro.presentation.document import Document, Figure, Paragraph, Section, Table, to_html, to_markdown
+
+
+def _deg(value: float, digits: int = 1) -> str:
+    return "n/a" if not math.isfinite(value) else f"{value / DEG:.{digits}f}"
+
+
+def _run_table(study: PaperStudy) -> Table:
+    rows = []
+    for case, metrics in study.run_metrics.items():
+        def opening(value: float) -> str:
+            return "fixed" if case.arms == "fixed" else "never" if math.isnan(value) else f"{value:.3f}"
+
+        rows.append((
+            case.label, opening(metrics.opening_time_arm1), opening(metrics.opening_time_arm2),
+            _deg(metrics.peak_psi_after_opening), _deg(metrics.peak_theta_after_opening),
+            _deg(metrics.psi_dot_before_impact, 2), _deg(metrics.psi_dot_after_impact, 2),
+            f"{metrics.energy_lost:.1f}",
+        ))
+    return Table(("case", "arm 1 opens (s)", "arm 2 opens (s)", "max |psi| after (deg)", "max |theta| after (deg)",
+                  "psi_dot before 1st shoulder hit (deg/s)", "after (deg/s)", "energy lost (J)"), tuple(rows),
+                 "Every time-history case: opening times, swing after the opening, psi_dot across the first "
+                 "shoulder impact.")
+
+
+def _claims_table(claims: list[ClaimCheck]) -> Table:
+    rows = []
+    for claim in claims:
+        computed = "; ".join(f"{variant}: {value} ({'yes' if claim.agrees[variant] else 'no'})"
+                             for variant, value in claim.values.items())
+        rows.append((claim.claim, claim.criterion, computed, claim.verdict, claim.reason))
+    return Table(("paper (§4)", "criterion", "siro on this robot", "agreement", "physical reason"), tuple(rows))
+
+
+def _errata_section(study: PaperStudy, figure: Figure) -> Section:
+    robot = study.robot
+    theta_rows = []
+    for theta0 in FIGURE_THETA0:
+        for model in ("rigid-body", "paper"):
+            case = Case(theta0, "symmetric", "rigid", model)
+            metrics, run = study.run_metrics[case], study.runs[case]
+            hit = next((e for e in run.events if e.kind == "stop_hit" and e.stop == "shoulder"), None)
+            theta_rows.append((
+                f"{theta0 / DEG:g}", model, f"{metrics.opening_time:.3f}",
+                "n/a" if hit is None else _deg(hit.state_before["alpha1_dot"]),
+                _deg(metrics.psi_dot_before_impact, 2), _deg(metrics.psi_dot_after_impact, 2),
+                _deg(metrics.peak_psi_after_opening, 2), _deg(metrics.peak_theta_after_opening, 2),
+            ))
+    stop = robot.arms.stop_angle
+    correct_inertia = mass_properties.inertia_about_centre_of_mass(robot, stop, stop)
+    paper_inertia = mass_properties.paper_inertia_eq5(robot, stop)
+    body_mass = mass_properties.body_mass(robot)
+    r = mass_properties.hook_to_centre_of_mass(robot, stop)
+    a, g = robot.platform.hinge_depth, robot.gravity
+    # the body's own pendulum frequency with the cable held still, as eq (11) prints it and as it should be
+    printed = math.sqrt(body_mass * g * a / (paper_inertia + body_mass * a)) / (2 * math.pi)
+    correct = math.sqrt(body_mass * g * r / (correct_inertia + body_mass * r**2)) / (2 * math.pi)
+    paper_open = study.run_metrics[Case(FIGURE_THETA0[0], "symmetric", "rigid", "paper")].opening_time
+    true_open = study.run_metrics[Case(FIGURE_THETA0[0], "symmetric", "rigid")].opening_time
+    effects = {
+        "(5)": f"I_CM at the stop angle: {paper_inertia:.2f} kg m^2 printed, {correct_inertia:.2f} correct "
+               f"({(correct_inertia - paper_inertia) / correct_inertia:.0%} short)",
+        "(6)": f"opening time {paper_open:.2f} s with eq (6), {true_open:.2f} s with the rigid bodies "
+               f"(theta0 = {FIGURE_THETA0[0] / DEG:g} deg, symmetric arms)",
+        "(11)": f"body pendulum frequency (cable held) {printed:.3f} Hz as printed, {correct:.3f} Hz correct",
+    }
+    errata_rows = tuple((e.equation, e.verdict, e.printed, e.corrected, e.consequence,
+                         effects.get(e.equation, "")) for e in ERRATA)
+    return Section("Errata: the paper's eq (6) against the rigid-body model", (
+        Paragraph("The paper's printed equations (1)-(11) contain errors (docs/model.md lists each with its "
+                  "derivation). siro keeps eq (6) as printed as a selectable model (--model paper, symmetric or "
+                  "fixed arms) so that their effect can be measured on the same robot:"),
+        Table(("theta0 (deg)", "model", "opening time (s)", "arm rate at the shoulder (deg/s)",
+               "psi_dot before (deg/s)", "psi_dot after (deg/s)", "max |psi| after (deg)", "max |theta| after (deg)"),
+              tuple(theta_rows), "Symmetric arms, rigid plastic stops."),
+        figure,
+        Table(("eq.", "verdict", "printed", "corrected", "consequence", "effect on this robot"), errata_rows,
+              "Every discrepancy between the printed equations and the derivation."),
+    ))
+
+
+def _first_chaotic(study: PaperStudy) -> str:
+    data = study.lyapunov
+    positive = (data.exponent > 2 * data.spread) & (data.exponent > 0.01)
+    if not bool(positive.any()):
+        return "No theta0 in the range gives an exponent clearly above zero: no chaos is detected."
+    first = float(data.theta0.where(positive, drop=True).min()) / DEG
+    share = float(positive.where(data.theta0 >= first * DEG).mean())
+    return (f"The exponent is first clearly positive (above 0.01 1/s and twice its spread) at theta0 = {first:.2f} "
+            f"deg; from there on {share:.0%} of the computed points are.")
+
+
+def _map_table(study: PaperStudy) -> Table:
+    rows = []
+    limit = study.settings.tilt_limit
+    for key, data in study.maps.items():
+        label, unit, _ = MAP_AXES[key]
+        values = data[key].values
+        for value in values[:: max(1, values.size // 6)]:
+            peak = data.peak_psi_after_opening.sel({key: value})
+            safe = data.theta0.where(peak < limit)
+            unsafe = data.theta0.where(peak >= limit)
+            first_unsafe = float(unsafe.min()) if bool(np.isfinite(unsafe).any()) else math.inf
+            largest_safe = float(safe.where(safe < first_unsafe).max()) if bool(np.isfinite(safe).any()) else math.nan
+            rows.append((f"{label} = {value:.3g} {unit}", _deg(largest_safe, 2),
+                         "none in range" if math.isinf(first_unsafe) else _deg(first_unsafe, 2)))
+    return Table(("design", "largest safe theta0 (deg)", "first unsafe theta0 (deg)"), tuple(rows),
+                 f"Initial cable angles for which the tilt after opening stays below {limit / DEG:g} deg.")
+
+
+def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure | None,
+                   elapsed: float) -> Document:
+    """The report's content; figures are written into ``folder`` on the way."""
+    settings = study.settings
+    robot = study.robot
+    claims = check_claims(study)
+    figures = {name: getattr(paper_figures, name)(study, folder) for name in (
+        "swing_histories", "fixed_arm_histories", "psi_rate_histories", "paper_model_comparison",
+        "theta_sensitivity", "lyapunov_figure", "poincare_figure", "modes_figure", "damping_figure", "maps_figure")}
+    crossing = mass_properties.sign_change_angle(robot)
+    r_text = ("r(alpha) changes sign at alpha = {:.1f} deg: on one side of it the body is an inverted pendulum "
+              "and psi = 0 is unstable (an imaginary frequency), so the opening passes through an unstable "
+              "phase.".format(crossing / DEG) if crossing is not None else
+              "r(alpha) keeps its sign over the whole opening (from {:.3f} m to {:.3f} m): the body is a hanging "
+              "pendulum throughout, so no unstable phase occurs during the opening; the lower mode's frequency "
+              "changes by the amount shown as the arms move the centre of mass.".format(
+                  mass_properties.hook_to_centre_of_mass(robot, robot.arms.release_angle),
+                  mass_properties.hook_to_centre_of_mass(robot, robot.arms.stop_angle)))
+    damping = study.damped_robot.damping
+    sections = [
+        Section("Figures 4-7 of the paper, recomputed", tuple(
+            [Paragraph("The paper's ADAMS runs (Figs 4-7) on siro's rigid-body model, for independent arms (each "
+                       "arm free) and symmetric arms (the arms coupled, alpha1 = alpha2, the paper's assumption), "
+                       "with rigid plastic stops and with compliant Hunt-Crossley stops."),
+             figures["swing_histories"], figures["fixed_arm_histories"], figures["psi_rate_histories"],
+             _run_table(study)] + ([animation] if animation is not None else []))),
+        Section("The paper's claims, side by side", (
+            Paragraph("Each quantitative statement of the paper's §4 against what siro computes on this robot. "
+                      "Every number is computed by this run; the criterion says what counts as agreement."),
+            _claims_table(claims))),
+        _errata_section(study, figures["paper_model_comparison"]),
+        Section("Sensitivity to the initial swing", (
+            figures["theta_sensitivity"],
+            Paragraph(str(study.lyapunov.attrs.get("method", "")) + " " + _first_chaotic(study)),
+            figures["lyapunov_figure"], figures["poincare_figure"])),
+        Section("Modes along the opening", (Paragraph(r_text), figures["modes_figure"])),
+        Section("Damping", (
+            Paragraph("The paper's swinging attenuates after several periods, so its ADAMS model had losses; "
+                      "siro's default robot has none. The damping preset is an estimate, not a measurement: "
+                      f"viscous damping at the pivot ({damping.pivot:.3g} N m s/rad), the hook "
+                      f"({damping.hook:.3g}) and the arm hinges ({damping.arms:.3g}) chosen to give each linear "
+                      f"mode of the open robot a damping ratio of {settings.damping_ratio:g}."),
+            figures["damping_figure"])),
+        Section("What would avoid the dangerous swing", (
+            Paragraph(f"Maps of the largest tilt after the opening over the initial cable angle and one design "
+                      f"parameter at a time; the tilt limit is {settings.tilt_limit / DEG:g} deg "
+                      "(siro paper --tilt-limit)."),
+            figures["maps_figure"], _map_table(study))),
+    ]
+    subtitle = (f"Robot: {robot.platform.mass + 2 * robot.arms.mass:g} kg body on a {robot.cable.length:g} m cable, "
+                f"{robot.contact.model} stops by default; {settings.theta0_values.size} values of theta0, "
+                f"{settings.workers} worker(s), computed in {elapsed:.0f} s by siro.")
+    return Document("SIRO unfolding: the paper's dynamic study, reproduced and extended", subtitle, tuple(sections))
+
+
+def write_report(study: PaperStudy, out: str | os.PathLike, *, elapsed: float = 0.0,
+                 animation_fps: int = 15, progress: Callable[[str], None] | None = None) -> pathlib.Path:
+    """Write the whole report folder; returns the path of ``report.html``."""
+    out = pathlib.Path(out)
+    with atomic_folder(out) as staging:
+        if progress is not None:
+            progress("animation")
+        run = study.runs[Case(FIGURE_THETA0[1], "independent", "rigid")]
+        animate(run, staging / "animation.gif", fps=animation_fps)
+        movie = Figure(path="animation.gif", caption="The theta0 = 2.5 deg case (independent arms, rigid stops) "
+                       "in the silo, with theta and psi beside it.")
+        if progress is not None:
+            progress("figures")
+        document = build_document(study, staging, animation=movie, elapsed=elapsed)
+        (staging / "report.md").write_text(to_markdown(document))
+        (staging / "report.html").write_text(to_html(document, staging))
+        (staging / "robot.toml").write_text(study.robot.to_toml())
+    return out / "report.html"

@@ -1,0 +1,1 @@
+"""Batch infrastructure: SPEC files, the checkpointed store, the runner and its backends."""

@@ -1,0 +1,353 @@
+"""Many simulations: a grid of robot changes and initial conditions, run in parallel.
+
+A sweep is a product of axes. An axis is either an initial condition (``theta0``,
+``psi0``, ``alpha0`` in rad, ``theta_rate0``, ``psi_rate0`` in rad/s) or a robot key as
+in the robot file (``"cable.length"`` in m, ``"arms.release_angle"`` in deg,
+``"contact.restitution"``...), in that file's units. :class:`RunSpec` is one point.
+
+Two ways to run points, both recording a point that fails (invalid robot, integration
+error) with its reason and going on:
+
+* :func:`sweep`: each point runs :func:`siro.simulation.simulate` and a task on its
+  result, by default :func:`siro.analysis.metrics.swing_metrics`, into an
+  :class:`xarray.Dataset` with the axes as coordinates (the paper study's sweeps);
+* :func:`run_chunk`: a chunk of points through the compiled batch engine
+  (:mod:`siro.simulation.batch`), metrics only, the unit of work of ``siro sweep``
+  (:mod:`siro.sweeps.runner`).
+
+:func:`map_parallel` spreads any function over local worker processes
+(:mod:`siro.sweeps.backends`).
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+import os
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from siro.analysis import lyapunov
+from siro.sweeps.backends import LocalProcesses
+from siro.analysis.metrics import METRIC_UNITS, swing_metrics
+from siro.description import Robot
+from siro.simulation import SimulationError, SolverSettings, simulate
+from siro.simulation.batch import BatchCase, batch_case, run_batch
+from siro.simulation.simulate import sample_times
+
+#: Initial conditions a sweep can vary, and their units.
+INITIAL_CONDITIONS = {"theta0": "rad", "psi0": "rad", "theta_rate0": "rad/s", "psi_rate0": "rad/s",
+                      "alpha0": "rad"}
+
+Progress = Callable[[int, int], None]
+"""``progress(done, total)``, called after each finished item."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One simulation of a sweep.
+
+    Attributes
+    ----------
+    changes : tuple of (key, value)
+        Robot keys to change, in the robot file's units (a string for
+        ``contact.model``).
+    theta0, psi0 : float
+        Initial cable angle and body tilt, rad.
+    theta_rate0, psi_rate0 : float
+        Their initial rates, rad/s.
+    alpha0 : float or None
+        Initial opening angle of both arms, rad (None: the release angle).
+    arms, model : str
+        As in :func:`siro.simulation.simulate`.
+    duration, sample_rate : float
+        s and Hz.
+    solver : SolverSettings
+    """
+
+    changes: tuple[tuple[str, float | str], ...] = ()
+    theta0: float = 0.0
+    psi0: float = 0.0
+    theta_rate0: float = 0.0
+    psi_rate0: float = 0.0
+    alpha0: float | None = None
+    arms: str = "independent"
+    model: str = "rigid-body"
+    duration: float = 20.0
+    sample_rate: float = 200.0
+    solver: SolverSettings = field(default_factory=SolverSettings)
+
+    def with_point(self, names: Sequence[str], values: Sequence[float | str]) -> RunSpec:
+        """This spec at one grid point (initial conditions set, robot keys appended)."""
+        spec = self
+        for name, value in zip(names, values):
+            if name in INITIAL_CONDITIONS:
+                spec = replace(spec, **{name: float(value)})
+            else:
+                value = value if isinstance(value, str) else float(value)
+                spec = replace(spec, changes=spec.changes + ((name, value),))
+        return spec
+
+    def robot(self, base: Robot) -> Robot:
+        return base.replace(**dict(self.changes)) if self.changes else base
+
+    def _arguments(self) -> dict[str, Any]:
+        return {"theta0": self.theta0, "psi0": self.psi0, "theta_rate0": self.theta_rate0,
+                "psi_rate0": self.psi_rate0, "alpha0": self.alpha0, "arms": self.arms, "model": self.model,
+                "duration": self.duration, "sample_rate": self.sample_rate, "solver": self.solver}
+
+    def simulate(self, base: Robot):
+        """Run this point with :func:`siro.simulation.simulate`."""
+        return simulate(self.robot(base), **self._arguments())
+
+    def batch_case(self, robot: Robot) -> BatchCase:
+        """This point for the batch engine, on ``robot`` (already changed by :meth:`robot`)."""
+        return batch_case(robot, **self._arguments())
+
+
+def metrics_task(base: Robot, spec: RunSpec) -> dict[str, float]:
+    """The default task: the swing metrics of one run."""
+    return swing_metrics(spec.simulate(base)).as_dict()
+
+
+def _guarded(task: Callable[[Robot, RunSpec], dict[str, float]], base: Robot, spec: RunSpec) -> dict[str, Any]:
+    """Run a task; an invalid point or a failed integration becomes a recorded reason."""
+    try:
+        return task(base, spec)
+    except (ValueError, SimulationError) as error:
+        return {"error": f"{type(error).__name__}: {error}"}
+
+
+def map_parallel(function: Callable[[Any], Any], items: Sequence[Any], *, workers: int = 1,
+                 progress: Progress | None = None) -> list[Any]:
+    """``[function(item) for item in items]``, in ``workers`` processes, in order.
+
+    The result does not depend on the number of workers: every item is computed the
+    same way, only where it runs changes.
+    """
+    total = len(items)
+    results: list[Any] = [None] * total
+    finished = LocalProcesses(max(1, workers)).imap_unordered(function, items)
+    for done, (index, result) in enumerate(finished, start=1):
+        results[index] = result
+        if progress is not None:
+            progress(done, total)
+    return results
+
+
+def default_workers() -> int:
+    """All the cores this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def sweep(
+    base: Robot,
+    axes: Mapping[str, Iterable[float]],
+    *,
+    spec: RunSpec = RunSpec(),
+    task: Callable[[Robot, RunSpec], dict[str, float]] = metrics_task,
+    units: Mapping[str, str] = METRIC_UNITS,
+    workers: int = 1,
+    progress: Progress | None = None,
+):
+    """Run ``task`` at every point of the product of ``axes``.
+
+    Parameters
+    ----------
+    base : Robot
+        The robot every point starts from.
+    axes : mapping of name to values
+        ``theta0``/``psi0`` in rad, or robot keys in the robot file's units.
+    spec : RunSpec
+        Everything that is the same at every point.
+    task : callable
+        ``task(base, spec) -> dict`` of scalar results; module-level, so it can be
+        sent to worker processes.
+    units : mapping
+        Units of the task's results, for the dataset's attributes.
+    workers : int
+        Processes; 1 runs in this process.
+    progress : callable, optional
+        ``progress(done, total)``.
+
+    Returns
+    -------
+    xarray.Dataset
+        One variable per result, dimensions the axes, plus ``error`` (empty string
+        where the point succeeded).
+    """
+    import xarray as xr
+
+    names = list(axes)
+    values = [np.asarray(list(axes[name]), dtype=float) for name in names]
+    points = list(itertools.product(*values))
+    specs = [spec.with_point(names, point) for point in points]
+    results = map_parallel(functools.partial(_guarded, task, base), specs, workers=workers, progress=progress)
+    keys = sorted({key for result in results for key in result if key != "error"})
+    shape = tuple(v.size for v in values)
+    data = {}
+    for key in keys:
+        flat = np.array([result.get(key, math.nan) for result in results], dtype=float)
+        data[key] = (names, flat.reshape(shape), {"units": units.get(key, "")})
+    errors = np.array([result.get("error", "") for result in results], dtype=object).reshape(shape)
+    data["error"] = (names, errors.astype(str))
+    coords = {
+        name: (name, value, {"units": INITIAL_CONDITIONS.get(name, "robot file units")})
+        for name, value in zip(names, values)
+    }
+    dataset = xr.Dataset(data, coords=coords)
+    dataset.attrs.update({"robot_toml": base.to_toml(), "arms": spec.arms, "model": spec.model,
+                          "duration_s": spec.duration, "rtol": spec.solver.rtol})
+    return dataset
+
+
+@dataclass(frozen=True)
+class LyapunovSettings:
+    """How :func:`run_chunk` estimates each run's largest Lyapunov exponent.
+
+    The method of :func:`siro.analysis.lyapunov.swing_lyapunov`, started from the
+    run's own initial state.
+
+    Attributes
+    ----------
+    duration : float
+        Measured time, s.
+    interval : float
+        Time between renormalisations, s.
+    perturbation : float
+        Separation after each renormalisation, rad (weighted norm).
+    """
+
+    duration: float = 60.0
+    interval: float = 0.5
+    perturbation: float = 1e-8
+
+
+@dataclass(frozen=True)
+class RunOutputs:
+    """What :func:`run_chunk` computes for each run besides the swing metrics.
+
+    Attributes
+    ----------
+    final_window : float
+        Closing window of ``final_psi_amplitude``, s.
+    impacts : int
+        Stop hits reported one by one (time and psi_dot jump).
+    lyapunov : LyapunovSettings or None
+        Estimate the largest Lyapunov exponent (costly: two runs restarted at every
+        interval), or not.
+    trajectories : bool
+        Keep the sampled states.
+    """
+
+    final_window: float = 2.0
+    impacts: int = 4
+    lyapunov: LyapunovSettings | None = None
+    trajectories: bool = False
+
+
+@dataclass(frozen=True)
+class ChunkResult:
+    """The results of :func:`run_chunk` for the runs ``indices``, row by row.
+
+    Attributes
+    ----------
+    indices : ndarray of int, shape (k,)
+        The runs' positions in the sweep.
+    metrics : ndarray, shape (k, len(METRIC_NAMES))
+        Swing metrics (:data:`siro.simulation.batch.METRIC_NAMES`), NaN where failed.
+    impact_times, psi_dot_jumps : ndarray, shape (k, impacts)
+        s and rad/s, NaN past the last stop hit.
+    rhs_evaluations : ndarray of int, shape (k,)
+        Right-hand-side evaluations of each run (0 if it did not start).
+    lyapunov : ndarray, shape (k, 2)
+        Exponent and spread, 1/s (NaN where not estimated).
+    errors : tuple of str
+        ``""`` or why the run failed.
+    trajectories : ndarray, shape (k, samples, 8), or None
+    """
+
+    indices: np.ndarray
+    metrics: np.ndarray
+    impact_times: np.ndarray
+    psi_dot_jumps: np.ndarray
+    rhs_evaluations: np.ndarray
+    lyapunov: np.ndarray
+    errors: tuple[str, ...]
+    trajectories: np.ndarray | None
+
+
+def _lyapunov_of(robot: Robot, spec: RunSpec, case: BatchCase, settings: LyapunovSettings) -> tuple[float, float]:
+    """``swing_lyapunov``'s estimate, started from the run's full initial state."""
+    estimate = lyapunov.largest_lyapunov(
+        lyapunov.swing_advance(robot, arms=spec.arms, solver=spec.solver), case.y0,
+        perturbation=settings.perturbation, interval=settings.interval,
+        n_intervals=max(1, round(settings.duration / settings.interval)),
+        norm_weights=lyapunov.swing_norm_weights(robot))
+    return estimate.exponent, estimate.spread
+
+
+def run_chunk(base: Robot, outputs: RunOutputs, chunk: tuple[np.ndarray, Sequence[RunSpec]]) -> ChunkResult:
+    """Run a chunk of sweep points through the compiled batch engine.
+
+    Parameters
+    ----------
+    base : Robot
+        The robot every point starts from.
+    outputs : RunOutputs
+        What to compute besides the swing metrics.
+    chunk : (indices, specs)
+        The points' positions in the sweep and their :class:`RunSpec`.
+
+    Returns
+    -------
+    ChunkResult
+        A point whose robot or initial state is invalid, or whose integration fails,
+        gets NaN and its reason; the others are unaffected. Each point's numbers do not
+        depend on the chunk it is in.
+    """
+    indices, specs = chunk
+    k = len(specs)
+    robots: dict[tuple, Robot] = {}
+    errors = [""] * k
+    cases: dict[int, tuple[Robot, BatchCase]] = {}
+    for row, spec in enumerate(specs):
+        try:
+            if spec.changes not in robots:
+                robots[spec.changes] = spec.robot(base)
+            robot = robots[spec.changes]
+            cases[row] = robot, spec.batch_case(robot)
+        except ValueError as error:
+            errors[row] = f"{type(error).__name__}: {error}"
+    valid = sorted(cases)
+    rows = np.array(valid, dtype=np.int64)
+    batch = run_batch([cases[row][1] for row in valid], final_window=outputs.final_window,
+                      impacts=outputs.impacts, keep_samples=outputs.trajectories)
+    metrics = np.full((k, batch.metrics.shape[1]), np.nan)
+    impact_times = np.full((k, outputs.impacts), np.nan)
+    psi_dot_jumps = np.full((k, outputs.impacts), np.nan)
+    rhs_evaluations = np.zeros(k, dtype=np.int64)
+    metrics[rows], impact_times[rows], psi_dot_jumps[rows] = batch.metrics, batch.impact_times, batch.psi_dot_jumps
+    rhs_evaluations[rows] = batch.statistics[:, 2]
+    lyapunov_estimates = np.full((k, 2), np.nan)
+    for position, row in enumerate(valid):
+        errors[row] = batch.errors[position]
+        if outputs.lyapunov is not None and not errors[row]:
+            robot, case = cases[row]
+            try:
+                lyapunov_estimates[row] = _lyapunov_of(robot, specs[row], case, outputs.lyapunov)
+            except (ValueError, SimulationError, FloatingPointError) as error:
+                errors[row] = f"lyapunov: {type(error).__name__}: {error}"
+    trajectories = None
+    if outputs.trajectories:
+        samples = sample_times(specs[0].duration, specs[0].sample_rate).shape[0] if k else 0
+        trajectories = np.full((k, samples, 8), np.nan)
+        if valid:
+            trajectories[rows] = batch.trajectories
+    return ChunkResult(indices=np.asarray(indices, dtype=np.int64), metrics=metrics, impact_times=impact_times,
+                       psi_dot_jumps=psi_dot_jumps, rhs_evaluations=rhs_evaluations, lyapunov=lyapunov_estimates,
+                       errors=tuple(errors), trajectories=trajectories)

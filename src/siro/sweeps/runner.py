@@ -1,0 +1,129 @@
+"""Run a SPEC: chunks of runs on a backend, into a result that survives interruption.
+
+:func:`run_sweep` splits the runs not yet done into chunks, maps
+:func:`siro.sweeps.grid.run_chunk` over them on a backend
+(:mod:`siro.sweeps.backends`), places each chunk's results by run index, and writes
+the result (:mod:`siro.sweeps.store`) every ``checkpoint_interval`` seconds
+and at the end. On Ctrl-C or a lost worker it writes what is finished and re-raises,
+so ``resume=True`` completes the file without redoing a finished run. The numbers of a
+run depend only on the run, never on the chunking, the backend or the number of
+workers, so a resumed or distributed sweep gives the same file as one uninterrupted
+local run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import math
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from siro.sweeps.backends import Backend, LocalProcesses
+from siro.sweeps.grid import run_chunk
+from siro.sweeps.spec import SweepSpec
+from siro.sweeps.store import SweepStore, SweepTable
+
+__all__ = ["SweepOutcome", "chunk_size", "run_sweep"]
+
+#: ``progress(done, total)`` in runs, after each chunk (and once at the start).
+Progress = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """How a sweep ended.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The result.
+    total, done, failed : int
+        Runs in the sweep, finished (including earlier, resumed ones) and failed.
+    resumed : int
+        Runs that were already done in the file taken up.
+    elapsed : float
+        Seconds of this call.
+    """
+
+    path: os.PathLike
+    total: int
+    done: int
+    failed: int
+    resumed: int
+    elapsed: float
+
+
+def chunk_size(spec: SweepSpec, runs: int, workers: int) -> int:
+    """Runs per chunk: the SPEC's, or about 8 chunks per worker, at most 64 runs."""
+    if spec.chunk_size:
+        return spec.chunk_size
+    return max(1, min(64, math.ceil(runs / (8 * workers))))
+
+
+def run_sweep(spec: SweepSpec, out: os.PathLike | str, *, backend: Backend | None = None, resume: bool = False,
+              progress: Progress | None = None) -> SweepOutcome:
+    """Run every run of ``spec`` not yet in ``out`` and write the result.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    out : path
+        ``RESULT.nc`` or ``RESULT.zarr``; replaced unless ``resume``.
+    backend : Backend, optional
+        Where the runs execute (default: this process).
+    resume : bool
+        Take up a partial (or complete) result of the same SPEC at ``out`` and run only
+        what it lacks. Without a file at ``out`` the sweep starts from the beginning.
+    progress : callable, optional
+        ``progress(done, total)`` in runs.
+
+    Returns
+    -------
+    SweepOutcome
+
+    Raises
+    ------
+    siro.sweeps.store.ResumeError
+        If ``resume`` finds a file it cannot take up.
+    KeyboardInterrupt, siro.sweeps.backends.WorkerLost
+        After writing the partial result.
+    """
+    started = time.perf_counter()
+    backend = backend if backend is not None else LocalProcesses(1)
+    store = SweepStore(out, spec)
+    table, complete = store.read() if resume and store.exists() else (SweepTable.empty(spec), False)
+    resumed = table.done
+    total = spec.n_runs
+    if progress is not None:
+        progress(resumed, total)
+    if complete and resumed == total:
+        return SweepOutcome(path=store.path, total=total, done=total, failed=table.failed, resumed=resumed,
+                            elapsed=time.perf_counter() - started)
+    todo = np.flatnonzero(~table.completed)
+    size = chunk_size(spec, todo.size, backend.workers)
+    chunks = [(indices, [spec.run_spec(int(i)) for i in indices])
+              for indices in (todo[start:start + size] for start in range(0, todo.size, size))]
+    task = functools.partial(run_chunk, spec.robot, spec.outputs)
+    last_write = time.monotonic()
+    try:
+        with contextlib.closing(backend.imap_unordered(task, chunks)) as finished:
+            for _, result in finished:
+                if spec.outputs.trajectories:
+                    store.write_part(result)
+                table.record(result)
+                if progress is not None:
+                    progress(table.done, total)
+                if time.monotonic() - last_write >= spec.checkpoint_interval:
+                    store.write(table, complete=False)
+                    last_write = time.monotonic()
+    except BaseException:
+        store.write(table, complete=False)
+        raise
+    store.write(table, complete=True)
+    return SweepOutcome(path=store.path, total=total, done=table.done, failed=table.failed, resumed=resumed,
+                        elapsed=time.perf_counter() - started)

@@ -1,0 +1,121 @@
+"""``siro sweep``: output, exit codes, one-line errors, Ctrl-C and --resume."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import typer
+import xarray as xr
+from typer.testing import CliRunner
+
+from siro.cli.sweep import INTERRUPTED, register
+
+SPEC = """
+duration = 1.5
+sample_rate = 100.0
+[solver]
+rtol = 1e-9
+[axes.theta0]
+grid = [0.0, 6.0, 3]
+[axes.psi0]
+values = [-4.0, 4.0]
+"""
+
+
+@pytest.fixture(scope="module")
+def app():
+    application = typer.Typer()
+    register(application)
+
+    @application.command()
+    def other() -> None:  # a second command, so that sweep is a subcommand as in siro.cli
+        """Nothing."""
+
+    return application
+
+
+def run(app, *arguments):
+    return CliRunner().invoke(app, ["sweep", *map(str, arguments)])
+
+
+def test_a_sweep_writes_its_result_and_says_so(app, tmp_path):
+    (tmp_path / "s.toml").write_text(SPEC)
+    result = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc", "--workers", "2")
+    assert result.exit_code == 0, result.output
+    assert "6 runs over theta0 x psi0 (3, 2) on 2 local worker processes" in result.output
+    assert f"wrote {tmp_path / 'r.nc'}: 6 runs in" in result.output
+    with xr.open_dataset(tmp_path / "r.nc") as data:
+        assert data.attrs["complete"] == 1 and data.completed.values.all()
+    again = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc", "--resume")
+    assert again.exit_code == 0 and "(6 of them already in the file)" in again.output
+
+
+@pytest.mark.parametrize("text, out, words", [
+    (SPEC.replace("grid = [0.0, 6.0, 3]", "grid = [0.0, 6.0, -3]"), "r.nc",
+     "axes.theta0.grid = [0.0, 6.0, -3]: the number of points must be an integer >= 1"),
+    (SPEC + '[axes."cable.lenght"]\nvalues = [3.0]\n', "r.nc", 'axes."cable.lenght"'),
+    (SPEC, "r.csv", "out = "),
+])
+def test_bad_input_is_one_line_exit_2_and_no_file(app, tmp_path, text, out, words):
+    (tmp_path / "s.toml").write_text(text)
+    result = run(app, tmp_path / "s.toml", "--out", tmp_path / out)
+    assert result.exit_code == 2
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0]
+    assert list(tmp_path.iterdir()) == [tmp_path / "s.toml"]
+
+
+def test_resume_refuses_another_spec(app, tmp_path):
+    (tmp_path / "a.toml").write_text(SPEC)
+    (tmp_path / "b.toml").write_text(SPEC.replace("duration = 1.5", "duration = 1.0"))
+    assert run(app, tmp_path / "a.toml", "--out", tmp_path / "r.nc").exit_code == 0
+    result = run(app, tmp_path / "b.toml", "--out", tmp_path / "r.nc", "--resume")
+    assert result.exit_code == 2 and "another SPEC" in result.output
+
+
+def test_the_dask_backend_without_dask_is_one_line(app, tmp_path, monkeypatch):
+    from siro.sweeps import backends
+
+    def missing():
+        raise backends.MissingDependency("the Dask backend needs dask: pip install 'siro[dask]'")
+
+    monkeypatch.setattr(backends, "_distributed", missing)
+    (tmp_path / "s.toml").write_text(SPEC)
+    result = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc", "--scheduler", "local")
+    assert result.exit_code == 2
+    assert result.output.strip() == "error: the Dask backend needs dask: pip install 'siro[dask]'"
+
+
+CLI = ("import typer, sys\n"
+       "from siro.cli.sweep import register\n"
+       "app = typer.Typer()\n"
+       "register(app)\n"
+       "app()\n")
+
+
+def test_ctrl_c_leaves_a_partial_file_that_resume_completes(app, tmp_path):
+    long_spec = SPEC.replace("grid = [0.0, 6.0, 3]", "grid = [0.0, 6.0, 400]") + (
+        "[output]\ncheckpoint_interval = 0.05\nchunk_size = 10\n")
+    (tmp_path / "s.toml").write_text(long_spec)
+    out = tmp_path / "r.nc"
+    process = subprocess.Popen([sys.executable, "-c", CLI, str(tmp_path / "s.toml"), "--out", str(out)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not out.exists() and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.01)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == INTERRUPTED, stderr
+    assert "interrupted: the finished runs are in" in stderr and "--resume" in stderr
+    with xr.open_dataset(out) as partial:
+        done = int(partial.attrs["runs_done"])
+        assert partial.attrs["complete"] == 0 and 0 < done < 800
+        assert int(partial.completed.sum()) == done
+    result = run(app, tmp_path / "s.toml", "--out", out, "--resume")
+    assert result.exit_code == 0 and f"({done} of them already in the file)" in result.output
+    with xr.open_dataset(out) as complete:
+        assert complete.attrs["complete"] == 1 and complete.completed.values.all()

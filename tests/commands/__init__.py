@@ -1,1 +1,0 @@
-"""Tests of the command groups in siro.commands."""
