@@ -12,7 +12,8 @@ from matplotlib.colors import to_rgba
 from PIL import Image
 
 from siro.description import default_robot
-from siro.presentation.animation import animate, frame_times, robot_points, still
+from siro.model.kinematics import robot_points
+from siro.presentation.animation import animate, frame_times, still
 from siro.simulation import SimulationResult, simulate
 
 # The known state of the brief: theta, psi, alpha1, alpha2 in rad.

@@ -11,11 +11,8 @@ frame of the animation. The animation blits: the static parts (silo, time histor
 labels) are rendered once and only the moving artists are redrawn per frame, which
 is what keeps a 250-frame GIF to seconds rather than minutes.
 
-Geometry follows ``docs/model.md`` section 2: ``x`` right, ``y`` up, O0 at the origin,
-``O1 = l (sin theta, -cos theta)``, the body's down vector ``d = (sin psi, -cos psi)``,
-up ``u = -d`` and lateral ``e = (cos psi, sin psi)``; the hinges at ``O1 + a d +- b e``;
-arm 1 along ``cos(alpha1) u + sin(alpha1) e`` from the ``+b`` hinge, arm 2 along
-``cos(alpha2) u - sin(alpha2) e`` from the ``-b`` hinge, both of length ``L``.
+The points drawn come from :func:`siro.model.kinematics.robot_points` (``docs/model.md``
+section 2): ``x`` right, ``y`` up, the cable pivot O0 at the origin.
 """
 
 from __future__ import annotations
@@ -27,23 +24,21 @@ import subprocess
 import tempfile
 from dataclasses import dataclass
 
-import matplotlib
+import numpy as np
+from matplotlib.artist import Artist
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
+from PIL import Image
 
-matplotlib.use("Agg")
-import numpy as np  # noqa: E402
-from matplotlib.artist import Artist  # noqa: E402
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
-from PIL import Image  # noqa: E402
+from siro._files import atomic_path
+from siro.description import Robot
+from siro.model.kinematics import robot_points
+from siro.presentation.timeplot import mark_impacts
+from siro.simulation.result import SimulationResult
 
-from siro._files import atomic_path  # noqa: E402
-from siro.description import Robot  # noqa: E402
-from siro.presentation.timeplot import mark_impacts  # noqa: E402
-from siro.simulation.result import SimulationResult  # noqa: E402
-
-__all__ = ["EXTENSIONS", "animate", "frame_times", "robot_points", "still"]
+__all__ = ["EXTENSIONS", "animate", "frame_times", "still"]
 
 #: Output formats :func:`animate` writes, chosen by the path's extension.
 EXTENSIONS: tuple[str, ...] = (".gif", ".mp4")
@@ -62,48 +57,6 @@ _ARM_COLOURS = {1: "tab:blue", 2: "tab:green"}
 _LOCKED_COLOUR = "tab:red"
 _BODY_COLOUR = "0.25"
 _WALL_COLOUR = "0.45"
-
-
-# ----------------------------------------------------------------------------
-# Geometry
-# ----------------------------------------------------------------------------
-
-
-def robot_points(robot: Robot, states: np.ndarray) -> dict[str, np.ndarray]:
-    """The points of the drawn robot for one state or many.
-
-    Parameters
-    ----------
-    robot : Robot
-        Supplies the cable length ``l``, the hinge depth ``a`` and offset ``b`` and the
-        arm length ``L`` (m).
-    states : ndarray, shape (..., 4) or (..., 8)
-        ``theta, psi, alpha1, alpha2`` (rad) first; any rates after them are ignored.
-
-    Returns
-    -------
-    dict of str to ndarray, each of shape (..., 2)
-        Positions (x, y) in m, origin at the cable pivot O0, ``y`` up: ``"hook"`` (O1),
-        ``"hinge_depth"`` (the point on the body axis at depth ``a``), ``"hinge1"`` and
-        ``"hinge2"`` (at ``+b`` and ``-b``), ``"tip1"`` and ``"tip2"`` (the arms' free ends).
-    """
-    states = np.asarray(states, dtype=float)
-    theta, psi, alpha1, alpha2 = (states[..., i, np.newaxis] for i in range(4))
-    length = robot.cable.length
-    a, b = robot.platform.hinge_depth, robot.platform.hinge_offset
-    arm = robot.arms.length
-    # Unit vectors of docs/model.md section 2, broadcast over any leading shape.
-    down = np.concatenate([np.sin(psi), -np.cos(psi)], axis=-1)
-    up = -down
-    lateral = np.concatenate([np.cos(psi), np.sin(psi)], axis=-1)
-    hook = length * np.concatenate([np.sin(theta), -np.cos(theta)], axis=-1)
-    axis_point = hook + a * down
-    hinge1 = axis_point + b * lateral
-    hinge2 = axis_point - b * lateral
-    tip1 = hinge1 + arm * (np.cos(alpha1) * up + np.sin(alpha1) * lateral)
-    tip2 = hinge2 + arm * (np.cos(alpha2) * up - np.sin(alpha2) * lateral)
-    return {"hook": hook, "hinge_depth": axis_point, "hinge1": hinge1, "hinge2": hinge2,
-            "tip1": tip1, "tip2": tip2}
 
 
 def _on_stop(robot: Robot, alpha: float) -> bool:

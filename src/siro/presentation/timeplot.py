@@ -1,25 +1,32 @@
-"""Time histories in the style of the paper's Figs 4-7: theta, psi, psi_dot, the arms."""
+"""Time histories in the style of the paper's Figs 4-7: theta, psi, psi_dot, the arms.
+
+Nothing here chooses matplotlib's backend: a figure for a file is a plain
+:class:`matplotlib.figure.Figure`; only a figure for the screen (no ``path``, no ``ax``)
+comes from pyplot, so that a notebook shows it with its own backend.
+"""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from siro._files import atomic_path  # noqa: E402
+from siro.presentation.canvas import subplots, write_png
 
 if TYPE_CHECKING:
     from siro.simulation.result import SimulationResult
 
+__all__ = ["mark_impacts", "plot_result"]
+
 _STOP_STYLE = {"shoulder": ("tab:red", "-"), "body": ("tab:purple", "--")}
+_FIGURE_SIZE = (9.0, 8.0)
 
 
-def mark_impacts(axis: plt.Axes, result: SimulationResult) -> None:
+def mark_impacts(axis: Axes, result: SimulationResult) -> None:
     """Draw each impact as a vertical line: solid red on a shoulder, dashed purple on the body."""
     for event in result.events:
         if event.kind == "stop_hit":
@@ -27,7 +34,19 @@ def mark_impacts(axis: plt.Axes, result: SimulationResult) -> None:
             axis.axvline(event.time, color=colour, linestyle=style, linewidth=0.8, alpha=0.7)
 
 
-def plot_result(result: SimulationResult, path: str | os.PathLike | None = None) -> plt.Figure:
+def _panels(ax: Axes | Sequence[Axes] | None, path: str | os.PathLike | None) -> list[Axes]:
+    """The axes to draw into: the caller's, a new file figure's, or a new pyplot figure's."""
+    if ax is not None:
+        return [ax] if isinstance(ax, Axes) else list(np.ravel(ax))
+    if path is not None:
+        return list(subplots(3, 1, figsize=_FIGURE_SIZE, sharex=True)[1])
+    import matplotlib.pyplot as plt  # for the screen: the user's backend shows it
+
+    return list(plt.subplots(3, 1, figsize=_FIGURE_SIZE, sharex=True, layout="constrained")[1])
+
+
+def plot_result(result: SimulationResult, path: str | os.PathLike | None = None, *,
+                ax: Axes | Sequence[Axes] | None = None) -> Figure:
     """Draw theta and psi (deg), psi_dot (deg/s) and the opening angles against time.
 
     Impacts are vertical lines: solid red on a shoulder, dashed purple on the body.
@@ -37,35 +56,50 @@ def plot_result(result: SimulationResult, path: str | os.PathLike | None = None)
     result : SimulationResult
     path : path-like, optional
         If given, the figure is written there as PNG (atomically).
+    ax : Axes or sequence of Axes, optional
+        Where to draw: one Axes gets theta and psi only; three get theta and psi,
+        psi_dot and the opening angles. Default: a new figure with three panels (a
+        plain ``Figure`` when ``path`` is given, else a pyplot figure for the screen).
 
     Returns
     -------
     matplotlib.figure.Figure
+        The figure drawn into.
+
+    Raises
+    ------
+    ValueError
+        If ``ax`` is neither one Axes nor three.
     """
+    axes = _panels(ax, path)
+    if len(axes) not in (1, 3):
+        raise ValueError(f"ax: expected one Axes or three, got {len(axes)}")
     time = result.time
-    figure, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True, constrained_layout=True)
-    swing, rate, arms = axes
+    swing = axes[0]
     swing.plot(time, np.rad2deg(result["theta"]), label=r"$\theta$ (cable)")
     swing.plot(time, np.rad2deg(result["psi"]), label=r"$\psi$ (body)")
     swing.set_ylabel("angle (deg)")
-    rate.plot(time, np.rad2deg(result["psi_dot"]), color="tab:green", label=r"$\dot\psi$")
-    rate.set_ylabel(r"$\dot\psi$ (deg/s)")
-    arms.plot(time, np.rad2deg(result["alpha1"]), label=r"$\alpha_1$ (arm 1)")
-    arms.plot(time, np.rad2deg(result["alpha2"]), label=r"$\alpha_2$ (arm 2)", linestyle="--")
-    arms.set_ylabel("opening angle (deg)")
-    arms.set_xlabel("time (s)")
+    if len(axes) == 3:
+        rate, arms = axes[1:]
+        rate.plot(time, np.rad2deg(result["psi_dot"]), color="tab:green", label=r"$\dot\psi$")
+        rate.set_ylabel(r"$\dot\psi$ (deg/s)")
+        arms.plot(time, np.rad2deg(result["alpha1"]), label=r"$\alpha_1$ (arm 1)")
+        arms.plot(time, np.rad2deg(result["alpha2"]), label=r"$\alpha_2$ (arm 2)", linestyle="--")
+        arms.set_ylabel("opening angle (deg)")
+    axes[-1].set_xlabel("time (s)")
     for axis in axes:
         mark_impacts(axis, result)
         axis.grid(True, alpha=0.3)
         axis.legend(loc="upper right", fontsize=8)
-    initial = result.initial
-    figure.suptitle(
-        f"SIRO unfolding: {result.arms} arms, {result.model} model, {result.robot.contact.model} stops, "
-        f"$\\theta_0$ = {np.rad2deg(initial.theta):.2f} deg, $\\psi_0$ = {np.rad2deg(initial.psi):.2f} deg\n"
-        "vertical lines: impacts on the shoulder (solid) and on the body (dashed)",
-        fontsize=10,
-    )
+    figure = swing.figure
+    if ax is None:
+        initial = result.initial
+        figure.suptitle(
+            f"SIRO unfolding: {result.arms} arms, {result.model} model, {result.robot.contact.model} stops, "
+            f"$\\theta_0$ = {np.rad2deg(initial.theta):.2f} deg, $\\psi_0$ = {np.rad2deg(initial.psi):.2f} deg\n"
+            "vertical lines: impacts on the shoulder (solid) and on the body (dashed)",
+            fontsize=10,
+        )
     if path is not None:
-        with atomic_path(path) as temporary:
-            figure.savefig(temporary, dpi=120, format="png")
+        write_png(figure, path)
     return figure

@@ -258,13 +258,29 @@ class SimulationResult:
         write_text_atomic(events_path, json.dumps(document, indent=1))
         return events_path
 
-    def plot(self, path: str | os.PathLike | None = None):
-        """Plot theta, psi and psi_dot against time with the impacts (see ``siro.presentation``)."""
+    def plot(self, path: str | os.PathLike | None = None, *, ax=None):
+        """Plot theta, psi, psi_dot and the arms against time with the impacts.
+
+        Parameters
+        ----------
+        path : path-like, optional
+            Write the figure there as PNG.
+        ax : matplotlib Axes or sequence of three, optional
+            Draw into these instead of a new figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+
+        See Also
+        --------
+        siro.presentation.timeplot.plot_result
+        """
         # A convenience facade in the style of python-control's ``TimeResponseData.plot``:
         # imported lazily so the simulation path never loads matplotlib.
         from siro.presentation.timeplot import plot_result
 
-        return plot_result(self, path)
+        return plot_result(self, path, ax=ax)
 
 
 def events_file(path: str | os.PathLike) -> pathlib.Path:

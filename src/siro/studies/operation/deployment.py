@@ -25,6 +25,7 @@ import numpy as np
 
 from siro.description.robot import Robot
 from siro.description.silo import Silo
+from siro.model.kinematics import ArmGeometry, arm_points, body_axes, hook_position
 from siro.studies.operation.layout import Layout
 from siro.simulation import simulate
 
@@ -186,20 +187,16 @@ def unfolding(robot: Robot, layout: Layout, silo: Silo, theta0: float, *, durati
     Unfolding
     """
     run = simulate(robot, theta0=theta0, psi0=0.0, duration=duration, sample_rate=sample_rate)
-    theta, psi = run["theta"], run["psi"]
-    hook = robot.cable.length * np.stack([np.sin(theta), -np.cos(theta)], axis=-1)
-    down = np.stack([np.sin(psi), -np.cos(psi)], axis=-1)
-    side = np.stack([np.cos(psi), np.sin(psi)], axis=-1)
+    hook = hook_position(robot.cable.length, run["theta"])
+    down, side = body_axes(run["psi"])
     # the bottom platform hangs level on its crawling cables, straight below the top body's bottom face
     bottom_face = hook + layout.body_height * down + np.array([0.0, layout.body_height - layout.step])
     upright = (np.broadcast_to([0.0, -1.0], down.shape), np.broadcast_to([1.0, 0.0], side.shape))
+    geometry = ArmGeometry(layout.hinge_depth, layout.hinge_radius, layout.arm_length)
     tips = []
     for top_face, (axis, across) in ((hook, (down, side)), (bottom_face, upright)):
-        for sign, alpha in ((1.0, run["alpha1"]), (-1.0, run["alpha2"])):
-            # model.md section 2: hinge at a d + s b e, tip L (cos alpha u + s sin alpha e), u = -d
-            tip = (top_face + layout.hinge_depth * axis + sign * layout.hinge_radius * across
-                   + layout.arm_length * (-np.cos(alpha)[:, None] * axis + sign * np.sin(alpha)[:, None] * across))
-            tips.append(tip)
+        points = arm_points(top_face, axis, across, run["alpha1"], run["alpha2"], geometry)
+        tips += [points["tip1"], points["tip2"]]
     pivot_height = silo.cylinder.height - silo.lifting_arm.depth
     world = np.stack(tips, axis=1) + np.array([0.0, pivot_height])
     radial = np.abs(world[..., 0])

@@ -9,20 +9,21 @@ from __future__ import annotations
 
 import math
 import pathlib
+from collections.abc import Callable
 
 import matplotlib
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure as MplFigure
+import numpy as np
+from matplotlib.colors import BoundaryNorm, ListedColormap
+from matplotlib.patches import Circle, Patch, Rectangle
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
-from matplotlib.patches import Circle, Patch, Rectangle  # noqa: E402
-
-from siro.studies.operation.coverage import CLASSES  # noqa: E402
-from siro.studies.operation.deployment import folded_circles  # noqa: E402
-from siro.studies.operation.gait import ACTIONS, PLATFORMS, Timeline  # noqa: E402
-from siro.studies.operation.plan import Plan  # noqa: E402
-from siro.presentation.document import Figure  # noqa: E402
+from siro.studies.operation.coverage import CLASSES
+from siro.studies.operation.deployment import folded_circles
+from siro.studies.operation.gait import ACTIONS, PLATFORMS, Timeline
+from siro.studies.operation.plan import Plan
+from siro.presentation.canvas import subplots
+from siro.presentation.document import Figure
 
 DPI = 110
 _ACTION_COLOURS = dict(zip(ACTIONS, ("tab:blue", "lightsteelblue", "tab:orange", "navajowhite", "tab:green",
@@ -31,17 +32,16 @@ _PLATFORM_COLOURS = {"top": "tab:red", "bottom": "tab:blue"}
 _CLASS_COLOURS = ("#4caf50", "#9ccc65", "#ff9800", "#e53935", "#8e24aa", "#6d4c41", "#9e9e9e")
 
 
-def _save(figure: plt.Figure, folder: pathlib.Path, name: str, caption: str) -> Figure:
+def _save(figure: MplFigure, folder: pathlib.Path, name: str, caption: str) -> Figure:
     """Write ``figure`` as ``folder/figures/name.png``, close it, and link it with ``caption``."""
     (folder / "figures").mkdir(exist_ok=True)
     figure.savefig(folder / "figures" / f"{name}.png", dpi=DPI)
-    plt.close(figure)
     return Figure(path=f"figures/{name}.png", caption=caption)
 
 
 def deployment_figure(plan: Plan, folder: pathlib.Path) -> Figure:
     """The folded robot in the hole, seen from above, and the arm tips' paths while the arms open."""
-    figure, (top, side) = plt.subplots(1, 2, figsize=(13, 7), constrained_layout=True,
+    figure, (top, side) = subplots(1, 2, figsize=(13, 7),
                                        gridspec_kw={"width_ratios": (1, 1.3)})
     hole, fit = plan.silo.hole, plan.hole
     if hole.shape == "circular":
@@ -90,7 +90,7 @@ def deployment_figure(plan: Plan, folder: pathlib.Path) -> Figure:
 
 def holding_figure(plan: Plan, folder: pathlib.Path) -> Figure:
     """The push force each ball screw needs against friction, arm angle, robot mass and silo diameter."""
-    figure, axes = plt.subplots(2, 2, figsize=(12, 8), constrained_layout=True)
+    figure, axes = subplots(2, 2, figsize=(12, 8))
     available = plan.layout.operation.max_push_force
     for axis, sweep in zip(axes.flat, plan.sweeps):
         force = np.where(np.isfinite(sweep.push_force), sweep.push_force, np.nan)
@@ -119,7 +119,7 @@ def holding_figure(plan: Plan, folder: pathlib.Path) -> Figure:
                  "or they meet it above the horizontal.")
 
 
-def _phase_strip(axis: plt.Axes, timeline: Timeline) -> None:
+def _phase_strip(axis: Axes, timeline: Timeline) -> None:
     """Colour each phase's span by its action; label the moves with platform and distance."""
     for phase, start in zip(timeline.phases, timeline.start):
         axis.axvspan(start, start + phase.duration, color=_ACTION_COLOURS[phase.action], alpha=0.9, linewidth=0)
@@ -131,7 +131,7 @@ def _phase_strip(axis: plt.Axes, timeline: Timeline) -> None:
 
 def cycles_figure(plan: Plan, folder: pathlib.Path) -> Figure:
     """One crawling cycle down and one up, K to K+2: phases, heights, cable tensions, push forces."""
-    figure, axes = plt.subplots(4, 2, figsize=(13, 9.5), sharex="col", constrained_layout=True,
+    figure, axes = subplots(4, 2, figsize=(13, 9.5), sharex="col",
                                 gridspec_kw={"height_ratios": (0.5, 1.4, 1, 1)})
     required = plan.holding.push_force
     for column, (direction, timeline) in enumerate(plan.cycles.items()):
@@ -174,7 +174,7 @@ def cycles_figure(plan: Plan, folder: pathlib.Path) -> Figure:
 
 def job_figure(plan: Plan, folder: pathlib.Path) -> Figure:
     """The whole job: both platforms' heights over time, the passes shaded, the cleaning stops marked."""
-    figure, axis = plt.subplots(figsize=(13, 4.8), constrained_layout=True)
+    figure, axis = subplots(figsize=(13, 4.8))
     timeline, offset = plan.timeline, plan.first_grip_time
     roof = plan.silo.cylinder.height
     minutes = (offset + timeline.time) / 60.0
@@ -184,7 +184,7 @@ def job_figure(plan: Plan, folder: pathlib.Path) -> Figure:
     stop_times = (offset + timeline.start[cleaning]) / 60.0
     tool = timeline.height[np.searchsorted(timeline.phase_index, cleaning), 1] - plan.layout.tool_below_hinge
     axis.plot(stop_times, tool, "k.", label="cleaning stop (tool height)")
-    colours = plt.get_cmap("Pastel1")
+    colours = matplotlib.colormaps["Pastel1"]
     for k, segment in enumerate(plan.segments):
         first = offset + timeline.start[segment.first]
         last = offset + timeline.start[segment.stop - 1] + timeline.phases[segment.stop - 1].duration
@@ -206,7 +206,7 @@ def coverage_figure(plan: Plan, folder: pathlib.Path) -> Figure:
     """The unrolled inner wall, azimuth x height, coloured by what cleans each part or why it is missed."""
     cover = plan.coverage
     grid = cover.grid
-    figure, axis = plt.subplots(figsize=(10, 9), constrained_layout=True)
+    figure, axis = subplots(figsize=(10, 9))
     colours = ListedColormap(_CLASS_COLOURS)
     edges = np.arange(len(CLASSES) + 1) - 0.5
     top = grid.height[-1] + (grid.height[-1] - grid.height[-2]) / 2
@@ -228,3 +228,13 @@ def coverage_figure(plan: Plan, folder: pathlib.Path) -> Figure:
                  "The inner wall unrolled (azimuth x height; the hopper cone below 0, each cell weighted by its "
                  "area in the shares): the band the jet cleans at each stop of the first pass, what the fill "
                  "passes add, and the missed regions by cause.")
+
+
+#: Every figure of the report, by the name the report refers to it with, in report order.
+FIGURES: dict[str, Callable[[Plan, pathlib.Path], Figure]] = {
+    "deployment": deployment_figure,
+    "holding": holding_figure,
+    "cycles": cycles_figure,
+    "job": job_figure,
+    "coverage": coverage_figure,
+}

@@ -71,8 +71,7 @@ def build_document(plan: Plan, folder: pathlib.Path) -> Document:
     silo, layout, hold, cover = plan.silo, plan.layout, plan.holding, plan.coverage
     op = layout.operation
     deg = math.degrees
-    figures = {name: getattr(operation_figures, f"{name}_figure")(plan, folder)
-               for name in ("deployment", "holding", "cycles", "job", "coverage")}
+    figures = {name: draw(plan, folder) for name, draw in operation_figures.FIGURES.items()}
     passed = sum(c.passed for c in plan.checks)
     summary = Paragraph(
         f"{passed} of {len(plan.checks)} checks pass. The whole job (first grip, climb to the highest stop, "

@@ -8,28 +8,26 @@ writes it as PNG and its data as netCDF into the report folder, and returns the
 from __future__ import annotations
 
 import pathlib
+from collections.abc import Callable
 
-import matplotlib
+from matplotlib.figure import Figure as MplFigure
+import numpy as np
+import xarray as xr
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
-
-from siro.studies.paper.claims import VARIANTS  # noqa: E402
-from siro.studies.paper.study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy  # noqa: E402
-from siro.description import mass_properties  # noqa: E402
-from siro.presentation.document import Figure  # noqa: E402
-from siro.presentation.timeplot import mark_impacts  # noqa: E402
+from siro.studies.paper.claims import VARIANTS
+from siro.studies.paper.study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy
+from siro.description import mass_properties
+from siro.presentation.document import Figure
+from siro.presentation.canvas import subplots
+from siro.presentation.timeplot import mark_impacts
 
 DPI = 110
 
 
-def _save(figure: plt.Figure, dataset: xr.Dataset, folder: pathlib.Path, name: str, caption: str) -> Figure:
+def _save(figure: MplFigure, dataset: xr.Dataset, folder: pathlib.Path, name: str, caption: str) -> Figure:
     (folder / "figures").mkdir(exist_ok=True)
     (folder / "data").mkdir(exist_ok=True)
     figure.savefig(folder / "figures" / f"{name}.png", dpi=DPI)
-    plt.close(figure)
     dataset.to_netcdf(folder / "data" / f"{name}.nc", engine="netcdf4")
     return Figure(path=f"figures/{name}.png", caption=caption, data=f"data/{name}.nc")
 
@@ -44,8 +42,8 @@ def _runs_dataset(study: PaperStudy, cases: list[Case], names: tuple[str, ...]) 
 
 def swing_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
     """Figs 4 and 5 recomputed: theta and psi for two initial swings, four variants."""
-    figure, axes = plt.subplots(len(FIGURE_THETA0), len(VARIANTS), figsize=(16, 6.5), sharex=True,
-                                sharey="row", constrained_layout=True)
+    figure, axes = subplots(len(FIGURE_THETA0), len(VARIANTS), figsize=(16, 6.5), sharex=True,
+                                sharey="row")
     cases = []
     for row, theta0 in enumerate(FIGURE_THETA0):
         for column, (arms, contact) in enumerate(VARIANTS):
@@ -71,7 +69,7 @@ def swing_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
 
 def fixed_arm_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
     """Fig 6 recomputed: the arms held open."""
-    figure, axes = plt.subplots(1, len(FIGURE_THETA0), figsize=(12, 3.8), sharey=True, constrained_layout=True)
+    figure, axes = subplots(1, len(FIGURE_THETA0), figsize=(12, 3.8), sharey=True)
     cases = [Case(theta0, "fixed", "rigid") for theta0 in FIGURE_THETA0]
     for axis, case in zip(axes, cases):
         run = study.runs[case]
@@ -90,7 +88,7 @@ def fixed_arm_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
 
 def psi_rate_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
     """Fig 7 recomputed: psi_dot for theta0 = 2.5 deg, impacts marked."""
-    figure, axes = plt.subplots(2, 2, figsize=(12, 6.5), sharex=True, constrained_layout=True)
+    figure, axes = subplots(2, 2, figsize=(12, 6.5), sharex=True)
     theta0 = FIGURE_THETA0[1]
     cases = [Case(theta0, arms, contact) for arms, contact in VARIANTS]
     for axis, case in zip(axes.flat, cases):
@@ -112,7 +110,7 @@ def paper_model_comparison(study: PaperStudy, folder: pathlib.Path) -> Figure:
     """The paper's eq (6) against the rigid-body model on the same robot."""
     theta0 = FIGURE_THETA0[1]
     cases = [Case(theta0, "symmetric", "rigid"), Case(theta0, "symmetric", "rigid", "paper")]
-    figure, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True, constrained_layout=True)
+    figure, axes = subplots(3, 1, figsize=(10, 8), sharex=True)
     for case, style in zip(cases, ("-", "--")):
         run = study.runs[case]
         name = "rigid-body model" if case.model == "rigid-body" else "paper's eq (6)"
@@ -133,7 +131,7 @@ def paper_model_comparison(study: PaperStudy, folder: pathlib.Path) -> Figure:
 def theta_sensitivity(study: PaperStudy, folder: pathlib.Path) -> Figure:
     """Peak tilt, peak cable angle, psi_dot jump and energy lost against theta0 and psi0."""
     sweep, psi_sweep = study.theta_sweep, study.psi_sweep
-    figure, axes = plt.subplots(2, 2, figsize=(12, 7.5), constrained_layout=True)
+    figure, axes = subplots(2, 2, figsize=(12, 7.5))
     theta0 = sweep.theta0 / DEG
     for arms in sweep.arms.values:
         cut = sweep.sel(arms=arms)
@@ -166,7 +164,7 @@ def theta_sensitivity(study: PaperStudy, folder: pathlib.Path) -> Figure:
 
 def lyapunov_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     data = study.lyapunov
-    figure, axis = plt.subplots(figsize=(9, 4.2), constrained_layout=True)
+    figure, axis = subplots(figsize=(9, 4.2))
     axis.errorbar(data.theta0 / DEG, data.exponent, yerr=data.spread, marker="o", capsize=3)
     axis.axhline(0.0, color="k", linewidth=0.8)
     axis.axvline(3.0, color="tab:red", linestyle="--", linewidth=0.8, label="paper: chaotic beyond about 3 deg")
@@ -180,7 +178,7 @@ def lyapunov_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
 
 def poincare_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     sections = study.sections
-    figure, axes = plt.subplots(1, len(sections), figsize=(4 * len(sections), 4), constrained_layout=True)
+    figure, axes = subplots(1, len(sections), figsize=(4 * len(sections), 4))
     arrays = {}
     for axis, (theta0, section) in zip(np.atleast_1d(axes), sections.items()):
         axis.plot(section.psi / DEG, section.psi_dot / DEG, ".", markersize=3)
@@ -199,7 +197,7 @@ def poincare_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
 
 def modes_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     along, against = study.modes_alpha, study.modes_length
-    figure, axes = plt.subplots(1, 3, figsize=(16, 4.5), constrained_layout=True)
+    figure, axes = subplots(1, 3, figsize=(16, 4.5))
     alpha = along.alpha / DEG
     for mode in along.mode.values:
         name = f"mode {mode}: {along.label.sel(mode=mode).values[-1]}"
@@ -234,7 +232,7 @@ def modes_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
 
 def damping_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     runs = study.damped_runs
-    figure, axes = plt.subplots(1, 2, figsize=(15, 4.5), constrained_layout=True)
+    figure, axes = subplots(1, 2, figsize=(15, 4.5))
     for name, run in runs.items():
         axes[0].plot(run.time, run["psi"] / DEG, label=name, linewidth=0.9)
     axes[0].set_xlabel("time (s)")
@@ -262,7 +260,7 @@ def damping_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
 
 def maps_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     limit = study.settings.tilt_limit / DEG
-    figure, axes = plt.subplots(1, len(study.maps), figsize=(16, 4.8), constrained_layout=True)
+    figure, axes = subplots(1, len(study.maps), figsize=(16, 4.8))
     merged = {}
     for axis, (key, data) in zip(axes, study.maps.items()):
         label, unit, _ = MAP_AXES[key]
@@ -278,3 +276,18 @@ def maps_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
                     "rigid stops)", fontsize=11)
     return _save(figure, xr.Dataset(merged), folder, "maps", f"Maps of the largest tilt after opening; inside "
                  f"the white contour it stays below {limit:g} deg.")
+
+
+#: Every figure of the report, by the name the report refers to it with, in report order.
+FIGURES: dict[str, Callable[[PaperStudy, pathlib.Path], Figure]] = {
+    "swing_histories": swing_histories,
+    "fixed_arm_histories": fixed_arm_histories,
+    "psi_rate_histories": psi_rate_histories,
+    "paper_model_comparison": paper_model_comparison,
+    "theta_sensitivity": theta_sensitivity,
+    "lyapunov_figure": lyapunov_figure,
+    "poincare_figure": poincare_figure,
+    "modes_figure": modes_figure,
+    "damping_figure": damping_figure,
+    "maps_figure": maps_figure,
+}

@@ -138,9 +138,7 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
     settings = study.settings
     robot = study.robot
     claims = check_claims(study)
-    figures = {name: getattr(paper_figures, name)(study, folder) for name in (
-        "swing_histories", "fixed_arm_histories", "psi_rate_histories", "paper_model_comparison",
-        "theta_sensitivity", "lyapunov_figure", "poincare_figure", "modes_figure", "damping_figure", "maps_figure")}
+    figures = {name: draw(study, folder) for name, draw in paper_figures.FIGURES.items()}
     crossing = mass_properties.sign_change_angle(robot)
     r_text = ("r(alpha) changes sign at alpha = {:.1f} deg: on one side of it the body is an inverted pendulum "
               "and psi = 0 is unstable (an imaginary frequency), so the opening passes through an unstable "
