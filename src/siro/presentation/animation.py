@@ -20,8 +20,6 @@ from __future__ import annotations
 import math
 import os
 import pathlib
-import subprocess
-import tempfile
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,9 +28,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
-from PIL import Image
 
 from siro._files import atomic_path
+from siro._video import ffmpeg_executable, video_writer
 from siro.description import Robot
 from siro.model.kinematics import robot_points
 from siro.presentation.timeplot import mark_impacts
@@ -355,100 +353,6 @@ class _Scene:
 
 
 # ----------------------------------------------------------------------------
-# Writers
-# ----------------------------------------------------------------------------
-
-
-class _GifSink:
-    """Collects frames and writes them as a looping GIF with Pillow."""
-
-    def __init__(self, path: pathlib.Path, fps: float) -> None:
-        self.path = path
-        self.fps = fps
-        self.frames: list[Image.Image] = []
-
-    def add(self, rgba: np.ndarray) -> None:
-        # Quantise now, one adaptive palette per frame: a palette fixed from the first
-        # frame would lose colours that appear only later (a red locked arm), and a
-        # paletted frame keeps a quarter of the memory of an RGBA one until the save.
-        # Fast octree rather than median cut: about 4 ms a frame instead of 30, and the
-        # flat colours of a line drawing lose nothing by it.
-        image = Image.fromarray(rgba[..., :3])
-        self.frames.append(image.quantize(colors=256, method=Image.Quantize.FASTOCTREE,
-                                          dither=Image.Dither.NONE))
-
-    def close(self) -> None:
-        first, *rest = self.frames
-        # GIF delays are whole centiseconds; Pillow rounds the millisecond value.
-        first.save(self.path, format="GIF", save_all=True, append_images=rest,
-                   duration=1000.0 / self.fps, loop=0)
-
-    def abort(self) -> None:
-        self.frames.clear()
-
-
-class _Mp4Sink:
-    """Streams frames to ffmpeg (H.264 in MP4) as raw RGBA through a pipe."""
-
-    def __init__(self, path: pathlib.Path, fps: float, size: tuple[int, int]) -> None:
-        ffmpeg = _ffmpeg_executable()
-        width, height = size
-        # ffmpeg's messages go to a file, not a pipe: a pipe nobody reads while we feed
-        # frames could fill and stall both processes.
-        self._log = tempfile.TemporaryFile()
-        command = [
-            ffmpeg, "-y", "-loglevel", "error", "-nostats",
-            "-f", "rawvideo", "-pix_fmt", "rgba", "-s", f"{width}x{height}", "-r", f"{fps:g}", "-i", "-",
-            # 4:2:0 needs even sides; pad by a pixel rather than fail on odd ones.
-            "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-            "-c:v", "libx264", "-pix_fmt", "yuv420p", "-preset", "medium", "-crf", "23",
-            "-movflags", "+faststart",
-            # The temporary file ends in .tmp: name the container, ffmpeg cannot guess it.
-            "-f", "mp4", str(path),
-        ]
-        self._process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                                         stderr=self._log)
-
-    def add(self, rgba: np.ndarray) -> None:
-        try:
-            self._process.stdin.write(np.ascontiguousarray(rgba).tobytes())
-        except BrokenPipeError:
-            self._fail()
-
-    def close(self) -> None:
-        try:
-            self._process.stdin.close()
-        except BrokenPipeError:
-            # ffmpeg has already exited; its status and log say why.
-            pass
-        if self._process.wait() != 0:
-            self._fail()
-        self._log.close()
-
-    def abort(self) -> None:
-        if self._process.poll() is None:
-            self._process.kill()
-        self._process.wait()
-        self._log.close()
-
-    def _fail(self) -> None:
-        self._process.wait()
-        self._log.seek(0)
-        message = self._log.read().decode(errors="replace").strip().splitlines()
-        self._log.close()
-        raise RuntimeError(f"ffmpeg failed to write the MP4: {message[-1] if message else 'no message'}")
-
-
-def _ffmpeg_executable() -> str:
-    try:
-        import imageio_ffmpeg
-    except ImportError:
-        raise RuntimeError('writing .mp4 needs ffmpeg: pip install "siro[video]" (imageio-ffmpeg), '
-                           "or write a .gif") from None
-    return imageio_ffmpeg.get_ffmpeg_exe()
-
-
-# ----------------------------------------------------------------------------
 # The public functions
 # ----------------------------------------------------------------------------
 
@@ -501,7 +405,7 @@ def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter:
     if suffix not in EXTENSIONS:
         raise ValueError(f"path = {str(path)!r}: the extension must be one of {', '.join(EXTENSIONS)}")
     if suffix == ".mp4":
-        _ffmpeg_executable()
+        ffmpeg_executable()
     times = frame_times(result, fps, speed, max_frames)
     states = _interpolate(result, times)
     note = "" if speed == 1 else f", played at {speed:g}x"
@@ -514,11 +418,7 @@ def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter:
     canvas.draw()
     background = canvas.copy_from_bbox(scene.figure.bbox)
     with atomic_path(path) as temporary:
-        sink: _GifSink | _Mp4Sink
-        if suffix == ".gif":
-            sink = _GifSink(temporary, fps)
-        else:
-            sink = _Mp4Sink(temporary, fps, canvas.get_width_height())
+        sink = video_writer(temporary, fps, canvas.get_width_height(), container=suffix[1:])
         try:
             for time, state in zip(times, states):
                 canvas.restore_region(background)

@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 
 from siro._files import atomic_path
+from siro._video import video_writer
 from siro.engines.mujoco.files import read_state3d, rebuild_description
 from siro.engines.mujoco.model import HIDDEN_GROUP, build_spec
 
@@ -99,13 +100,13 @@ def render(result3d: str | os.PathLike, out: str | os.PathLike, *, fps: float = 
         with atomic_path(out) as temporary:
             Image.fromarray(frames[0]).save(temporary, format="PNG")
     else:
-        import imageio_ffmpeg
-
         with atomic_path(out) as temporary:
-            writer = imageio_ffmpeg.write_frames(str(temporary), (width, height), fps=fps, quality=7,
-                                                 macro_block_size=1, output_params=["-f", "mp4"])
-            writer.send(None)
-            for frame in frames:
-                writer.send(np.ascontiguousarray(frame))
-            writer.close()
+            writer = video_writer(temporary, fps, (width, height), container="mp4", channels=3)
+            try:
+                for frame in frames:
+                    writer.add(frame)
+                writer.close()
+            except BaseException:
+                writer.abort()
+                raise
     return len(frames)
