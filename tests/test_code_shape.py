@@ -11,7 +11,14 @@ PACKAGE = pathlib.Path(siro.__file__).parent
 #: Written by the derivation (python -m siro.model.derivation), not by hand.
 GENERATED = PACKAGE / "model" / "generated"
 MAX_POSITIONAL = 8
-MAX_LINES = 450
+#: A module longer than this must do one thing, named here; none may pass HARD_LIMIT.
+MAX_LINES = 400
+HARD_LIMIT = 600
+ONE_THING = {
+    "analysis/modes.py": "linear modes of the fixed-arm pendulum: linearisation, eigenproblem, grids of them",
+    "presentation/animation.py": "the robot in its silo drawn over time: one scene, its frames and stills",
+    "studies/operation/gait.py": "the crawling gait as a timed state machine with its invariants",
+}
 
 
 def _hand_written() -> list[pathlib.Path]:
@@ -29,6 +36,8 @@ def test_no_function_takes_more_than_eight_positional_parameters():
     assert long == []
 
 
-def test_no_hand_written_module_runs_past_a_few_screens():
-    assert [f"{p.relative_to(PACKAGE)} ({n})" for p in _hand_written()
-            if (n := len(p.read_text().splitlines())) > MAX_LINES] == []
+def test_a_long_module_does_one_thing_and_none_runs_past_a_few_screens():
+    lengths = {str(p.relative_to(PACKAGE)): len(p.read_text().splitlines()) for p in _hand_written()}
+    assert {name: n for name, n in lengths.items() if n > MAX_LINES and name not in ONE_THING} == {}
+    assert {name: n for name, n in lengths.items() if n > HARD_LIMIT} == {}
+    assert set(ONE_THING) <= {name for name, n in lengths.items() if n > MAX_LINES}, "a stale entry"

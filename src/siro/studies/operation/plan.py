@@ -11,6 +11,7 @@ between bands need, alternately up and down, and end at the highest stop.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -120,6 +121,7 @@ class Plan:
         Time from the opening to the first grip (arms extended, cables slack), s.
     coverage : Coverage
     checks : tuple of Check
+        Every requirement with its verdict (filled in by :func:`make_plan` from the rest).
     """
 
     silo: Silo
@@ -141,7 +143,7 @@ class Plan:
     segments: tuple[Segment, ...]
     first_grip_time: float
     coverage: Coverage
-    checks: tuple[Check, ...]
+    checks: tuple[Check, ...] = ()
 
     @property
     def cleaning_time(self) -> float:
@@ -254,12 +256,12 @@ def make_plan(silo: Silo, robot: Robot, body: Body3D, settings: PlanSettings = P
     # from the opening: each screw runs out its whole grip extension, then both cables hand over
     first_grip = max(gait.grip_extension, 0.0) / op.screw_speed + 2.0 * op.load_transfer_time
     cover = coverage(layout, silo, stops, hold.contact_angle)
-    plan_checks = _checks(settings, layout, silo, fit, opening, safe_swing, hold, reach, timeline, cover)
-    return Plan(silo=silo, robot=robot, body=body, layout=layout, settings=settings, hole=fit, other_hole=other,
+    plan = Plan(silo=silo, robot=robot, body=body, layout=layout, settings=settings, hole=fit, other_hole=other,
                 unfolding=opening, safe_swing=safe_swing, holding=hold,
                 sweeps=holding.holding_sweeps(layout, silo, settings.safety_factor), gait=gait, reach=reach,
                 cycles=cycles, travel_time=travel_time, timeline=timeline, segments=tuple(segments),
-                first_grip_time=first_grip, coverage=cover, checks=plan_checks)
+                first_grip_time=first_grip, coverage=cover)
+    return dataclasses.replace(plan, checks=_checks(plan))
 
 
 def _check(name: str, value: float, limit: float, margin: float, unit: str, fail: str, note: str = "") -> Check:
@@ -268,10 +270,10 @@ def _check(name: str, value: float, limit: float, margin: float, unit: str, fail
     return Check(name, passed, float(value), float(limit), float(margin), unit, note if passed else fail)
 
 
-def _checks(settings: PlanSettings, layout: Layout, silo: Silo, fit: deployment.HoleFit,
-            opening: deployment.Unfolding, safe_swing: float, hold: holding.Holding,
-            reach: schedule.WorkingRange, timeline: Timeline, cover: Coverage) -> tuple[Check, ...]:
-    """Every requirement with its verdict, margin and advice."""
+def _checks(plan: Plan) -> tuple[Check, ...]:
+    """Every requirement of a plan with its verdict, margin and advice."""
+    settings, layout, silo, fit, opening = plan.settings, plan.layout, plan.silo, plan.hole, plan.unfolding
+    safe_swing, hold, reach, timeline, cover = plan.safe_swing, plan.holding, plan.reach, plan.timeline, plan.coverage
     op = layout.operation
     deg = math.degrees
     swing = ("no initial swing opens without touching" if math.isnan(safe_swing)
