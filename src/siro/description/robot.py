@@ -12,9 +12,9 @@ optional section::
     [operation]               # optional: ball screws, pads, winches, payload, cleaning jet
 
 Everything is SI except angles, which the file gives in degrees and the
-dataclasses hold in radians. Every rule a value must obey lives in one table
-(:data:`_TOP_LEVEL` and :data:`_SECTIONS` plus the cross-key checks in
-:data:`_CROSS_CHECKS`); :func:`robot_from_dict` is the only way in, so a
+dataclasses hold in radians. Every key is declared once, as a field of its
+section's dataclass with its rule, unit and default (:func:`siro.description.keys.key`);
+the cross-key checks are in :data:`_CROSS_CHECKS`. :func:`robot_from_dict` is the only way in, so a
 :class:`Robot` built by it is always valid. Constructing the dataclasses by hand
 skips validation and is meant for code that already holds validated numbers.
 
@@ -35,7 +35,6 @@ the body, which hangs along ``-up``):
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -43,9 +42,11 @@ from functools import cache, lru_cache
 from importlib.resources import files
 from importlib.resources.abc import Traversable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Final
+from typing import Any, Final
 
+from siro.description.body3d import SECTIONS_3D, Body3D, body3d_from_dict
 from siro.description.errors import DescriptionError
+from siro.description.keys import build, key, section, sections_of, tables_of, to_tables
 from siro.description.rules import (
     ANGLE,
     AT_LEAST_ONE,
@@ -54,10 +55,7 @@ from siro.description.rules import (
     POSITIVE,
     UNIT_INTERVAL,
     Failure,
-    Field,
     check_names,
-    constant,
-    exact_degrees,
     fail,
     format_value,
     parse_toml,
@@ -65,9 +63,6 @@ from siro.description.rules import (
     validate_section,
     validate_table,
 )
-
-if TYPE_CHECKING:
-    from siro.description.robot3d import Body3D
 
 __all__ = [
     "CONTACT_MODELS",
@@ -79,6 +74,7 @@ __all__ = [
     "Operation",
     "Platform",
     "Robot",
+    "SECTIONS_3D",
     "default_robot",
     "load_robot",
     "robot_from_dict",
@@ -109,8 +105,8 @@ class Cable:
         part of the robot body.
     """
 
-    length: float
-    hook_mass: float
+    length: float = key(POSITIVE, unit="m")
+    hook_mass: float = key(POSITIVE, unit="kg")
 
 
 @dataclass(frozen=True)
@@ -133,11 +129,11 @@ class Platform:
         to ``hinge_depth`` when the file omits it). May be 0.
     """
 
-    mass: float
-    inertia: float
-    hinge_depth: float
-    hinge_offset: float
-    cm_depth: float
+    mass: float = key(POSITIVE, unit="kg")
+    inertia: float = key(POSITIVE, unit="kg m^2")
+    hinge_depth: float = key(NON_NEGATIVE, unit="m")
+    hinge_offset: float = key(NON_NEGATIVE, unit="m")
+    cm_depth: float = key(NON_NEGATIVE, unit="m", derive=lambda v, _: v["hinge_depth"])
 
 
 @dataclass(frozen=True)
@@ -162,12 +158,13 @@ class Arms:
         Opening angle at which the shoulder stops the arm (outer stop), rad.
     """
 
-    mass: float
-    length: float
-    inertia: float
-    fold_angle: float
-    release_angle: float
-    stop_angle: float
+    mass: float = key(POSITIVE, unit="kg")
+    length: float = key(POSITIVE, unit="m")
+    # A thin uniform rod about its centre.
+    inertia: float = key(POSITIVE, unit="kg m^2", derive=lambda v, _: v["mass"] * v["length"] ** 2 / 12.0)
+    fold_angle: float = key(ANGLE, unit="deg", angle=True)
+    release_angle: float = key(ANGLE, unit="deg", angle=True)
+    stop_angle: float = key(ANGLE, unit="deg", angle=True)
 
 
 @dataclass(frozen=True)
@@ -189,11 +186,11 @@ class Contact:
         Hunt-Crossley damping coefficient ``c``, N m s / rad**(exponent + 1).
     """
 
-    model: str
-    restitution: float
-    stiffness: float
-    exponent: float
-    damping: float
+    model: str = key(choices=CONTACT_MODELS)
+    restitution: float = key(UNIT_INTERVAL)
+    stiffness: float = key(POSITIVE, unit="N m / rad^exponent", default=1.0e8)
+    exponent: float = key(AT_LEAST_ONE, default=1.5)
+    damping: float = key(NON_NEGATIVE, unit="N m s / rad^(exponent + 1)", default=3.0e8)
 
 
 @dataclass(frozen=True)
@@ -210,9 +207,9 @@ class Damping:
         At each arm hinge, N m s/rad.
     """
 
-    pivot: float
-    hook: float
-    arms: float
+    pivot: float = key(NON_NEGATIVE, unit="N m s/rad")
+    hook: float = key(NON_NEGATIVE, unit="N m s/rad")
+    arms: float = key(NON_NEGATIVE, unit="N m s/rad")
 
 
 @dataclass(frozen=True)
@@ -256,21 +253,22 @@ class Operation:
         Revolutions of the tool at each stop, dimensionless.
     """
 
-    stroke: float
-    max_push_force: float
-    screw_speed: float
-    grip_clearance: float
-    pad_width: float
-    pad_height: float
-    suspension_speed: float
-    crawling_speed: float
-    load_transfer_time: float
-    payload: float
-    jet_reach: float
-    jet_spread: float
-    jet_standoff: float
-    tool_period: float
-    tool_turns: float
+    # Every default here is documented in default_robot.toml.
+    stroke: float = key(POSITIVE, unit="m", default=0.4)
+    max_push_force: float = key(POSITIVE, unit="N", default=3000.0)
+    screw_speed: float = key(POSITIVE, unit="m/s", default=0.01)
+    grip_clearance: float = key(POSITIVE, unit="m", default=0.02)
+    pad_width: float = key(POSITIVE, unit="m", default=0.15)
+    pad_height: float = key(POSITIVE, unit="m", default=0.15)
+    suspension_speed: float = key(POSITIVE, unit="m/s", default=0.1)
+    crawling_speed: float = key(POSITIVE, unit="m/s", default=0.1)
+    load_transfer_time: float = key(NON_NEGATIVE, unit="s", default=2.0)
+    payload: float = key(NON_NEGATIVE, unit="kg", default=20.0)
+    jet_reach: float = key(POSITIVE, unit="m", default=1.5)
+    jet_spread: float = key(OPEN_ANGLE, unit="deg", default=80.0, angle=True)
+    jet_standoff: float = key(POSITIVE, unit="m", default=0.8)
+    tool_period: float = key(POSITIVE, unit="s", default=12.0)
+    tool_turns: float = key(POSITIVE, default=2.0)
 
 
 @dataclass(frozen=True)
@@ -297,13 +295,15 @@ class Robot:
         the planar description: :func:`siro.description.robot3d.body3d_of`).
     """
 
-    gravity: float
-    cable: Cable
-    platform: Platform
-    arms: Arms
-    contact: Contact
-    damping: Damping
-    operation: Operation
+    # Order matters twice: a default may read only keys declared before it, and
+    # the order is the order of to_dict / to_toml.
+    gravity: float = key(POSITIVE, unit="m/s^2")
+    cable: Cable = section(Cable)
+    platform: Platform = section(Platform)
+    arms: Arms = section(Arms)
+    contact: Contact = section(Contact)
+    damping: Damping = section(Damping)
+    operation: Operation = section(Operation, optional=True)
     body3d: Body3D | None = None
 
     def to_dict(self) -> dict[str, Any]:
@@ -320,15 +320,11 @@ class Robot:
             ``{"gravity": ..., "cable": {...}, ..., "damping": {...}}`` in the
             units of the TOML file.
         """
-        data: dict[str, Any] = {key: getattr(self, key) for key in _TOP_LEVEL}
-        for section, fields in _SECTIONS.items():
-            part = getattr(self, section)
-            table = {
-                key: exact_degrees(getattr(part, key)) if spec.angle else getattr(part, key)
-                for key, spec in fields.items()
-            }
-            if section not in _OPTIONAL_SECTIONS or table != _section_defaults(section):
-                data[section] = table
+        tables = to_tables(self)
+        data: dict[str, Any] = tables.pop("")
+        for name, table in tables.items():
+            if name not in _OPTIONAL_SECTIONS or table != _section_defaults(name):
+                data[name] = table
         if self.body3d is not None:
             data.update(self.body3d.to_dict())
         return data
@@ -343,10 +339,11 @@ class Robot:
         """
         data = self.to_dict()
         lines = ["# siro robot description: SI units, angles in degrees", ""]
-        lines += [f"{key} = {toml_value(data[key])}" for key in _TOP_LEVEL]
-        for section in (name for name in (*_SECTIONS, *SECTIONS_3D) if name in data):
-            lines += ["", f"[{section}]"]
-            lines += [f"{key} = {toml_value(value)}" for key, value in data[section].items()]
+        tables = tables_of(Robot)
+        lines += [f"{name} = {toml_value(data[name])}" for name in tables[""]]
+        for part in (name for name in (*tables, *SECTIONS_3D) if name and name in data):
+            lines += ["", f"[{part}]"]
+            lines += [f"{name} = {toml_value(value)}" for name, value in data[part].items()]
         return "\n".join(lines) + "\n"
 
     def replace(self, **changes: Any) -> Robot:
@@ -393,80 +390,12 @@ class Robot:
 
 
 # ----------------------------------------------------------------------------
-# The rules: one table, read by robot_from_dict
+# The cross-key rules, read by robot_from_dict after every key
 # ----------------------------------------------------------------------------
 
-_TOP_LEVEL: Final[dict[str, Field]] = {"gravity": Field(POSITIVE)}
-
-# Order matters twice: a default may read only keys listed before it, and the
-# order is the order of to_dict / to_toml.
-_SECTIONS: Final[dict[str, dict[str, Field]]] = {
-    "cable": {
-        "length": Field(POSITIVE),
-        "hook_mass": Field(POSITIVE),
-    },
-    "platform": {
-        "mass": Field(POSITIVE),
-        "inertia": Field(POSITIVE),
-        "hinge_depth": Field(NON_NEGATIVE),
-        "hinge_offset": Field(NON_NEGATIVE),
-        "cm_depth": Field(NON_NEGATIVE, default=lambda s: s["hinge_depth"]),
-    },
-    "arms": {
-        "mass": Field(POSITIVE),
-        "length": Field(POSITIVE),
-        # A thin uniform rod about its centre.
-        "inertia": Field(POSITIVE, default=lambda s: s["mass"] * s["length"] ** 2 / 12.0),
-        "fold_angle": Field(ANGLE, angle=True),
-        "release_angle": Field(ANGLE, angle=True),
-        "stop_angle": Field(ANGLE, angle=True),
-    },
-    "contact": {
-        "model": Field(choices=CONTACT_MODELS),
-        "restitution": Field(UNIT_INTERVAL),
-        "stiffness": Field(POSITIVE, default=constant(1.0e8)),
-        "exponent": Field(AT_LEAST_ONE, default=constant(1.5)),
-        "damping": Field(NON_NEGATIVE, default=constant(3.0e8)),
-    },
-    "damping": {
-        "pivot": Field(NON_NEGATIVE),
-        "hook": Field(NON_NEGATIVE),
-        "arms": Field(NON_NEGATIVE),
-    },
-    # Every default here is documented in default_robot.toml.
-    "operation": {
-        "stroke": Field(POSITIVE, default=constant(0.4)),
-        "max_push_force": Field(POSITIVE, default=constant(3000.0)),
-        "screw_speed": Field(POSITIVE, default=constant(0.01)),
-        "grip_clearance": Field(POSITIVE, default=constant(0.02)),
-        "pad_width": Field(POSITIVE, default=constant(0.15)),
-        "pad_height": Field(POSITIVE, default=constant(0.15)),
-        "suspension_speed": Field(POSITIVE, default=constant(0.1)),
-        "crawling_speed": Field(POSITIVE, default=constant(0.1)),
-        "load_transfer_time": Field(NON_NEGATIVE, default=constant(2.0)),
-        "payload": Field(NON_NEGATIVE, default=constant(20.0)),
-        "jet_reach": Field(POSITIVE, default=constant(1.5)),
-        "jet_spread": Field(OPEN_ANGLE, default=constant(80.0), angle=True),
-        "jet_standoff": Field(POSITIVE, default=constant(0.8)),
-        "tool_period": Field(POSITIVE, default=constant(12.0)),
-        "tool_turns": Field(POSITIVE, default=constant(2.0)),
-    },
-}
-
 #: Sections a file may leave out; every key in them has a default.
-_OPTIONAL_SECTIONS: Final[frozenset[str]] = frozenset({"operation"})
-
-#: The optional 3-D sections, validated by :func:`siro.description.robot3d.body3d_from_dict`.
-SECTIONS_3D: Final[tuple[str, ...]] = ("platforms", "arms3d", "tool", "attachment")
-
-_DATACLASSES: Final[dict[str, type]] = {
-    "cable": Cable,
-    "platform": Platform,
-    "arms": Arms,
-    "contact": Contact,
-    "damping": Damping,
-    "operation": Operation,
-}
+_OPTIONAL_SECTIONS: Final[frozenset[str]] = frozenset(
+    part.name or name for name, part in sections_of(Robot).items() if part.optional)
 
 
 def _check_angle_order(values: Mapping[str, Mapping[str, Any]]) -> Failure | None:
@@ -499,7 +428,7 @@ _CROSS_CHECKS: Final[tuple[Callable[[Mapping[str, Mapping[str, Any]]], Failure |
 @cache
 def _section_defaults(section: str) -> dict[str, Any]:
     """The values an optional section takes when the file leaves it out (TOML units)."""
-    return validate_table("<defaults>", f"{section}.", {}, _SECTIONS[section])
+    return validate_table("<defaults>", f"{section}.", {}, tables_of(Robot)[section])
 
 
 def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot:
@@ -535,31 +464,24 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
         that is not positive (``payload`` and ``load_transfer_time`` may be 0;
         ``jet_spread`` lies in (0, 180) degrees).
     """
-    check_names(source, data, _TOP_LEVEL, {**_SECTIONS, **dict.fromkeys(SECTIONS_3D)}, what="robot")
-    values: dict[str, Any] = {"": validate_table(source, "", data, _TOP_LEVEL)}
-    for section, fields in _SECTIONS.items():
-        if section not in data and section not in _OPTIONAL_SECTIONS:
+    tables = tables_of(Robot)
+    sections = {name: fields for name, fields in tables.items() if name}
+    check_names(source, data, tables[""], {**sections, **dict.fromkeys(SECTIONS_3D)}, what="robot")
+    values: dict[str, Any] = {"": validate_table(source, "", data, tables[""])}
+    for name, fields in sections.items():
+        if name not in data and name not in _OPTIONAL_SECTIONS:
             raise DescriptionError(
-                f"{source}: [{section}]: missing required section", key=section, source=source
+                f"{source}: [{name}]: missing required section", key=name, source=source
             )
-        values[section] = validate_section(source, section, data.get(section, {}), fields)
+        values[name] = validate_section(source, name, data.get(name, {}), fields)
 
     for check in _CROSS_CHECKS:
         failure = check(values)
         if failure is not None:
             raise fail(source, *failure)
 
-    parts = {}
-    for section, fields in _SECTIONS.items():
-        kwargs = {
-            key: math.radians(values[section][key]) if spec.angle else values[section][key]
-            for key, spec in fields.items()
-        }
-        parts[section] = _DATACLASSES[section](**kwargs)
-    robot = Robot(**values[""], **parts)
-    if any(section in data for section in SECTIONS_3D):
-        from siro.description.robot3d import body3d_from_dict  # it builds on this module
-
+    robot = build(Robot, values)
+    if any(name in data for name in SECTIONS_3D):
         robot = dataclasses.replace(robot, body3d=body3d_from_dict(data, robot, source=source))
     return robot
 

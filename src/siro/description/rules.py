@@ -17,27 +17,32 @@ import math
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Final
 
 from siro.description.errors import DescriptionError
 
 __all__ = [
     "ANGLE",
     "AT_LEAST_ONE",
+    "FINITE",
     "NON_NEGATIVE",
     "OPEN_ANGLE",
     "POSITIVE",
+    "POSITIVE_INTEGER",
+    "REQUIRED",
     "UNIT_INTERVAL",
-    "DefaultFn",
+    "Derive",
     "Failure",
     "Field",
     "Rule",
     "check_names",
-    "constant",
     "exact_degrees",
     "fail",
     "format_value",
     "kind",
+    "line",
+    "one_of",
+    "require",
     "parse_toml",
     "toml_value",
     "validate_field",
@@ -53,7 +58,7 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Rule:
-    """A predicate on a number (in TOML units) and the text that explains it.
+    """A predicate on a value (in TOML units) and the text that explains it.
 
     Attributes
     ----------
@@ -63,20 +68,25 @@ class Rule:
         What the value must be, the end of the error message.
     """
 
-    test: Callable[[float], bool]
+    test: Callable[[Any], bool]
     text: str
 
 
+# Every rule text is written here, once; NaN fails every comparison below.
 #: A positive finite number.
 POSITIVE = Rule(lambda v: math.isfinite(v) and v > 0.0, "must be a positive finite number")
 #: A finite number >= 0.
 NON_NEGATIVE = Rule(lambda v: math.isfinite(v) and v >= 0.0, "must be a finite number >= 0")
+#: Any finite number.
+FINITE = Rule(math.isfinite, "must be a finite number")
 #: A finite number in [0, 1].
 UNIT_INTERVAL = Rule(
     lambda v: math.isfinite(v) and 0.0 <= v <= 1.0, "must be a finite number in [0, 1]"
 )
 #: A finite number >= 1.
 AT_LEAST_ONE = Rule(lambda v: math.isfinite(v) and v >= 1.0, "must be a finite number >= 1")
+#: An integer count of at least one.
+POSITIVE_INTEGER = Rule(lambda v: v >= 1, "must be a positive integer")
 #: A finite angle in [0, 180) degrees.
 ANGLE = Rule(
     lambda v: math.isfinite(v) and 0.0 <= v < 180.0, "angles must be finite and in [0, 180) deg"
@@ -86,46 +96,69 @@ OPEN_ANGLE = Rule(
     lambda v: math.isfinite(v) and 0.0 < v < 180.0, "must be a finite angle in (0, 180) deg"
 )
 
-#: Computes an omitted key from the section's already-validated values.
-DefaultFn = Callable[[Mapping[str, Any]], Any]
+
+def one_of(choices: tuple[str, ...]) -> Rule:
+    """A rule for a Python-side setting that takes one of ``choices`` (shown unquoted).
+
+    Parameters
+    ----------
+    choices : tuple of str
+        The allowed values.
+
+    Returns
+    -------
+    Rule
+    """
+    return Rule(lambda v: v in choices, f"must be one of {', '.join(choices)}")
+
+
+#: Computes an omitted key from the table's already-validated values (TOML units)
+#: and the context the description is read in (the planar robot for the 3-D keys).
+Derive = Callable[[Mapping[str, Any], Any], Any]
+
+#: Marks a key without a default: the file must give it.
+REQUIRED: Final = object()
 
 
 @dataclass(frozen=True)
 class Field:
-    """What one key accepts.
+    """What one key accepts: the metadata of a declared dataclass field.
 
     Attributes
     ----------
-    rule : Rule or None
-        For a numeric key; ``None`` for a key that takes one of ``choices``.
+    rules : tuple of Rule
+        For a numeric key, checked in order; empty for a key that takes one of
+        ``choices``.
     choices : tuple of str
         The allowed strings of a choice key.
-    default : callable or None
-        ``None`` for a required key, else computes the value when omitted.
+    default : Any
+        The value when the file omits the key, in TOML units, or :data:`REQUIRED`.
+    derive : callable or None
+        Computes the value when the file omits the key (overrides ``default``).
     angle : bool
         Degrees in the file, radians in the dataclass.
+    unit : str
+        The unit in the file (``"m"``, ``"kg m^2"``, ``"deg"``); empty when none.
+    doc : str
+        One line for the reader of a generated file or a listing.
     """
 
-    rule: Rule | None = None
+    rules: tuple[Rule, ...] = ()
     choices: tuple[str, ...] = ()
-    default: DefaultFn | None = None
+    default: Any = REQUIRED
+    derive: Derive | None = None
     angle: bool = False
+    unit: str = ""
+    doc: str = ""
 
+    @property
+    def required(self) -> bool:
+        """Whether the file must give the key."""
+        return self.derive is None and self.default is REQUIRED
 
-def constant(value: Any) -> DefaultFn:
-    """Return a default function that ignores the section and gives ``value``.
-
-    Parameters
-    ----------
-    value : Any
-        The default, in TOML units.
-
-    Returns
-    -------
-    callable
-        A :data:`DefaultFn` for :attr:`Field.default`.
-    """
-    return lambda _section: value
+    def resolve(self, values: Mapping[str, Any], context: Any) -> Any:
+        """The value of an omitted key, from the keys before it and the context."""
+        return self.default if self.derive is None else self.derive(values, context)
 
 
 #: A failed cross-key check: (dotted key, shown value, rule text).
@@ -185,6 +218,51 @@ def kind(value: Any) -> str:
     return f"a {type(value).__name__}"
 
 
+def line(key: str, shown: str, rule: str) -> str:
+    """The one error format, ``<key> = <value>: <rule>``, before any source.
+
+    Parameters
+    ----------
+    key : str
+        The dotted key or argument name at fault.
+    shown : str
+        Its value as shown.
+    rule : str
+        The rule it breaks.
+
+    Returns
+    -------
+    str
+    """
+    return f"{key} = {shown}: {rule}"
+
+
+def require(ok: bool, name: str, value: Any, rule: str) -> None:
+    """Raise ``name = value: rule`` (the value as Python writes it) unless ``ok``.
+
+    The check of a Python argument, for the functions that take settings as
+    arguments rather than as a description (:func:`siro.simulation.simulate`).
+
+    Parameters
+    ----------
+    ok : bool
+        Whether the value obeys the rule.
+    name : str
+        The argument.
+    value : Any
+        Its value.
+    rule : str
+        The rule, e.g. ``POSITIVE.text``.
+
+    Raises
+    ------
+    DescriptionError
+        (a ``ValueError``) when ``ok`` is false.
+    """
+    if not ok:
+        raise DescriptionError(line(name, repr(value), rule), key=name)
+
+
 def fail(source: str, key: str, shown: str, rule: str) -> DescriptionError:
     """Build the one-line error ``<source>: <key> = <value>: <rule>``.
 
@@ -204,7 +282,7 @@ def fail(source: str, key: str, shown: str, rule: str) -> DescriptionError:
     DescriptionError
         For the caller to raise.
     """
-    return DescriptionError(f"{source}: {key} = {shown}: {rule}", key=key, source=source)
+    return DescriptionError(f"{source}: {line(key, shown, rule)}", key=key, source=source)
 
 
 def validate_field(source: str, dotted: str, spec: Field, value: Any) -> Any:
@@ -232,7 +310,7 @@ def validate_field(source: str, dotted: str, spec: Field, value: Any) -> Any:
     DescriptionError
         If the value is of the wrong type, breaks the rule or is not a choice.
     """
-    if spec.rule is None:  # a choice key
+    if not spec.rules:  # a choice key
         allowed = ", ".join(format_value(c) for c in spec.choices)
         if not isinstance(value, str) or value not in spec.choices:
             raise fail(source, dotted, format_value(value), f"must be one of {allowed}")
@@ -244,14 +322,19 @@ def validate_field(source: str, dotted: str, spec: Field, value: Any) -> Any:
         number = float(value)
     except OverflowError:  # an integer too large for a float
         number = math.inf
-    if not spec.rule.test(number):
-        unit = " deg" if spec.angle else ""
-        raise fail(source, dotted, format_value(value) + unit, spec.rule.text)
+    for rule in spec.rules:
+        if not rule.test(number):
+            unit = " deg" if spec.angle else ""
+            raise fail(source, dotted, format_value(value) + unit, rule.text)
     return number
 
 
 def validate_table(
-    source: str, prefix: str, table: Mapping[str, Any], fields: Mapping[str, Field]
+    source: str,
+    prefix: str,
+    table: Mapping[str, Any],
+    fields: Mapping[str, Field],
+    context: Any = None,
 ) -> dict[str, Any]:
     """Validate the keys of one table (the top level or a section).
 
@@ -268,6 +351,8 @@ def validate_table(
         The parsed table.
     fields : Mapping of str to Field
         Its keys in order; a default may read only the keys before it.
+    context : Any, optional
+        Passed to each :attr:`Field.derive` (the planar robot for the 3-D keys).
 
     Returns
     -------
@@ -284,8 +369,8 @@ def validate_table(
         dotted = f"{prefix}{key}"
         if key in table:
             values[key] = validate_field(source, dotted, spec, table[key])
-        elif spec.default is not None:
-            values[key] = spec.default(values)
+        elif not spec.required:
+            values[key] = spec.resolve(values, context)
         else:
             raise DescriptionError(
                 f"{source}: {dotted}: missing required key", key=dotted, source=source
@@ -338,7 +423,7 @@ def check_names(
 
 
 def validate_section(
-    source: str, section: str, table: Any, fields: Mapping[str, Field]
+    source: str, section: str, table: Any, fields: Mapping[str, Field], context: Any = None
 ) -> dict[str, Any]:
     """Validate one section: a table with known keys, each obeying its rule.
 
@@ -352,6 +437,8 @@ def validate_section(
         The parsed section.
     fields : Mapping of str to Field
         Its keys, as for :func:`validate_table`.
+    context : Any, optional
+        As for :func:`validate_table`.
 
     Returns
     -------
@@ -374,7 +461,7 @@ def validate_section(
                 format_value(value),
                 f"unknown key (expected one of {', '.join(fields)})",
             )
-    return validate_table(source, f"{section}.", table, fields)
+    return validate_table(source, f"{section}.", table, fields, context)
 
 
 # ----------------------------------------------------------------------------

@@ -10,8 +10,9 @@ A silo is a TOML document with three sections and two optional ones::
     [lifting_arm]   # the support unit's arm: reach, depth (m)
 
 Everything is SI except angles, which the file gives in degrees and the dataclasses
-hold in radians. The rules and the one-line errors are those of the robot
-(``source: key = value: rule``), read by the same validation code
+hold in radians. Each key is declared once, as a field of its section's dataclass
+(:func:`siro.description.keys.key`); the rules and the one-line errors are those of
+the robot (``source: key = value: rule``), read by the same validation code
 (:mod:`siro.description.rules`); :func:`silo_from_dict` is the only way in.
 
 Geometry: ``z`` is height above the bottom of the cylindrical wall (the top of the
@@ -35,6 +36,7 @@ from typing import Any, Final
 import numpy as np
 
 from siro.description.errors import DescriptionError
+from siro.description.keys import build, key, keys_of, section, sections_of, tables_of, to_tables
 from siro.description.rules import (
     NON_NEGATIVE,
     POSITIVE,
@@ -42,8 +44,6 @@ from siro.description.rules import (
     Field,
     Rule,
     check_names,
-    constant,
-    exact_degrees,
     fail,
     format_value,
     parse_toml,
@@ -72,6 +72,9 @@ DEFAULT_SILO_PATH: Final[Traversable] = files("siro") / "data" / "default_silo.t
 #: Shapes of the inspection hole (paper section 1: circular, or rectangular 80 x 80 cm).
 HOLE_SHAPES: Final[tuple[str, ...]] = ("circular", "rectangular")
 
+_STEEP_ANGLE = Rule(lambda v: math.isfinite(v) and 0.0 < v < 90.0, "must be a finite angle in (0, 90) deg")
+_SLOPE_ANGLE = Rule(lambda v: math.isfinite(v) and 0.0 <= v < 90.0, "must be a finite angle in [0, 90) deg")
+
 
 @dataclass(frozen=True)
 class Cylinder:
@@ -89,9 +92,9 @@ class Cylinder:
         dimensionless.
     """
 
-    diameter: float
-    height: float
-    wall_friction: float
+    diameter: float = key(POSITIVE, unit="m")
+    height: float = key(POSITIVE, unit="m")
+    wall_friction: float = key(POSITIVE)
 
 
 @dataclass(frozen=True)
@@ -106,8 +109,8 @@ class Hopper:
         Diameter of the outlet at the cone's lower end, m (0: a pointed cone).
     """
 
-    angle: float
-    outlet_diameter: float
+    angle: float = key(_STEEP_ANGLE, unit="deg", angle=True)
+    outlet_diameter: float = key(NON_NEGATIVE, unit="m")
 
 
 @dataclass(frozen=True)
@@ -121,7 +124,7 @@ class Roof:
         (0: flat).
     """
 
-    angle: float
+    angle: float = key(_SLOPE_ANGLE, unit="deg", angle=True, default=0.0)
 
 
 @dataclass(frozen=True)
@@ -138,10 +141,11 @@ class Hole:
         Distance of the hole's centre from the silo axis, m.
     """
 
-    shape: str
-    width: float
-    length: float
-    offset: float
+    # The size keys depend on the shape: see _HOLE_SIZES.
+    shape: str = key(choices=HOLE_SHAPES)
+    width: float = key(POSITIVE, unit="m")
+    length: float = key(POSITIVE, unit="m")
+    offset: float = key(NON_NEGATIVE, unit="m")
 
 
 @dataclass(frozen=True)
@@ -158,8 +162,8 @@ class LiftingArm:
         holds the robot on the axis, m.
     """
 
-    reach: float
-    depth: float
+    reach: float = key(NON_NEGATIVE, unit="m")
+    depth: float = key(NON_NEGATIVE, unit="m")
 
 
 @dataclass(frozen=True)
@@ -178,11 +182,11 @@ class Silo:
     lifting_arm : LiftingArm
     """
 
-    cylinder: Cylinder
-    hopper: Hopper | None
-    roof: Roof
-    hole: Hole
-    lifting_arm: LiftingArm
+    cylinder: Cylinder = section(Cylinder)
+    hopper: Hopper | None = section(Hopper, optional=True)  # None: a flat floor
+    roof: Roof = section(Roof, optional=True)  # absent: every key at its default
+    hole: Hole = section(Hole)
+    lifting_arm: LiftingArm = section(LiftingArm)
 
     @property
     def radius(self) -> float:
@@ -226,16 +230,10 @@ class Silo:
         Every key is present and resolved, the hole's with the keys of its shape;
         ``silo_from_dict(silo.to_dict()) == silo``.
         """
-        data: dict[str, Any] = {}
-        for section in _SECTIONS:
-            part = getattr(self, section)
-            if part is None:
-                continue
-            fields = _hole_fields(part.shape) if section == "hole" else _SECTIONS[section]
-            data[section] = {
-                key: exact_degrees(getattr(part, key)) if spec.angle else _hole_value(part, key)
-                for key, spec in fields.items()
-            }
+        data = to_tables(self)
+        hole = data["hole"]
+        data["hole"] = {name: hole["width"] if name == _DIAMETER else hole[name]
+                        for name in _hole_fields(self.hole.shape)}
         return data
 
     def to_toml(self) -> str:
@@ -248,55 +246,25 @@ class Silo:
         return "\n".join(lines) + "\n"
 
 
-def _hole_value(part: Any, key: str) -> Any:
-    """A dataclass value by its TOML key; a circular hole's diameter is its width."""
-    return part.width if isinstance(part, Hole) and key == "diameter" else getattr(part, key)
-
-
 # ----------------------------------------------------------------------------
 # The rules
 # ----------------------------------------------------------------------------
 
-_STEEP_ANGLE = Rule(lambda v: math.isfinite(v) and 0.0 < v < 90.0, "must be a finite angle in (0, 90) deg")
-_SLOPE_ANGLE = Rule(lambda v: math.isfinite(v) and 0.0 <= v < 90.0, "must be a finite angle in [0, 90) deg")
+#: The key that sizes a circular hole; it fills both the width and the length.
+_DIAMETER: Final[str] = "diameter"
 
-_SECTIONS: Final[dict[str, dict[str, Field]]] = {
-    "cylinder": {
-        "diameter": Field(POSITIVE),
-        "height": Field(POSITIVE),
-        "wall_friction": Field(POSITIVE),
-    },
-    "hopper": {
-        "angle": Field(_STEEP_ANGLE, angle=True),
-        "outlet_diameter": Field(NON_NEGATIVE),
-    },
-    "roof": {
-        "angle": Field(_SLOPE_ANGLE, default=constant(0.0), angle=True),
-    },
-    # The hole's keys depend on its shape: see _hole_fields.
-    "hole": {
-        "shape": Field(choices=HOLE_SHAPES),
-        "offset": Field(NON_NEGATIVE),
-    },
-    "lifting_arm": {
-        "reach": Field(NON_NEGATIVE),
-        "depth": Field(NON_NEGATIVE),
-    },
-}
-
-#: Sections a file may leave out: no hopper means a flat floor, no roof a flat roof.
-_OPTIONAL_SECTIONS: Final[frozenset[str]] = frozenset({"hopper", "roof"})
-
+_HOLE_KEYS: Final[dict[str, Field]] = keys_of(Hole)
+#: The size keys of each shape; the rectangle's are Hole's own width and length.
 _HOLE_SIZES: Final[dict[str, dict[str, Field]]] = {
-    "circular": {"diameter": Field(POSITIVE)},
-    "rectangular": {"width": Field(POSITIVE), "length": Field(POSITIVE)},
+    "circular": {_DIAMETER: Field(rules=(POSITIVE,), unit="m")},
+    "rectangular": {name: spec for name, spec in _HOLE_KEYS.items() if spec.unit == "m" and spec.rules == (POSITIVE,)},
 }
 
 
 def _hole_fields(shape: str) -> dict[str, Field]:
-    """The keys of a hole of ``shape``, in the order they are written."""
-    fields = _SECTIONS["hole"]
-    return {"shape": fields["shape"], **_HOLE_SIZES[shape], "offset": fields["offset"]}
+    """The keys of a hole of ``shape``, in the order they are written: shape, sizes, the rest."""
+    first, *rest = (name for name in _HOLE_KEYS if name not in _HOLE_SIZES["rectangular"])
+    return {first: _HOLE_KEYS[first], **_HOLE_SIZES[shape], **{name: _HOLE_KEYS[name] for name in rest}}
 
 
 def _check_hole_in_roof(silo: Silo) -> Failure | None:
@@ -321,13 +289,10 @@ def _check_outlet(silo: Silo) -> Failure | None:
 
 _CROSS_CHECKS: Final = (_check_hole_in_roof, _check_outlet)
 
-_DATACLASSES: Final[dict[str, type]] = {
-    "cylinder": Cylinder,
-    "hopper": Hopper,
-    "roof": Roof,
-    "hole": Hole,
-    "lifting_arm": LiftingArm,
-}
+_SECTIONS: Final[dict[str, dict[str, Field]]] = tables_of(Silo)
+#: Sections a file may leave out: no hopper means a flat floor, no roof a flat roof.
+_OPTIONAL_SECTIONS: Final[frozenset[str]] = frozenset(
+    name for name, part in sections_of(Silo).items() if part.optional)
 
 
 # ----------------------------------------------------------------------------
@@ -339,9 +304,11 @@ def _validate_hole(source: str, table: Any) -> dict[str, Any]:
     """Validate ``[hole]``: its shape first, then the size keys that shape takes."""
     if not isinstance(table, Mapping):
         return validate_section(source, "hole", table, _SECTIONS["hole"])  # says it must be a table
-    if "shape" not in table:  # before the size keys, which only the shape makes known
-        raise DescriptionError(f"{source}: hole.shape: missing required key", key="hole.shape", source=source)
-    shape = validate_field(source, "hole.shape", _SECTIONS["hole"]["shape"], table["shape"])
+    shape_key = next(iter(_HOLE_KEYS))
+    if shape_key not in table:  # before the size keys, which only the shape makes known
+        raise DescriptionError(f"{source}: hole.{shape_key}: missing required key", key=f"hole.{shape_key}",
+                               source=source)
+    shape = validate_field(source, f"hole.{shape_key}", _HOLE_KEYS[shape_key], table[shape_key])
     sizes = _HOLE_SIZES[shape]
     for other in HOLE_SHAPES:
         for key in _HOLE_SIZES[other].keys() - sizes.keys():
@@ -349,9 +316,15 @@ def _validate_hole(source: str, table: Any) -> dict[str, Any]:
                 raise fail(source, f"hole.{key}", format_value(table[key]),
                            f"a {shape} hole is sized by {' and '.join(sizes)}, not {key}")
     values = validate_section(source, "hole", table, _hole_fields(shape))
-    if shape == "circular":
-        values["width"] = values["length"] = values.pop("diameter")
+    if _DIAMETER in values:
+        diameter = values.pop(_DIAMETER)
+        values.update(dict.fromkeys(_HOLE_SIZES["rectangular"], diameter))
     return values
+
+
+def _required_keys(fields: Mapping[str, Field]) -> bool:
+    """Whether a section has a key without a default: left out, it is absent (``None``)."""
+    return any(spec.required for spec in fields.values())
 
 
 def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
@@ -390,23 +363,12 @@ def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
                 raise DescriptionError(
                     f"{source}: [{section}]: missing required section", key=section, source=source)
             # an absent hopper is a flat floor; an absent roof takes its defaults
-            values[section] = None if section == "hopper" else validate_section(source, section, {}, fields)
+            values[section] = None if _required_keys(fields) else validate_section(source, section, {}, fields)
         elif section == "hole":
             values[section] = _validate_hole(source, data[section])
         else:
             values[section] = validate_section(source, section, data[section], fields)
-    parts: dict[str, Any] = {}
-    for section, cls in _DATACLASSES.items():
-        table = values[section]
-        if table is None:
-            parts[section] = None
-            continue
-        fields = _SECTIONS[section]
-        parts[section] = cls(**{
-            key: math.radians(value) if key in fields and fields[key].angle else value
-            for key, value in table.items()
-        })
-    silo = Silo(**parts)
+    silo = build(Silo, values)
     for check in _CROSS_CHECKS:
         failure = check(silo)
         if failure is not None:
