@@ -229,17 +229,16 @@ def build(
         A ``cls``; plain fields take their dataclass defaults.
     """
     kwargs: dict[str, Any] = {}
-    for f in dataclasses.fields(cls):
-        if _KEY in f.metadata:
-            value = tables[own][prefix + f.name]  # type: ignore[index]
-            kwargs[f.name] = math.radians(value) if f.metadata[_KEY].angle else value
-        elif _SECTION in f.metadata:
-            part = f.metadata[_SECTION]
-            name = part.name or f.name
-            kwargs[f.name] = (None if tables.get(name) is None else
-                              build(part.cls, tables, context, own=name, prefix=part.prefix))
-        elif _COMPUTED in f.metadata:
-            kwargs[f.name] = f.metadata[_COMPUTED](context)
+    for name, what, meta in _plan(cls):
+        if what == _KEY:
+            value = tables[own][prefix + name]  # type: ignore[index]
+            kwargs[name] = math.radians(value) if meta.angle else value
+        elif what == _SECTION:
+            table = meta.name or name
+            kwargs[name] = (None if tables.get(table) is None else
+                            build(meta.cls, tables, context, own=table, prefix=meta.prefix))
+        else:
+            kwargs[name] = meta(context)
     return cls(**kwargs)
 
 
@@ -263,14 +262,19 @@ def to_tables(obj: Any, own: str = "") -> dict[str, dict[str, Any]]:
 
 
 def _collect(obj: Any, tables: dict[str, dict[str, Any]], table: str, prefix: str) -> None:
-    for f in dataclasses.fields(obj):
-        if _KEY in f.metadata:
-            value = getattr(obj, f.name)
-            shown = exact_degrees(value) if f.metadata[_KEY].angle else value
-            tables.setdefault(table, {})[prefix + f.name] = shown
-        elif _SECTION in f.metadata and getattr(obj, f.name) is not None:
-            part = f.metadata[_SECTION]
-            _collect(getattr(obj, f.name), tables, part.name or f.name, part.prefix)
+    for name, what, meta in _plan(type(obj)):
+        value = getattr(obj, name)
+        if what == _KEY:
+            tables.setdefault(table, {})[prefix + name] = exact_degrees(value) if meta.angle else value
+        elif what == _SECTION and value is not None:
+            _collect(value, tables, meta.name or name, meta.prefix)
+
+
+@cache
+def _plan(cls: type) -> tuple[tuple[str, str, Any], ...]:
+    """The declared fields of ``cls``: (name, kind of declaration, its metadata); read often, so cached."""
+    return tuple((f.name, what, f.metadata[what]) for f in dataclasses.fields(cls)
+                 for what in (_KEY, _SECTION, _COMPUTED) if what in f.metadata)
 
 
 def validate_settings(obj: Any, prefix: str = "") -> None:

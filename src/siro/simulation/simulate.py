@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 import numpy as np
 
 from siro.description import Robot
+from siro.description.rules import require
 from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6, SYMMETRIC
 from siro.model.parameters import parameter_vector
 from siro.simulation import hybrid
 from siro.simulation.result import Event, InitialConditions, SimulationResult, energies
+from siro.simulation.settings import SolverSettings, check_between_stops, check_initial
 
 
 class SimulationError(RuntimeError):
@@ -20,46 +20,6 @@ class SimulationError(RuntimeError):
     def __init__(self, message: str, result: SimulationResult) -> None:
         super().__init__(message)
         self.result = result
-
-
-@dataclass(frozen=True)
-class SolverSettings:
-    """Integrator settings.
-
-    Attributes
-    ----------
-    rtol, atol : float
-        Relative and absolute local error tolerances of DOP853 (states in rad, rad/s).
-    first_step, max_step : float
-        Initial and largest step, s. The largest step also bounds how short an
-        excursion between two crossings of a stop can be and still be seen.
-    max_steps : int
-        Accepted plus rejected steps before giving up.
-    lock_velocity : float
-        Rigid contact: a rebound slower than this (rad/s) is made plastic and the arm
-        locks on the stop, ending a Zeno sequence of bounces.
-    event_capacity : int
-        Most events recorded in one run.
-    """
-
-    rtol: float = 1e-10
-    atol: float = 1e-12
-    first_step: float = 1e-4
-    max_step: float = 0.1
-    max_steps: int = 10_000_000
-    lock_velocity: float = 1e-3
-    event_capacity: int = 10_000
-
-    def __post_init__(self) -> None:
-        for name in ("rtol", "atol", "first_step", "max_step", "lock_velocity"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"solver.{name} = {value!r}: must be a positive finite number")
-        if not 1e-14 <= self.rtol < 1:
-            raise ValueError(f"solver.rtol = {self.rtol!r}: must lie in [1e-14, 1)")
-        for name in ("max_steps", "event_capacity"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"solver.{name} = {getattr(self, name)!r}: must be a positive integer")
 
 
 def sample_times(duration: float, sample_rate: float) -> np.ndarray:
@@ -88,11 +48,6 @@ def engine_inputs(robot: Robot, *, arms: str, model: str, solver: SolverSettings
                             float(solver.max_steps)]),
         "event_capacity": solver.event_capacity,
     }
-
-
-def _check(name: str, value: float, rule: str, ok: bool) -> None:
-    if not ok:
-        raise ValueError(f"{name} = {value!r}: {rule}")
 
 
 def prepare_run(
@@ -129,32 +84,26 @@ def prepare_run(
     ValueError
         On an invalid argument, naming it with its value and the rule.
     """
-    _check("arms", arms, f"must be one of {sorted(ARM_MODES)}", arms in ARM_MODES)
-    _check("model", model, f"must be one of {sorted(MODEL_IDS)}", model in MODEL_IDS)
-    _check("arms", arms, "the paper's model has symmetric arms: use 'symmetric' or 'fixed'",
-           not (MODEL_IDS[model] == PAPER_EQ6 and ARM_MODES[arms] == INDEPENDENT))
-    for name, value in (("theta0", theta0), ("psi0", psi0), ("theta_rate0", theta_rate0),
-                        ("psi_rate0", psi_rate0)):
-        _check(name, value, "must be a finite number", math.isfinite(value))
-    _check("duration", duration, "must be positive and finite", math.isfinite(duration) and duration > 0)
-    _check("sample_rate", sample_rate, "must be positive and finite",
-           math.isfinite(sample_rate) and sample_rate > 0)
+    require(arms in ARM_MODES, "arms", arms, f"must be one of {sorted(ARM_MODES)}")
+    require(model in MODEL_IDS, "model", model, f"must be one of {sorted(MODEL_IDS)}")
+    require(not (MODEL_IDS[model] == PAPER_EQ6 and ARM_MODES[arms] == INDEPENDENT), "arms", arms,
+            "the paper's model has symmetric arms: use 'symmetric' or 'fixed'")
+    check_initial(theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0,
+                  duration=duration, sample_rate=sample_rate)
     fold, stop = robot.arms.fold_angle, robot.arms.stop_angle
     alpha_start = robot.arms.release_angle if alpha0 is None else float(alpha0)
-    _check("alpha0", alpha_start, f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad",
-           math.isfinite(alpha_start) and fold <= alpha_start <= stop)
+    check_between_stops("alpha0", alpha_start, fold, stop)
 
     if state0 is None:
         y0 = np.array([theta0, psi0, alpha_start, alpha_start, theta_rate0, psi_rate0, 0.0, 0.0])
     else:
         y0 = np.array(state0, dtype=np.float64)
-        _check("state0", state0, "must be 8 finite numbers (theta, psi, alpha1, alpha2 and their rates)",
-               y0.shape == (8,) and bool(np.all(np.isfinite(y0))))
+        require(y0.shape == (8,) and bool(np.all(np.isfinite(y0))), "state0", state0,
+                "must be 8 finite numbers (theta, psi, alpha1, alpha2 and their rates)")
         for name, value in (("state0 alpha1", y0[2]), ("state0 alpha2", y0[3])):
-            _check(name, float(value), f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad",
-                   fold <= value <= stop)
+            check_between_stops(name, float(value), fold, stop)
         symmetric_ok = ARM_MODES[arms] != SYMMETRIC or (y0[2] == y0[3] and y0[6] == y0[7])
-        _check("state0", state0, "symmetric arms need equal angles and rates", symmetric_ok)
+        require(bool(symmetric_ok), "state0", state0, "symmetric arms need equal angles and rates")
     return y0, sample_times(duration, sample_rate), engine_inputs(robot, arms=arms, model=model, solver=solver)
 
 

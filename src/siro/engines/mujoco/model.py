@@ -33,6 +33,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from siro.description.keys import setting, validate_settings
+from siro.description.rules import NON_NEGATIVE, POSITIVE, one_of
 from siro.description.silo import Silo, default_silo
 from siro.description import Robot
 from siro.description.robot3d import ARM_COUNT, ARM_SPACING, Body3D
@@ -80,27 +82,18 @@ class MujocoSettings:
         The elastic cable: N/m and N s/m along the cable.
     """
 
-    timestep: float = 1e-4
-    integrator: str = "implicitfast"
-    stop_timeconst: float = 2e-4
-    stop_dampratio: float = 10.0
+    timestep: float = setting(1e-4, POSITIVE, unit="s")
+    integrator: str = setting("implicitfast", one_of(tuple(INTEGRATORS)))
+    stop_timeconst: float = setting(2e-4, POSITIVE, unit="s")
+    stop_dampratio: float = setting(10.0, POSITIVE)
     refsafe: bool = True
-    cable: str = "inextensible"
-    cable_timeconst: float = 2e-4
-    cable_stiffness: float = 1e7
-    cable_damping: float = 1e4
+    cable: str = setting("inextensible", one_of(CABLE_MODELS))
+    cable_timeconst: float = setting(2e-4, POSITIVE, unit="s")
+    cable_stiffness: float = setting(1e7, POSITIVE, unit="N/m")
+    cable_damping: float = setting(1e4, NON_NEGATIVE, unit="N s/m")
 
     def __post_init__(self) -> None:
-        for name in ("timestep", "stop_timeconst", "stop_dampratio", "cable_timeconst", "cable_stiffness"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"mujoco.{name} = {value!r}: must be a positive finite number")
-        if not (math.isfinite(self.cable_damping) and self.cable_damping >= 0):
-            raise ValueError(f"mujoco.cable_damping = {self.cable_damping!r}: must be a finite number >= 0")
-        if self.integrator not in INTEGRATORS:
-            raise ValueError(f"mujoco.integrator = {self.integrator!r}: must be one of {', '.join(INTEGRATORS)}")
-        if self.cable not in CABLE_MODELS:
-            raise ValueError(f"mujoco.cable = {self.cable!r}: must be one of {', '.join(CABLE_MODELS)}")
+        validate_settings(self, "mujoco.")
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,9 @@ from siro.description.robot3d import check_fits
 from siro.description.silo import Silo, default_silo
 from siro.description import Robot
 from siro.description.robot3d import Body3D
+from siro.description.rules import require
 from siro.engines.mujoco.model import MujocoSettings, Names, build_spec
+from siro.simulation.settings import check_between_stops, check_initial
 from siro.simulation.result import (
     STATE_NAMES,
     Event,
@@ -225,11 +227,6 @@ def pose(reader: ModelReader, robot: Robot, body: Body3D | None, y0: np.ndarray)
     mujoco.mj_forward(model, data)
 
 
-def _check(name: str, value: object, rule: str, ok: bool) -> None:
-    if not ok:
-        raise ValueError(f"{name} = {value!r}: {rule}")
-
-
 def simulate_mujoco(
     robot: Robot,
     body: Body3D | None = None,
@@ -280,21 +277,17 @@ def simulate_mujoco(
     """
     arms = robot.arms if body is None else body.arms
     # the stops are MuJoCo joint limits tuned to be plastic (docs/3d.md): no other contact law is offered
-    _check("contact.model", robot.contact.model, 'the mujoco engine has plastic stops: use "rigid"',
-           robot.contact.model == "rigid")
-    _check("contact.restitution", robot.contact.restitution, "the mujoco engine has plastic stops: use 0",
-           robot.contact.restitution == 0.0)
-    for name, value in (("theta0", theta0), ("psi0", psi0), ("theta_rate0", theta_rate0),
-                        ("psi_rate0", psi_rate0)):
-        _check(name, value, "must be a finite number", math.isfinite(value))
-    _check("duration", duration, "must be positive and finite", math.isfinite(duration) and duration > 0)
-    _check("sample_rate", sample_rate, "must be positive and finite", math.isfinite(sample_rate) and sample_rate > 0)
+    require(robot.contact.model == "rigid", "contact.model", robot.contact.model,
+            'the mujoco engine has plastic stops: use "rigid"')
+    require(robot.contact.restitution == 0.0, "contact.restitution", robot.contact.restitution,
+            "the mujoco engine has plastic stops: use 0")
+    check_initial(theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0,
+                  duration=duration, sample_rate=sample_rate)
     steps_per_sample = round(1.0 / (sample_rate * settings.timestep))
-    _check("sample_rate", sample_rate, f"1/sample_rate must be a whole number of timesteps ({settings.timestep} s)",
-           steps_per_sample >= 1 and abs(steps_per_sample * settings.timestep * sample_rate - 1) < 1e-9)
+    require(steps_per_sample >= 1 and abs(steps_per_sample * settings.timestep * sample_rate - 1) < 1e-9,
+            "sample_rate", sample_rate, f"1/sample_rate must be a whole number of timesteps ({settings.timestep} s)")
     alpha = arms.release_angle if alpha0 is None else float(alpha0)
-    _check("alpha0", alpha, f"must lie in [fold_angle, stop_angle] = [{arms.fold_angle!r}, {arms.stop_angle!r}] rad",
-           math.isfinite(alpha) and arms.fold_angle <= alpha <= arms.stop_angle)
+    check_between_stops("alpha0", alpha, arms.fold_angle, arms.stop_angle)
 
     silo = silo if silo is not None else default_silo()
     if body is not None:

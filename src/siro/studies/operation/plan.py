@@ -14,13 +14,19 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from siro.description.keys import setting, validate_settings
 from siro.description.robot import Robot
 from siro.description.robot3d import Body3D
+from siro.description.rules import AT_LEAST_ONE, Rule
 from siro.description.silo import Silo
 from siro.studies.operation import deployment, holding, schedule
 from siro.studies.operation.coverage import CLASSES, Coverage, band_half_height, coverage
 from siro.studies.operation.gait import INVARIANTS, Gait, Timeline, gait_of
 from siro.studies.operation.layout import Layout, layout_of
+
+
+_SWING = Rule(lambda v: 0.0 <= v < 90.0, "must lie in [0, 90) deg")
+_SHARE = Rule(lambda v: 0.0 < v <= 1.0, "must lie in (0, 1]")
 
 
 @dataclass(frozen=True)
@@ -37,21 +43,13 @@ class PlanSettings:
         Share of the wall's area the cleaning must reach, in (0, 1].
     """
 
-    safety_factor: float = 2.0
-    theta0: float = math.radians(0.5)
-    coverage_target: float = 0.9
+    safety_factor: float = setting(2.0, AT_LEAST_ONE)
+    # held in rad, checked and shown in degrees, as the user gives it
+    theta0: float = setting(math.radians(0.5), _SWING, unit="deg", angle=True)
+    coverage_target: float = setting(0.9, _SHARE)
 
     def __post_init__(self) -> None:
-        # (name, value as the user gives it, valid, rule): theta0 is shown in degrees
-        rules = (("safety_factor", repr(self.safety_factor), 1.0 <= self.safety_factor < math.inf,
-                  "must be a finite number >= 1"),
-                 ("theta0", f"{math.degrees(self.theta0):g} deg", 0.0 <= self.theta0 < math.pi / 2,
-                  "must lie in [0, 90) deg"),
-                 ("coverage_target", repr(self.coverage_target), 0.0 < self.coverage_target <= 1.0,
-                  "must lie in (0, 1]"))
-        for name, shown, ok, rule in rules:
-            if not ok:  # NaN fails every comparison
-                raise ValueError(f"{name} = {shown}: {rule}")
+        validate_settings(self)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,82 @@
+"""The integrator's settings, declared and validated as every description key is."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from siro.description.keys import setting, validate_settings
+from siro.description.rules import FINITE, POSITIVE, POSITIVE_INTEGER, Rule, require
+
+__all__ = ["SolverSettings", "check_between_stops", "check_initial"]
+
+#: DOP853 cannot meet a relative tolerance near the float's epsilon, nor is one >= 1 a tolerance.
+_RTOL_RANGE = Rule(lambda v: 1e-14 <= v < 1, "must lie in [1e-14, 1)")
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Integrator settings.
+
+    Attributes
+    ----------
+    rtol, atol : float
+        Relative and absolute local error tolerances of DOP853 (states in rad, rad/s).
+    first_step, max_step : float
+        Initial and largest step, s. The largest step also bounds how short an
+        excursion between two crossings of a stop can be and still be seen.
+    max_steps : int
+        Accepted plus rejected steps before giving up.
+    lock_velocity : float
+        Rigid contact: a rebound slower than this (rad/s) is made plastic and the arm
+        locks on the stop, ending a Zeno sequence of bounces.
+    event_capacity : int
+        Most events recorded in one run.
+
+    Raises
+    ------
+    DescriptionError
+        (a ``ValueError``) ``solver.<name> = <value>: <rule>`` for a value that breaks
+        its rule.
+    """
+
+    rtol: float = setting(1e-10, POSITIVE, _RTOL_RANGE)
+    atol: float = setting(1e-12, POSITIVE)
+    first_step: float = setting(1e-4, POSITIVE, unit="s")
+    max_step: float = setting(0.1, POSITIVE, unit="s")
+    max_steps: int = setting(10_000_000, POSITIVE_INTEGER)
+    lock_velocity: float = setting(1e-3, POSITIVE, unit="rad/s")
+    event_capacity: int = setting(10_000, POSITIVE_INTEGER)
+
+    def __post_init__(self) -> None:
+        validate_settings(self, "solver.")
+
+
+def check_initial(
+    *, theta0: float, psi0: float, theta_rate0: float, psi_rate0: float, duration: float, sample_rate: float
+) -> None:
+    """Require finite initial conditions and a positive finite duration and sample rate.
+
+    Shared by every engine that takes these arguments (the hybrid one, MuJoCo's).
+
+    Raises
+    ------
+    DescriptionError
+        (a ``ValueError``) ``<name> = <value>: <rule>`` for the first that breaks its rule.
+    """
+    for name, value, rule in (("theta0", theta0, FINITE), ("psi0", psi0, FINITE),
+                              ("theta_rate0", theta_rate0, FINITE), ("psi_rate0", psi_rate0, FINITE),
+                              ("duration", duration, POSITIVE), ("sample_rate", sample_rate, POSITIVE)):
+        require(rule.test(value), name, value, rule.text)
+
+
+def check_between_stops(name: str, alpha: float, fold: float, stop: float) -> None:
+    """Require an opening angle between the fold and stop angles (rad).
+
+    Raises
+    ------
+    DescriptionError
+        (a ``ValueError``) ``<name> = <alpha>: must lie in [fold_angle, stop_angle] = [...] rad``.
+    """
+    require(math.isfinite(alpha) and fold <= alpha <= stop, name, alpha,
+            f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad")
