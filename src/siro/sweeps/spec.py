@@ -19,15 +19,16 @@ Units: the SPEC is at the user's boundary, so initial angles are in **degrees**
 ``psi_rate0``); robot keys are in the robot file's units (degrees for angles);
 everything else is SI. :class:`SweepSpec` holds initial conditions in rad and rad/s.
 
-Every rule lives here; a broken one raises :class:`SpecError` with a single line that
-names the key, the value and the rule.
+Every rule lives here, its text and its one-line error format shared with the
+descriptions (:mod:`siro.description.rules`); a broken one raises :class:`SpecError`
+with a single line ``key = value: rule``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
-import math
 import pathlib
 import tomllib
 from collections.abc import Mapping
@@ -43,6 +44,7 @@ from siro.sweeps.grid import (
     RunSpec,
 )
 from siro.description import DescriptionError, Robot, default_robot, load_robot
+from siro.description.rules import FINITE, POSITIVE, Rule, line
 from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6
 from siro.simulation import SolverSettings
 from siro.simulation.batch import METRIC_NAMES
@@ -198,10 +200,11 @@ class SweepSpec:
 
 
 def _fail(key: str, value: Any, rule: str) -> SpecError:
-    return SpecError(f"{key} = {_show(value)}: {rule}", key=key)
+    return SpecError(line(key, _show(value), rule), key=key)
 
 
 def _show(value: Any) -> str:
+    """A SPEC value as TOML writes it, a table or list with its contents (to show a whole axis)."""
     if isinstance(value, str):
         return json.dumps(value)
     if isinstance(value, dict):
@@ -215,10 +218,10 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def _number(table: Mapping[str, Any], key: str, prefix: str, default: float, *, positive: bool = True) -> float:
+def _number(table: Mapping[str, Any], key: str, prefix: str, default: float, *, rule: Rule = POSITIVE) -> float:
     value = table.get(key, default)
-    if not (_is_number(value) and math.isfinite(value) and (value > 0 or not positive)):
-        raise _fail(prefix + key, value, "must be a positive finite number" if positive else "must be a finite number")
+    if not (_is_number(value) and rule.test(value)):
+        raise _fail(prefix + key, value, rule.text)
     return float(value)
 
 
@@ -256,15 +259,15 @@ def _robot(data: Mapping[str, Any], base_dir: pathlib.Path | None) -> Robot:
 
 
 def _solver(table: Mapping[str, Any]) -> SolverSettings:
-    fields = SolverSettings.__dataclass_fields__
+    # the keys and which of them count are SolverSettings' own declaration
+    integers = {f.name: f.type == "int" for f in dataclasses.fields(SolverSettings)}
     for name, value in table.items():
-        if name not in fields:
-            raise _fail(f"solver.{name}", value, f"unknown key; known keys: {', '.join(fields)}")
-        integer = name in ("max_steps", "event_capacity")
+        if name not in integers:
+            raise _fail(f"solver.{name}", value, f"unknown key; known keys: {', '.join(integers)}")
+        integer = integers[name]
         if isinstance(value, bool) or not (isinstance(value, int) if integer else _is_number(value)):
             raise _fail(f"solver.{name}", value, "must be an integer" if integer else "must be a number")
-    settings = {name: value if name in ("max_steps", "event_capacity") else float(value)
-                for name, value in table.items()}
+    settings = {name: value if integers[name] else float(value) for name, value in table.items()}
     if "atol" not in settings and "rtol" in settings:
         # as `siro simulate --rtol` does: atol follows rtol unless given
         settings["atol"] = min(1e-12, settings["rtol"] * 1e-2)
@@ -307,7 +310,7 @@ def _axis(name: str, table: Any, robot: Robot, samples: int) -> Axis:
         if not isinstance(given, list) or not given:
             raise _fail(where, given, "must be a non-empty list")
         for value in given:
-            ok = isinstance(value, str) if textual else _is_number(value) and math.isfinite(value)
+            ok = isinstance(value, str) if textual else _is_number(value) and FINITE.test(value)
             if not ok:
                 raise _fail(where, given, "must hold text" if textual else "must hold finite numbers")
         if len(set(given)) != len(given):
@@ -315,7 +318,7 @@ def _axis(name: str, table: Any, robot: Robot, samples: int) -> Axis:
         values = np.array(given, dtype=object if textual else np.float64)
     elif kind == "grid":
         if not (isinstance(given, list) and len(given) == 3 and all(_is_number(v) for v in given)
-                and all(math.isfinite(v) for v in given[:2])):
+                and all(FINITE.test(v) for v in given[:2])):
             raise _fail(where, given, "must be [start, stop, number of points]")
         start, stop, count = given
         if not (isinstance(count, int) and count >= 1):
@@ -324,7 +327,7 @@ def _axis(name: str, table: Any, robot: Robot, samples: int) -> Axis:
             raise _fail(where, given, "start and stop must differ when there is more than one point")
         values = np.linspace(float(start), float(stop), count)
     else:
-        if not (isinstance(given, list) and len(given) == 2 and all(_is_number(v) and math.isfinite(v)
+        if not (isinstance(given, list) and len(given) == 2 and all(_is_number(v) and FINITE.test(v)
                                                                     for v in given)):
             meaning = "[mean, standard deviation]" if kind == "normal" else "[low, high]"
             raise _fail(where, given, f"must be {meaning}")
