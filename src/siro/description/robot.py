@@ -41,7 +41,6 @@ from dataclasses import dataclass
 from functools import cache, lru_cache
 from importlib.resources import files
 from importlib.resources.abc import Traversable
-from pathlib import Path
 from typing import Any, Final
 
 from siro.description.body3d import SECTIONS_3D, Body3D, body3d_from_dict
@@ -58,7 +57,7 @@ from siro.description.rules import (
     check_names,
     fail,
     format_value,
-    parse_toml,
+    read_description,
     toml_value,
     validate_section,
     validate_table,
@@ -500,8 +499,8 @@ def default_robot() -> Robot:
     Robot
         Parsed once and cached; safe to share because it is immutable.
     """
-    source = str(DEFAULT_ROBOT_PATH)
-    return robot_from_dict(parse_toml(DEFAULT_ROBOT_PATH.read_bytes, source, "robot"), source=source)
+    data, source = read_description(DEFAULT_ROBOT_PATH, "robot")
+    return robot_from_dict(data, source=source)
 
 
 def load_robot(path: str | os.PathLike[str] | Traversable | None = None) -> Robot:
@@ -525,10 +524,5 @@ def load_robot(path: str | os.PathLike[str] | Traversable | None = None) -> Robo
     """
     if path is None:
         return default_robot()
-    if isinstance(path, str | os.PathLike):
-        source = os.fsdecode(path)
-        read = Path(path).read_bytes
-    else:  # an importlib.resources Traversable, e.g. inside a zip
-        source = str(path)
-        read = path.read_bytes
-    return robot_from_dict(parse_toml(read, source, "robot"), source=source)
+    data, source = read_description(path, "robot")
+    return robot_from_dict(data, source=source)

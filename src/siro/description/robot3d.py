@@ -11,39 +11,12 @@ from __future__ import annotations
 
 import os
 
-from siro.description.body3d import (
-    ARM_COUNT,
-    ARM_SPACING,
-    MASS_SHARES,
-    SECTIONS_3D,
-    Arms3D,
-    Attachment,
-    Body3D,
-    PlatformBody,
-    Tool,
-    body3d_from_dict,
-    body3d_of,
-    check_fits,
-    default_body3d,
-)
+from siro.description import body3d
+from siro.description.body3d import *  # the 3-D names, re-exported where they always were
+from siro.description.body3d import Body3D, body3d_of
 from siro.description.robot import Robot, load_robot
 
-__all__ = [
-    "ARM_COUNT",
-    "ARM_SPACING",
-    "MASS_SHARES",
-    "SECTIONS_3D",
-    "Arms3D",
-    "Attachment",
-    "Body3D",
-    "PlatformBody",
-    "Tool",
-    "body3d_from_dict",
-    "body3d_of",
-    "check_fits",
-    "default_body3d",
-    "load_robot3d",
-]
+__all__ = [*body3d.__all__, "load_robot3d"]
 
 
 def load_robot3d(path: str | os.PathLike[str] | None = None) -> tuple[Robot, Body3D]:

@@ -14,9 +14,12 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from importlib.resources.abc import Traversable
+from pathlib import Path
 from typing import Any, Final
 
 from siro.description.errors import DescriptionError
@@ -44,6 +47,7 @@ __all__ = [
     "one_of",
     "require",
     "parse_toml",
+    "read_description",
     "toml_value",
     "validate_field",
     "validate_section",
@@ -467,6 +471,37 @@ def validate_section(
 # ----------------------------------------------------------------------------
 # Files
 # ----------------------------------------------------------------------------
+
+
+def read_description(
+    path: str | os.PathLike[str] | Traversable, what: str,
+) -> tuple[dict[str, Any], str]:
+    """Read and parse a description file: its document and the source its errors name.
+
+    Parameters
+    ----------
+    path : str, os.PathLike or Traversable
+        The file (a Traversable for package data, e.g. inside a zip).
+    what : str
+        The kind of description, for the message for an unreadable file.
+
+    Returns
+    -------
+    data : dict
+        The parsed document.
+    source : str
+        The path as the errors show it.
+
+    Raises
+    ------
+    DescriptionError
+        As :func:`parse_toml`.
+    """
+    if isinstance(path, str | os.PathLike):
+        source, read = os.fsdecode(path), Path(path).read_bytes
+    else:
+        source, read = str(path), path.read_bytes
+    return parse_toml(read, source, what), source
 
 
 def parse_toml(read: Callable[[], bytes], source: str, what: str) -> dict[str, Any]:

@@ -30,7 +30,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 from importlib.resources import files
 from importlib.resources.abc import Traversable
-from pathlib import Path
 from typing import Any, Final
 
 import numpy as np
@@ -46,7 +45,7 @@ from siro.description.rules import (
     check_names,
     fail,
     format_value,
-    parse_toml,
+    read_description,
     toml_value,
     validate_field,
     validate_section,
@@ -240,9 +239,9 @@ class Silo:
         """Return the description as TOML text that :func:`load_silo` reads back equal."""
         data = self.to_dict()
         lines = ["# siro silo description: SI units, angles in degrees"]
-        for section, table in data.items():
-            lines += ["", f"[{section}]"]
-            lines += [f"{key} = {toml_value(value)}" for key, value in table.items()]
+        for part, table in data.items():
+            lines += ["", f"[{part}]"]
+            lines += [f"{name} = {toml_value(value)}" for name, value in table.items()]
         return "\n".join(lines) + "\n"
 
 
@@ -311,10 +310,10 @@ def _validate_hole(source: str, table: Any) -> dict[str, Any]:
     shape = validate_field(source, f"hole.{shape_key}", _HOLE_KEYS[shape_key], table[shape_key])
     sizes = _HOLE_SIZES[shape]
     for other in HOLE_SHAPES:
-        for key in _HOLE_SIZES[other].keys() - sizes.keys():
-            if key in table:
-                raise fail(source, f"hole.{key}", format_value(table[key]),
-                           f"a {shape} hole is sized by {' and '.join(sizes)}, not {key}")
+        for name in _HOLE_SIZES[other].keys() - sizes.keys():
+            if name in table:
+                raise fail(source, f"hole.{name}", format_value(table[name]),
+                           f"a {shape} hole is sized by {' and '.join(sizes)}, not {name}")
     values = validate_section(source, "hole", table, _hole_fields(shape))
     if _DIAMETER in values:
         diameter = values.pop(_DIAMETER)
@@ -357,17 +356,17 @@ def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
     """
     check_names(source, data, {}, _SECTIONS, what="silo")
     values: dict[str, dict[str, Any] | None] = {}
-    for section, fields in _SECTIONS.items():
-        if section not in data:
-            if section not in _OPTIONAL_SECTIONS:
+    for part, fields in _SECTIONS.items():
+        if part not in data:
+            if part not in _OPTIONAL_SECTIONS:
                 raise DescriptionError(
-                    f"{source}: [{section}]: missing required section", key=section, source=source)
+                    f"{source}: [{part}]: missing required section", key=part, source=source)
             # an absent hopper is a flat floor; an absent roof takes its defaults
-            values[section] = None if _required_keys(fields) else validate_section(source, section, {}, fields)
-        elif section == "hole":
-            values[section] = _validate_hole(source, data[section])
+            values[part] = None if _required_keys(fields) else validate_section(source, part, {}, fields)
+        elif part == "hole":
+            values[part] = _validate_hole(source, data[part])
         else:
-            values[section] = validate_section(source, section, data[section], fields)
+            values[part] = validate_section(source, part, data[part], fields)
     silo = build(Silo, values)
     for check in _CROSS_CHECKS:
         failure = check(silo)
@@ -384,8 +383,8 @@ def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
 @lru_cache(maxsize=1)
 def default_silo() -> Silo:
     """Return the built-in default silo (``siro/data/default_silo.toml``), parsed once."""
-    source = str(DEFAULT_SILO_PATH)
-    return silo_from_dict(parse_toml(DEFAULT_SILO_PATH.read_bytes, source, "silo"), source=source)
+    data, source = read_description(DEFAULT_SILO_PATH, "silo")
+    return silo_from_dict(data, source=source)
 
 
 def load_silo(path: str | os.PathLike[str] | Traversable | None = None) -> Silo:
@@ -408,10 +407,5 @@ def load_silo(path: str | os.PathLike[str] | Traversable | None = None) -> Silo:
     """
     if path is None:
         return default_silo()
-    if isinstance(path, str | os.PathLike):
-        source = os.fsdecode(path)
-        read = Path(path).read_bytes
-    else:
-        source = str(path)
-        read = path.read_bytes
-    return silo_from_dict(parse_toml(read, source, "silo"), source=source)
+    data, source = read_description(path, "silo")
+    return silo_from_dict(data, source=source)
