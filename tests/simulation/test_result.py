@@ -1,7 +1,8 @@
-"""Result files: exact columns, round trips, atomic writes."""
+"""Result files: exact columns, round trips, self-contained netCDF, side files, atomic writes."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -9,7 +10,8 @@ import numpy as np
 import pytest
 
 from siro.description import default_robot
-from siro.simulation import COLUMNS, read_result, simulate
+from siro.simulation import COLUMNS, SolverSettings, read_result, simulate
+from siro.simulation.result import InitialConditions
 
 
 @pytest.fixture(scope="module")
@@ -21,14 +23,15 @@ def result():
 def test_write_and_read_back(result, tmp_path, suffix):
     path = tmp_path / f"run{suffix}"
     events_path = result.write(path)
-    assert events_path == tmp_path / "run.events.json"
+    # netCDF carries its events inside; CSV and Parquet get the side file
+    assert events_path == (path if suffix == ".nc" else tmp_path / "run.events.json")
     back = read_result(path)
     rtol = 1e-11 if suffix == ".csv" else 0.0
     np.testing.assert_allclose(back.states, result.states, rtol=rtol, atol=1e-12 if rtol else 0.0)
     np.testing.assert_allclose(back.time, result.time, rtol=rtol)
     assert back.events == result.events
     assert back.robot == result.robot
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([path.name, events_path.name])
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted({path.name, events_path.name})
 
 
 def test_csv_has_exactly_the_documented_columns(result, tmp_path):
@@ -60,3 +63,83 @@ def test_dataset_carries_units_and_the_robot(result):
     assert dataset["psi"].attrs["units"] == "rad"
     assert dataset["energy"].attrs["units"] == "J"
     assert "hinge_depth" in dataset.attrs["robot_toml"]
+
+
+def test_a_netcdf_result_reads_back_whole_without_a_side_file(result, tmp_path):
+    path = tmp_path / "run.nc"
+    result.to_netcdf(path)
+    assert [p.name for p in tmp_path.iterdir()] == ["run.nc"]
+    back = read_result(path)
+    assert np.array_equal(back.time, result.time) and np.array_equal(back.states, result.states)
+    assert np.array_equal(back.energy, result.energy)
+    assert back.events == result.events and len(back.events) > 0
+    assert back.robot == result.robot
+    assert back.solver == result.solver and isinstance(back.solver, SolverSettings)
+    assert back.initial == result.initial
+    assert (back.arms, back.model, back.statistics) == (result.arms, result.model, result.statistics)
+    assert (back.sample_rate, back.duration) == (result.sample_rate, result.duration)
+
+
+def test_side_by_side_csv_and_netcdf_keep_their_own_events(tmp_path):
+    robot = default_robot()
+    short = simulate(robot, theta0=math.radians(2.5), duration=0.5, sample_rate=100.0)
+    long = simulate(robot, theta0=math.radians(1.0), duration=2.0, sample_rate=100.0)
+    assert short.events != long.events
+    short.write(tmp_path / "x.csv")
+    long.write(tmp_path / "x.nc")
+    assert read_result(tmp_path / "x.csv").events == short.events
+    assert read_result(tmp_path / "x.nc").events == long.events
+
+
+def test_a_side_file_of_another_table_is_refused(result, tmp_path):
+    result.write(tmp_path / "x.csv")
+    result.write(tmp_path / "x.parquet")  # same stem: x.events.json now belongs to x.parquet
+    assert read_result(tmp_path / "x.parquet").events == result.events
+    with pytest.raises(ValueError, match="x.events.json belongs to x.parquet"):
+        read_result(tmp_path / "x.csv")
+
+
+def test_a_side_file_without_its_table_record_still_reads(result, tmp_path):
+    """Side files written before they named their table."""
+    path = tmp_path / "old.csv"
+    side = result.write(path)
+    document = json.loads(side.read_text())
+    del document["table"]
+    document["initial"] = {"theta": result.initial.theta, "psi": result.initial.psi, "theta_rate": 0.0,
+                           "psi_rate": 0.0, "alpha": result.initial.alpha1}
+    side.write_text(json.dumps(document))
+    back = read_result(path)
+    assert back.events == result.events and back.initial == result.initial
+
+
+@pytest.fixture(scope="module")
+def state0_result():
+    robot = default_robot()
+    fold, stop = robot.arms.fold_angle, robot.arms.stop_angle
+    state0 = np.array([0.03, -0.01, fold + 0.3 * (stop - fold), fold + 0.6 * (stop - fold), 0.02, -0.04, 0.5, -0.2])
+    return simulate(robot, state0=state0, duration=0.5, sample_rate=100.0), state0
+
+
+def test_a_state0_run_keeps_its_full_initial_state(state0_result):
+    result, state0 = state0_result
+    assert np.array_equal(result.initial.state(), state0)
+    assert result.initial.alpha2 != result.initial.alpha1 and result.initial.alpha1_rate == 0.5
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".nc", ".parquet"])
+def test_initial_conditions_round_trip_through_every_format(state0_result, tmp_path, suffix):
+    result, state0 = state0_result
+    path = tmp_path / f"run{suffix}"
+    result.write(path)
+    back = read_result(path)
+    assert back.initial == result.initial
+    assert np.array_equal(back.initial.state(), state0)
+
+
+def test_initial_conditions_from_one_arm_angle():
+    initial = InitialConditions(theta=0.1, psi=0.2, theta_rate=0.3, psi_rate=0.4, alpha=0.5)
+    assert dataclasses.asdict(initial) == {"theta": 0.1, "psi": 0.2, "alpha1": 0.5, "alpha2": 0.5,
+                                           "theta_rate": 0.3, "psi_rate": 0.4, "alpha1_rate": 0.0,
+                                           "alpha2_rate": 0.0}
+    with pytest.raises(ValueError, match="alpha1"):
+        InitialConditions(theta=0.1, psi=0.2)

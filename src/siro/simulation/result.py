@@ -1,41 +1,39 @@
 """The result of a simulation: states, events, the robot and the settings behind them.
 
-Files: the state table goes to CSV (exactly the columns of :data:`COLUMNS`), netCDF
-(``.nc``, with units and the robot description as attributes) or Parquet, chosen by
-extension; the events and the run's settings go beside it to ``FILE.events.json``.
-:func:`read_result` reads both back.
+Files: :meth:`SimulationResult.write` writes CSV, netCDF (self-contained) or Parquet,
+chosen by extension, and :func:`read_result` reads any of them back; the formats are
+:mod:`siro.simulation.io`'s.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import os
 import pathlib
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 
-from siro._files import atomic_path, write_text_atomic
 from siro.description import Robot, robot_from_dict
 from siro.model.equations import total_energy
+from siro.simulation import io
+# The table layout and the file names are declared in io.py; they are imported from here too.
+from siro.simulation.io import COLUMNS, STATE_NAMES, SUFFIXES, UNITS, events_file
+from siro.simulation.settings import SolverSettings
 
-STATE_NAMES: tuple[str, ...] = (
-    "theta", "psi", "alpha1", "alpha2", "theta_dot", "psi_dot", "alpha1_dot", "alpha2_dot",
-)
-COLUMNS: tuple[str, ...] = ("t", *STATE_NAMES, "energy")
-UNITS: dict[str, str] = {
-    "t": "s", "theta": "rad", "psi": "rad", "alpha1": "rad", "alpha2": "rad",
-    "theta_dot": "rad/s", "psi_dot": "rad/s", "alpha1_dot": "rad/s", "alpha2_dot": "rad/s",
-    "energy": "J",
-}
+if TYPE_CHECKING:
+    import pandas
+    import xarray
+
+__all__ = ["COLUMNS", "EVENT_KINDS", "STATE_NAMES", "STOP_NAMES", "SUFFIXES", "UNITS", "Event",
+           "InitialConditions", "SimulationResult", "energies", "events_file", "read_result"]
+
 EVENT_KINDS = ("stop_hit", "lock", "unlock")
 STOP_NAMES = ("shoulder", "body")
-SUFFIXES = (".csv", ".nc", ".parquet")
 
 
 @numba.njit(cache=True)
@@ -47,15 +45,58 @@ def energies(model: int, states: np.ndarray, p: np.ndarray) -> np.ndarray:
     return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class InitialConditions:
-    """Initial state, rad and rad/s (the arms start at rest at ``alpha``)."""
+    """The full initial state of a run, rad and rad/s.
+
+    Attributes
+    ----------
+    theta, psi : float
+        Cable angle and body tilt, rad.
+    alpha1, alpha2 : float
+        Opening angle of each arm, rad.
+    theta_rate, psi_rate, alpha1_rate, alpha2_rate : float
+        Their rates, rad/s.
+
+    Notes
+    -----
+    The constructor also takes ``alpha``, one angle for both arms at rest: the form of
+    a run started from ``alpha0`` and of the files written before both arms were kept.
+    """
 
     theta: float
     psi: float
+    alpha1: float
+    alpha2: float
     theta_rate: float
     psi_rate: float
-    alpha: float
+    alpha1_rate: float
+    alpha2_rate: float
+
+    def __init__(self, *, theta: float, psi: float, theta_rate: float = 0.0, psi_rate: float = 0.0,
+                 alpha1: float | None = None, alpha2: float | None = None, alpha1_rate: float = 0.0,
+                 alpha2_rate: float = 0.0, alpha: float | None = None) -> None:
+        if (alpha is None) == (alpha1 is None):
+            raise ValueError(f"initial conditions: give alpha1 (and alpha2) or alpha, not both or neither "
+                             f"(alpha1 = {alpha1!r}, alpha = {alpha!r})")
+        first = float(alpha if alpha1 is None else alpha1)
+        values = {"theta": theta, "psi": psi, "alpha1": first, "alpha2": first if alpha2 is None else alpha2,
+                  "theta_rate": theta_rate, "psi_rate": psi_rate, "alpha1_rate": alpha1_rate,
+                  "alpha2_rate": alpha2_rate}
+        for name, value in values.items():
+            object.__setattr__(self, name, float(value))  # frozen: the only way in
+
+    @classmethod
+    def from_state(cls, state: np.ndarray) -> InitialConditions:
+        """From a state vector ``(theta, psi, alpha1, alpha2, rates)``, rad and rad/s."""
+        theta, psi, alpha1, alpha2, theta_rate, psi_rate, alpha1_rate, alpha2_rate = map(float, state)
+        return cls(theta=theta, psi=psi, alpha1=alpha1, alpha2=alpha2, theta_rate=theta_rate, psi_rate=psi_rate,
+                   alpha1_rate=alpha1_rate, alpha2_rate=alpha2_rate)
+
+    def state(self) -> np.ndarray:
+        """The state vector, shape (8,), in the order of :data:`STATE_NAMES`."""
+        return np.array([self.theta, self.psi, self.alpha1, self.alpha2, self.theta_rate, self.psi_rate,
+                         self.alpha1_rate, self.alpha2_rate])
 
 
 @dataclass(frozen=True)
@@ -198,7 +239,7 @@ class SimulationResult:
         }
 
     def metadata(self) -> dict[str, Any]:
-        """Everything but the time histories, as JSON-ready data."""
+        """Everything but the time histories and the events, as JSON-ready data."""
         return {
             "robot": self.robot.to_dict(),
             "initial": dataclasses.asdict(self.initial),
@@ -210,53 +251,65 @@ class SimulationResult:
             "duration": self.duration,
         }
 
-    def to_dataframe(self):
+    def document(self) -> dict[str, Any]:
+        """Everything but the time histories, the events included, as JSON-ready data.
+
+        What the files keep besides the table (:mod:`siro.simulation.io`), and what
+        :meth:`from_document` reads.
+        """
+        return {"events": [dataclasses.asdict(event) for event in self.events], **self.metadata()}
+
+    @classmethod
+    def from_document(cls, table: np.ndarray, document: dict[str, Any], *, source: str) -> SimulationResult:
+        """A result from its table (the columns of :data:`COLUMNS`) and :meth:`document`.
+
+        ``source`` names where the document came from in error messages.
+        """
+        solver = document["solver"]
+        # the planar engine's settings come back as SolverSettings; another engine's stay a mapping
+        if set(solver) == {f.name for f in dataclasses.fields(SolverSettings)}:
+            solver = SolverSettings(**solver)
+        return cls(
+            time=table[:, 0], states=table[:, 1:9], energy=table[:, 9],
+            events=tuple(Event(**entry) for entry in document["events"]),
+            robot=robot_from_dict(document["robot"], source=source),
+            initial=InitialConditions(**document["initial"]), arms=document["arms"], model=document["model"],
+            solver=solver, statistics=document["statistics"],
+            sample_rate=document["sample_rate"], duration=document["duration"],
+        )
+
+    def to_dataframe(self) -> pandas.DataFrame:
         """The state table as a :class:`pandas.DataFrame` with the columns of :data:`COLUMNS`."""
         import pandas as pd
 
         return pd.DataFrame(self.table(), columns=list(COLUMNS))
 
-    def to_dataset(self):
-        """The result as an :class:`xarray.Dataset` indexed by time, with units and metadata."""
-        import xarray as xr
+    def to_dataset(self) -> xarray.Dataset:
+        """The result as an :class:`xarray.Dataset` indexed by time, with units and its document.
 
-        variables = {
-            name: ("t", self[name], {"units": UNITS[name]}) for name in COLUMNS if name != "t"
-        }
-        dataset = xr.Dataset(variables, coords={"t": ("t", self.time, {"units": "s"})})
-        dataset.attrs["robot_toml"] = self.robot.to_toml()
-        dataset.attrs["metadata_json"] = json.dumps(self.metadata())
-        dataset.attrs["events_json"] = json.dumps([dataclasses.asdict(e) for e in self.events])
-        return dataset
+        See :func:`siro.simulation.io.to_dataset`.
+        """
+        return io.to_dataset(self)
 
     def to_netcdf(self, path: str | os.PathLike) -> None:
-        """Write the dataset to netCDF atomically."""
-        with atomic_path(path) as temporary:
-            self.to_dataset().to_netcdf(temporary, engine="netcdf4")
+        """Write the result to one self-contained netCDF file, atomically.
+
+        :func:`read_result` reads it back whole, events and settings included.
+        """
+        io.write_netcdf(self, path)
 
     def write(self, path: str | os.PathLike) -> pathlib.Path:
-        """Write the table (by extension: .csv, .nc, .parquet) and ``FILE.events.json``.
+        """Write the result by extension: .csv, .nc or .parquet (see :mod:`siro.simulation.io`).
 
-        Both files are written atomically. Returns the events file's path.
+        netCDF is self-contained; CSV and Parquet get ``FILE.events.json`` beside them.
+        Every file is written atomically.
+
+        Returns
+        -------
+        pathlib.Path
+            The file that holds the events: the side file, or ``path`` for netCDF.
         """
-        path = pathlib.Path(path)
-        suffix = path.suffix.lower()
-        if suffix not in SUFFIXES:
-            raise ValueError(f"out = {str(path)!r}: the extension must be one of {', '.join(SUFFIXES)}")
-        if suffix == ".csv":
-            with atomic_path(path) as temporary:
-                np.savetxt(temporary, self.table(), delimiter=",", header=",".join(COLUMNS),
-                           comments="", fmt="%.12g")
-        elif suffix == ".nc":
-            self.to_netcdf(path)
-        else:
-            with atomic_path(path) as temporary:
-                self.to_dataframe().to_parquet(temporary, index=False)
-        events_path = events_file(path)
-        document = {"events": [dataclasses.asdict(e) for e in self.events], **self.metadata(),
-                    "summary": self.summary()}
-        write_text_atomic(events_path, json.dumps(document, indent=1))
-        return events_path
+        return io.write_result(self, path)
 
     def plot(self, path: str | os.PathLike | None = None):
         """Plot theta, psi and psi_dot against time with the impacts (see ``siro.presentation``)."""
@@ -267,58 +320,16 @@ class SimulationResult:
         return plot_result(self, path)
 
 
-def events_file(path: str | os.PathLike) -> pathlib.Path:
-    """``FILE.events.json`` beside a result file ``FILE.ext``."""
-    path = pathlib.Path(path)
-    return path.with_name(path.stem + ".events.json")
-
-
 def read_result(path: str | os.PathLike) -> SimulationResult:
-    """Read a result written by :meth:`SimulationResult.write` back.
+    """Read a result written by :meth:`SimulationResult.write` (or ``to_netcdf``) back.
 
     Raises
     ------
     ValueError
         If the file or its events file is missing or malformed, naming it.
     """
-    from siro.simulation.simulate import SolverSettings
-
-    path = pathlib.Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in SUFFIXES:
-        raise ValueError(f"result = {str(path)!r}: the extension must be one of {', '.join(SUFFIXES)}")
-    meta_path = events_file(path)
+    stored = io.read_stored(path)
     try:
-        if suffix == ".csv":
-            with open(path) as handle:
-                header = handle.readline().strip().split(",")
-            table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        elif suffix == ".parquet":
-            import pandas as pd
-
-            frame = pd.read_parquet(path)
-            header, table = list(frame.columns), frame.to_numpy()
-        else:
-            import xarray as xr
-
-            with xr.open_dataset(path, engine="netcdf4") as dataset:
-                header = list(COLUMNS)
-                table = np.column_stack([dataset["t"].values] + [dataset[c].values for c in COLUMNS[1:]])
-        document = json.loads(meta_path.read_text())
-    except (OSError, ValueError, KeyError) as error:
-        raise ValueError(f"result = {str(path)!r}: cannot be read ({error})") from None
-    if list(header) != list(COLUMNS):
-        raise ValueError(f"result = {str(path)!r}: columns {header} are not {list(COLUMNS)}")
-    events = tuple(Event(**entry) for entry in document["events"])
-    solver = document["solver"]
-    # the planar engine's settings come back as SolverSettings; another engine's stay a mapping
-    if set(solver) == {f.name for f in dataclasses.fields(SolverSettings)}:
-        solver = SolverSettings(**solver)
-    return SimulationResult(
-        time=table[:, 0], states=table[:, 1:9], energy=table[:, 9], events=events,
-        robot=robot_from_dict(document["robot"], source=str(meta_path)),
-        initial=InitialConditions(**document["initial"]), arms=document["arms"], model=document["model"],
-        solver=solver, statistics=document["statistics"],
-        sample_rate=document["sample_rate"], duration=document["duration"],
-    )
-
+        return SimulationResult.from_document(stored.table, stored.document, source=stored.source)
+    except (KeyError, TypeError) as error:
+        raise ValueError(f"result = {str(path)!r}: {stored.source} lacks or garbles {error}") from None

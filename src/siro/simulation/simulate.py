@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -12,6 +11,9 @@ from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6, S
 from siro.model.parameters import parameter_vector
 from siro.simulation import hybrid
 from siro.simulation.result import Event, InitialConditions, SimulationResult, energies
+# SolverSettings lives in settings.py, below the result; imported here for the signatures and
+# for the callers that import it from this module.
+from siro.simulation.settings import SolverSettings
 
 
 class SimulationError(RuntimeError):
@@ -20,46 +22,6 @@ class SimulationError(RuntimeError):
     def __init__(self, message: str, result: SimulationResult) -> None:
         super().__init__(message)
         self.result = result
-
-
-@dataclass(frozen=True)
-class SolverSettings:
-    """Integrator settings.
-
-    Attributes
-    ----------
-    rtol, atol : float
-        Relative and absolute local error tolerances of DOP853 (states in rad, rad/s).
-    first_step, max_step : float
-        Initial and largest step, s. The largest step also bounds how short an
-        excursion between two crossings of a stop can be and still be seen.
-    max_steps : int
-        Accepted plus rejected steps before giving up.
-    lock_velocity : float
-        Rigid contact: a rebound slower than this (rad/s) is made plastic and the arm
-        locks on the stop, ending a Zeno sequence of bounces.
-    event_capacity : int
-        Most events recorded in one run.
-    """
-
-    rtol: float = 1e-10
-    atol: float = 1e-12
-    first_step: float = 1e-4
-    max_step: float = 0.1
-    max_steps: int = 10_000_000
-    lock_velocity: float = 1e-3
-    event_capacity: int = 10_000
-
-    def __post_init__(self) -> None:
-        for name in ("rtol", "atol", "first_step", "max_step", "lock_velocity"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"solver.{name} = {value!r}: must be a positive finite number")
-        if not 1e-14 <= self.rtol < 1:
-            raise ValueError(f"solver.rtol = {self.rtol!r}: must lie in [1e-14, 1)")
-        for name in ("max_steps", "event_capacity"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"solver.{name} = {getattr(self, name)!r}: must be a positive integer")
 
 
 def sample_times(duration: float, sample_rate: float) -> np.ndarray:
@@ -217,8 +179,7 @@ def simulate(
     y0, times, inputs = prepare_run(
         robot, theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0, alpha0=alpha0,
         state0=state0, arms=arms, model=model, duration=duration, sample_rate=sample_rate, solver=solver)
-    initial = InitialConditions(theta=float(y0[0]), psi=float(y0[1]), theta_rate=float(y0[4]),
-                                psi_rate=float(y0[5]), alpha=float(y0[2]))
+    initial = InitialConditions.from_state(y0)
     p = inputs["p"]
     model_id = inputs["model"]
     samples, written, records, n_events, status, statistics = hybrid.integrate(
