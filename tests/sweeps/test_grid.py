@@ -1,4 +1,4 @@
-"""Sweeps: grid shape, worker independence, failures recorded, coordinates."""
+"""The in-memory sweep: grid shape, worker independence, failures recorded, parity with simulate()."""
 
 from __future__ import annotations
 
@@ -6,8 +6,11 @@ import math
 
 import numpy as np
 
-from siro.sweeps.grid import RunSpec, sweep
+from siro.analysis.metrics import METRIC_UNITS, swing_metrics
 from siro.description import default_robot
+from siro.simulation import simulate
+from siro.sweeps.grid import RunSpec, default_chunk_size, in_chunks
+from siro.sweeps.in_memory import sweep
 
 DEG = math.pi / 180
 
@@ -30,11 +33,46 @@ def test_a_failing_point_is_recorded_and_the_sweep_goes_on():
 
 
 def test_a_sweep_point_is_the_same_as_a_direct_run():
-    from siro.analysis.metrics import swing_metrics
-    from siro.simulation import simulate
-
     data = sweep(default_robot(), {"psi0": [2.0 * DEG]}, spec=RunSpec(duration=3.0, arms="symmetric"))
     direct = swing_metrics(simulate(default_robot(), psi0=2.0 * DEG, arms="symmetric", duration=3.0,
                                     sample_rate=200.0))
     assert data.peak_psi_after_opening.values[0] == direct.peak_psi_after_opening
     assert data.peak_psi_after_opening.attrs["units"] == "rad"
+
+
+def test_every_point_equals_swing_metrics_of_simulate_exactly():
+    """The batch engine behind sweep() against the per-point reference, bit for bit."""
+    robot = default_robot()
+    axes = {"theta0": np.array([0.0, 1.5, 4.0]) * DEG, "psi0": np.array([-3.0, 2.0]) * DEG,
+            "cable.length": [3.0, 6.0]}
+    spec = RunSpec(duration=3.0, arms="independent")
+    data = sweep(robot, axes, spec=spec, workers=2)
+    assert data.peak_psi_after_opening.dims == ("theta0", "psi0", "cable.length")
+    assert set(data.data_vars) == {*METRIC_UNITS, "error"}
+    for i, theta0 in enumerate(axes["theta0"]):
+        for j, psi0 in enumerate(axes["psi0"]):
+            for k, length in enumerate(axes["cable.length"]):
+                run = simulate(robot.replace(**{"cable.length": length}), theta0=theta0, psi0=psi0,
+                               arms="independent", duration=3.0, sample_rate=200.0)
+                expected = swing_metrics(run).as_dict()
+                point = data.isel(theta0=i, psi0=j, **{"cable.length": k})
+                assert point.error.item() == ""
+                for name, value in expected.items():
+                    assert np.array_equal(point[name].item(), value, equal_nan=True), (name, i, j, k)
+    for name, unit in METRIC_UNITS.items():
+        assert data[name].attrs["units"] == unit
+    assert data.theta0.attrs["units"] == "rad" and data["cable.length"].attrs["units"] == "robot file units"
+    assert data.attrs["arms"] == "independent" and data.attrs["duration_s"] == 3.0
+
+
+def test_a_sweep_reports_progress_in_points():
+    calls = []
+    sweep(default_robot(), {"theta0": np.linspace(0.0, 2.0, 5) * DEG}, spec=RunSpec(duration=0.5),
+          progress=lambda done, total: calls.append((done, total)))
+    assert calls[-1] == (5, 5) and all(total == 5 for _, total in calls)
+
+
+def test_chunks_cover_every_point_once():
+    assert default_chunk_size(1681, 2) == 64 and default_chunk_size(13, 2) == 1
+    pieces = in_chunks(np.arange(10), 4)
+    assert [p.tolist() for p in pieces] == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9]]

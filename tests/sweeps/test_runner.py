@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from siro.sweeps import grid as sweep_module
-from siro.sweeps.backends import LocalProcesses, WorkerLost
+from siro.sweeps import grid
+from siro.sweeps.backends import LocalProcesses, WorkerLost, map_parallel
 from siro.analysis.metrics import swing_metrics
 from siro.sweeps.runner import run_sweep
 from siro.sweeps.spec import spec_from_text
@@ -137,7 +137,7 @@ def _dies_on_the_second_chunk(base, outputs, chunk):
     return _real_run_chunk(base, outputs, chunk)
 
 
-_real_run_chunk = sweep_module.run_chunk
+_real_run_chunk = grid.run_chunk
 
 
 def test_a_killed_worker_leaves_a_partial_file_that_resume_completes(spec, reference, tmp_path, monkeypatch):
@@ -207,7 +207,7 @@ def test_dask_local_cluster_gives_the_same_file(spec, reference, tmp_path):
 
 
 def test_map_parallel_keeps_the_order():
-    assert sweep_module.map_parallel(math.sqrt, [4.0, 9.0, 16.0, 25.0], workers=2) == [2.0, 3.0, 4.0, 5.0]
+    assert map_parallel(math.sqrt, [4.0, 9.0, 16.0, 25.0], workers=2) == [2.0, 3.0, 4.0, 5.0]
 
 
 def test_a_chunk_of_invalid_runs_only():

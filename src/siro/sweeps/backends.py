@@ -13,17 +13,25 @@ workers, only on the items.
   is an optional extra (``pip install 'siro[dask]'``), imported only here.
 
 A worker that dies (killed, out of memory) raises :class:`WorkerLost` in the caller.
+
+:func:`map_parallel` is the list-in, list-out form on local processes, for work that
+is not a sweep (the paper study's time histories, Lyapunov exponents...).
 """
 
 from __future__ import annotations
 
+import os
 import signal
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol, Self
 
-__all__ = ["Backend", "DaskScheduler", "LocalProcesses", "MissingDependency", "WorkerLost", "make_backend"]
+__all__ = ["Backend", "DaskScheduler", "LocalProcesses", "MissingDependency", "Progress", "WorkerLost",
+           "default_workers", "make_backend", "map_parallel"]
+
+Progress = Callable[[int, int], None]
+"""``progress(done, total)``, called as work finishes (in items, or in runs for a sweep)."""
 
 
 class WorkerLost(RuntimeError):
@@ -158,3 +166,25 @@ class DaskScheduler:
 def make_backend(workers: int = 1, scheduler: str | None = None) -> LocalProcesses | DaskScheduler:
     """Local processes, or Dask when ``scheduler`` names an address or ``"local"``."""
     return LocalProcesses(workers) if scheduler is None else DaskScheduler(scheduler, workers)
+
+
+def default_workers() -> int:
+    """All the cores this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def map_parallel(function: Callable[[Any], Any], items: Sequence[Any], *, workers: int = 1,
+                 progress: Progress | None = None) -> list[Any]:
+    """``[function(item) for item in items]``, in ``workers`` processes, in order.
+
+    The result does not depend on the number of workers: every item is computed the
+    same way, only where it runs changes.
+    """
+    total = len(items)
+    results: list[Any] = [None] * total
+    finished = LocalProcesses(max(1, workers)).imap_unordered(function, items)
+    for done, (index, result) in enumerate(finished, start=1):
+        results[index] = result
+        if progress is not None:
+            progress(done, total)
+    return results

@@ -1,50 +1,37 @@
-"""Many simulations: a grid of robot changes and initial conditions, run in parallel.
+"""The points of a sweep and the unit of work that runs them on the batch engine.
 
 A sweep is a product of axes. An axis is either an initial condition (``theta0``,
 ``psi0``, ``alpha0`` in rad, ``theta_rate0``, ``psi_rate0`` in rad/s) or a robot key as
 in the robot file (``"cable.length"`` in m, ``"arms.release_angle"`` in deg,
 ``"contact.restitution"``...), in that file's units. :class:`RunSpec` is one point.
 
-Two ways to run points, both recording a point that fails (invalid robot, integration
-error) with its reason and going on:
-
-* :func:`sweep`: each point runs :func:`siro.simulation.simulate` and a task on its
-  result, by default :func:`siro.analysis.metrics.swing_metrics`, into an
-  :class:`xarray.Dataset` with the axes as coordinates (the paper study's sweeps);
-* :func:`run_chunk`: a chunk of points through the compiled batch engine
-  (:mod:`siro.simulation.batch`), metrics only, the unit of work of ``siro sweep``
-  (:mod:`siro.sweeps.runner`).
-
-:func:`map_parallel` spreads any function over local worker processes
-(:mod:`siro.sweeps.backends`).
+:func:`run_chunk` runs a chunk of points through the compiled batch engine
+(:mod:`siro.simulation.batch`), metrics only, recording a point that fails (invalid
+robot, integration error) with its reason and going on. It is the one unit of work of
+both sweeps: :func:`siro.sweeps.in_memory.sweep` (axes in, an :class:`xarray.Dataset`
+out: the paper study's sweeps) and :func:`siro.sweeps.runner.run_sweep` (a SPEC in, a
+resumable file out: ``siro sweep``). Where the chunks run is
+:mod:`siro.sweeps.backends`'s business.
 """
 
 from __future__ import annotations
 
-import functools
-import itertools
 import math
-import os
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from siro.analysis import lyapunov
-from siro.sweeps.backends import LocalProcesses
-from siro.analysis.metrics import METRIC_UNITS, swing_metrics
 from siro.description import Robot
-from siro.simulation import SimulationError, SolverSettings, simulate
+from siro.simulation import SimulationError, SimulationResult, SolverSettings, simulate
 from siro.simulation.batch import BatchCase, batch_case, run_batch
 from siro.simulation.simulate import sample_times
 
 #: Initial conditions a sweep can vary, and their units.
 INITIAL_CONDITIONS = {"theta0": "rad", "psi0": "rad", "theta_rate0": "rad/s", "psi_rate0": "rad/s",
                       "alpha0": "rad"}
-
-Progress = Callable[[int, int], None]
-"""``progress(done, total)``, called after each finished item."""
 
 
 @dataclass(frozen=True)
@@ -100,8 +87,8 @@ class RunSpec:
                 "psi_rate0": self.psi_rate0, "alpha0": self.alpha0, "arms": self.arms, "model": self.model,
                 "duration": self.duration, "sample_rate": self.sample_rate, "solver": self.solver}
 
-    def simulate(self, base: Robot):
-        """Run this point with :func:`siro.simulation.simulate`."""
+    def simulate(self, base: Robot) -> SimulationResult:
+        """Run this point with :func:`siro.simulation.simulate` (the batch engine's reference)."""
         return simulate(self.robot(base), **self._arguments())
 
     def batch_case(self, robot: Robot) -> BatchCase:
@@ -109,100 +96,18 @@ class RunSpec:
         return batch_case(robot, **self._arguments())
 
 
-def metrics_task(base: Robot, spec: RunSpec) -> dict[str, float]:
-    """The default task: the swing metrics of one run."""
-    return swing_metrics(spec.simulate(base)).as_dict()
+def default_chunk_size(runs: int, workers: int) -> int:
+    """Runs per chunk: about 8 chunks per worker, so that the workers finish together, at most 64 runs.
 
-
-def _guarded(task: Callable[[Robot, RunSpec], dict[str, float]], base: Robot, spec: RunSpec) -> dict[str, Any]:
-    """Run a task; an invalid point or a failed integration becomes a recorded reason."""
-    try:
-        return task(base, spec)
-    except (ValueError, SimulationError) as error:
-        return {"error": f"{type(error).__name__}: {error}"}
-
-
-def map_parallel(function: Callable[[Any], Any], items: Sequence[Any], *, workers: int = 1,
-                 progress: Progress | None = None) -> list[Any]:
-    """``[function(item) for item in items]``, in ``workers`` processes, in order.
-
-    The result does not depend on the number of workers: every item is computed the
-    same way, only where it runs changes.
+    More chunks than workers keep every worker busy while the slow chunks finish; the cap
+    bounds what a lost worker or an interrupt costs and how long between checkpoints.
     """
-    total = len(items)
-    results: list[Any] = [None] * total
-    finished = LocalProcesses(max(1, workers)).imap_unordered(function, items)
-    for done, (index, result) in enumerate(finished, start=1):
-        results[index] = result
-        if progress is not None:
-            progress(done, total)
-    return results
+    return max(1, min(64, math.ceil(runs / (8 * workers))))
 
 
-def default_workers() -> int:
-    """All the cores this process may use."""
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-
-
-def sweep(
-    base: Robot,
-    axes: Mapping[str, Iterable[float]],
-    *,
-    spec: RunSpec = RunSpec(),
-    task: Callable[[Robot, RunSpec], dict[str, float]] = metrics_task,
-    units: Mapping[str, str] = METRIC_UNITS,
-    workers: int = 1,
-    progress: Progress | None = None,
-):
-    """Run ``task`` at every point of the product of ``axes``.
-
-    Parameters
-    ----------
-    base : Robot
-        The robot every point starts from.
-    axes : mapping of name to values
-        ``theta0``/``psi0`` in rad, or robot keys in the robot file's units.
-    spec : RunSpec
-        Everything that is the same at every point.
-    task : callable
-        ``task(base, spec) -> dict`` of scalar results; module-level, so it can be
-        sent to worker processes.
-    units : mapping
-        Units of the task's results, for the dataset's attributes.
-    workers : int
-        Processes; 1 runs in this process.
-    progress : callable, optional
-        ``progress(done, total)``.
-
-    Returns
-    -------
-    xarray.Dataset
-        One variable per result, dimensions the axes, plus ``error`` (empty string
-        where the point succeeded).
-    """
-    import xarray as xr
-
-    names = list(axes)
-    values = [np.asarray(list(axes[name]), dtype=float) for name in names]
-    points = list(itertools.product(*values))
-    specs = [spec.with_point(names, point) for point in points]
-    results = map_parallel(functools.partial(_guarded, task, base), specs, workers=workers, progress=progress)
-    keys = sorted({key for result in results for key in result if key != "error"})
-    shape = tuple(v.size for v in values)
-    data = {}
-    for key in keys:
-        flat = np.array([result.get(key, math.nan) for result in results], dtype=float)
-        data[key] = (names, flat.reshape(shape), {"units": units.get(key, "")})
-    errors = np.array([result.get("error", "") for result in results], dtype=object).reshape(shape)
-    data["error"] = (names, errors.astype(str))
-    coords = {
-        name: (name, value, {"units": INITIAL_CONDITIONS.get(name, "robot file units")})
-        for name, value in zip(names, values)
-    }
-    dataset = xr.Dataset(data, coords=coords)
-    dataset.attrs.update({"robot_toml": base.to_toml(), "arms": spec.arms, "model": spec.model,
-                          "duration_s": spec.duration, "rtol": spec.solver.rtol})
-    return dataset
+def in_chunks(indices: np.ndarray, size: int) -> list[np.ndarray]:
+    """``indices`` cut into consecutive pieces of ``size`` (the last may be shorter)."""
+    return [indices[start:start + size] for start in range(0, indices.size, size)]
 
 
 @dataclass(frozen=True)

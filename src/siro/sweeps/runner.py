@@ -15,23 +15,18 @@ from __future__ import annotations
 
 import contextlib
 import functools
-import math
 import os
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from siro.sweeps.backends import Backend, LocalProcesses
-from siro.sweeps.grid import run_chunk
+from siro.sweeps.backends import Backend, LocalProcesses, Progress
+from siro.sweeps.grid import default_chunk_size, in_chunks, run_chunk
 from siro.sweeps.spec import SweepSpec
 from siro.sweeps.store import SweepStore, SweepTable
 
 __all__ = ["SweepOutcome", "chunk_size", "run_sweep"]
-
-#: ``progress(done, total)`` in runs, after each chunk (and once at the start).
-Progress = Callable[[int, int], None]
 
 
 @dataclass(frozen=True)
@@ -59,10 +54,8 @@ class SweepOutcome:
 
 
 def chunk_size(spec: SweepSpec, runs: int, workers: int) -> int:
-    """Runs per chunk: the SPEC's, or about 8 chunks per worker, at most 64 runs."""
-    if spec.chunk_size:
-        return spec.chunk_size
-    return max(1, min(64, math.ceil(runs / (8 * workers))))
+    """Runs per chunk: the SPEC's, or :func:`siro.sweeps.grid.default_chunk_size`."""
+    return spec.chunk_size or default_chunk_size(runs, workers)
 
 
 def run_sweep(spec: SweepSpec, out: os.PathLike | str, *, backend: Backend | None = None, resume: bool = False,
@@ -80,7 +73,7 @@ def run_sweep(spec: SweepSpec, out: os.PathLike | str, *, backend: Backend | Non
         Take up a partial (or complete) result of the same SPEC at ``out`` and run only
         what it lacks. Without a file at ``out`` the sweep starts from the beginning.
     progress : callable, optional
-        ``progress(done, total)`` in runs.
+        ``progress(done, total)`` in runs, after each chunk (and once at the start).
 
     Returns
     -------
@@ -106,8 +99,7 @@ def run_sweep(spec: SweepSpec, out: os.PathLike | str, *, backend: Backend | Non
                             elapsed=time.perf_counter() - started)
     todo = np.flatnonzero(~table.completed)
     size = chunk_size(spec, todo.size, backend.workers)
-    chunks = [(indices, [spec.run_spec(int(i)) for i in indices])
-              for indices in (todo[start:start + size] for start in range(0, todo.size, size))]
+    chunks = [(indices, [spec.run_spec(int(i)) for i in indices]) for indices in in_chunks(todo, size)]
     task = functools.partial(run_chunk, spec.robot, spec.outputs)
     last_write = time.monotonic()
     try:
