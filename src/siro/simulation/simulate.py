@@ -166,8 +166,7 @@ def simulate(
     y0, times, inputs = prepare_run(
         robot, theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0, alpha0=alpha0,
         state0=state0, arms=arms, model=model, duration=duration, sample_rate=sample_rate, solver=solver)
-    initial = InitialConditions(theta=float(y0[0]), psi=float(y0[1]), theta_rate=float(y0[4]),
-                                psi_rate=float(y0[5]), alpha=float(y0[2]))
+    initial = InitialConditions.from_state(y0)
     p = inputs["p"]
     model_id = inputs["model"]
     samples, written, records, n_events, status, statistics = hybrid.integrate(
