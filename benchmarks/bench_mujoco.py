@@ -17,7 +17,7 @@ import numpy as np
 from mujoco import rollout
 
 import siro
-from siro.description.robot3d import default_body3d
+from siro.description.body3d import default_body3d
 from siro.engines.mujoco import MujocoSettings, build_spec, simulate_mujoco
 from siro.simulation import SolverSettings
 

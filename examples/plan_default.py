@@ -4,7 +4,7 @@ Run: python examples/plan_default.py   (writes the report to plan_default/report
 """
 
 import siro
-from siro.description.robot3d import default_body3d
+from siro.description.body3d import default_body3d
 from siro.description.silo import default_silo, silo_from_dict
 from siro.studies.operation import make_plan
 from siro.studies.operation.holding import holding

@@ -8,9 +8,9 @@ import subprocess
 import sys
 
 import pytest
+from house_rules import violations
 
 import siro
-from house_rules import violations
 
 PACKAGE = pathlib.Path(siro.__file__).parent
 

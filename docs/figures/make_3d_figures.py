@@ -13,8 +13,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import siro
+from siro.description.body3d import body3d_from_dict
 from siro.description.silo import default_silo, silo_from_dict
-from siro.description.robot3d import body3d_from_dict
 from siro.engines.mujoco import MujocoSettings, simulate_mujoco
 
 HERE = pathlib.Path(__file__).parent

@@ -7,7 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from siro.analysis.modes import linear_modes, linearise, modes_against_cable_length, modes_along_opening
+from siro.analysis.modes import (
+    linear_modes,
+    linearise,
+    modes_against_cable_length,
+    modes_along_opening,
+)
 from siro.description import Robot, default_robot, mass_properties
 from siro.simulation import simulate
 

@@ -8,15 +8,15 @@ import pytest
 
 import siro
 from siro.description import DescriptionError, load_robot
-from siro.description.mass_properties import body_mass
-from siro.description.robot import SECTIONS_3D
-from siro.description.robot3d import (
+from siro.description.body3d import (
     ARM_COUNT,
     body3d_from_dict,
     check_fits,
     default_body3d,
-    load_robot3d,
 )
+from siro.description.mass_properties import body_mass
+from siro.description.robot import SECTIONS_3D
+from siro.description.robot3d import load_robot3d
 from siro.description.silo import default_silo, silo_from_dict
 
 

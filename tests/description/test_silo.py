@@ -12,7 +12,13 @@ import numpy as np
 import pytest
 
 from siro.description import DescriptionError
-from siro.description.silo import DEFAULT_SILO_PATH, Silo, default_silo, load_silo, silo_from_dict
+from siro.description.silo import (
+    DEFAULT_SILO_PATH,
+    Silo,
+    default_silo,
+    load_silo,
+    silo_from_dict,
+)
 
 
 def default_data() -> dict[str, Any]:

@@ -10,9 +10,9 @@ import typer
 from typer.testing import CliRunner
 
 import siro
-from siro.description.silo import default_silo
 from siro.cli.mujoco import register, simulate_mujoco_files
-from siro.description.robot3d import body3d_from_dict, default_body3d
+from siro.description.body3d import body3d_from_dict, default_body3d
+from siro.description.silo import default_silo
 from siro.engines.mujoco import read_state3d, simulate_mujoco, write_run
 
 DURATION = 2.5

@@ -9,7 +9,13 @@ import sympy as sp
 from siro.description import default_robot, mass_properties
 from siro.model import derivation
 from siro.model.equations import (
-    FIXED, INDEPENDENT, PAPER_EQ6, RIGID_BODY, SYMMETRIC, constrained_accelerations, mass_and_forcing,
+    FIXED,
+    INDEPENDENT,
+    PAPER_EQ6,
+    RIGID_BODY,
+    SYMMETRIC,
+    constrained_accelerations,
+    mass_and_forcing,
     structural_basis,
 )
 from siro.model.parameters import PARAMETER_NAMES, parameter_vector

@@ -9,7 +9,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from siro.presentation.document import Document, Figure, Paragraph, Section, Table, to_html, to_markdown  # noqa: E402
+from siro.presentation.document import (  # noqa: E402
+    Document,
+    Figure,
+    Paragraph,
+    Section,
+    Table,
+    to_html,
+    to_markdown,
+)
 
 
 def _document(tmp_path):

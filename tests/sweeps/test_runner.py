@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from siro.analysis.metrics import swing_metrics
+from siro.simulation import simulate
 from siro.sweeps import grid
 from siro.sweeps.backends import LocalProcesses, WorkerLost, map_parallel
-from siro.analysis.metrics import swing_metrics
 from siro.sweeps.runner import run_sweep
 from siro.sweeps.spec import spec_from_text
 from siro.sweeps.store import ResumeError, SweepStore
-from siro.simulation import simulate
 
 SPEC = """
 duration = 2.0

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from siro.sweeps.spec import SpecError, load_spec, spec_from_text
 from siro.description import default_robot
+from siro.sweeps.spec import SpecError, load_spec, spec_from_text
 
 BASE = """
 duration = 3.0

@@ -34,6 +34,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Final
 
+from siro.description.errors import fail, format_value
 from siro.description.keys import build, computed, key, section, tables_of, to_tables
 from siro.description.rules import (
     ANGLE,
@@ -45,8 +46,6 @@ from siro.description.rules import (
     Field,
     Rule,
     check_names,
-    fail,
-    format_value,
     validate_section,
 )
 from siro.description.silo import Silo

@@ -1,6 +1,16 @@
-"""The one exception type raised for a bad robot description."""
+"""The one error of a bad description and its one format, ``<source>: <key> = <value>: <rule>``.
+
+Every description (robot, 3-D sections, silo, sweep SPEC, settings) reports a broken
+rule through :func:`fail` or :func:`require`, so that every message reads alike.
+"""
 
 from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from typing import Any
+
+__all__ = ["DescriptionError", "fail", "format_value", "kind", "line", "require"]
 
 
 class DescriptionError(ValueError):
@@ -34,3 +44,118 @@ class DescriptionError(ValueError):
         super().__init__(" ".join(message.splitlines()))
         self.key = key
         self.source = source
+
+
+def format_value(value: Any) -> str:
+    """Show a value the way TOML would write it (strings quoted, true/false).
+
+    Parameters
+    ----------
+    value : Any
+        A parsed TOML value.
+
+    Returns
+    -------
+    str
+        The value as shown in an error message; a table is ``{...}``.
+    """
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, Mapping):
+        return "{...}"
+    return str(value)
+
+
+def kind(value: Any) -> str:
+    """Name the TOML type of a value, for wrong-type messages.
+
+    Parameters
+    ----------
+    value : Any
+        A parsed TOML value.
+
+    Returns
+    -------
+    str
+        E.g. ``"a boolean"``, ``"a string"``, ``"a table"``, ``"an array"``.
+    """
+    if isinstance(value, bool):
+        return "a boolean"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, Mapping):
+        return "a table"
+    if isinstance(value, list | tuple):
+        return "an array"
+    return f"a {type(value).__name__}"
+
+
+def line(key: str, shown: str, rule: str) -> str:
+    """The one error format, ``<key> = <value>: <rule>``, before any source.
+
+    Parameters
+    ----------
+    key : str
+        The dotted key or argument name at fault.
+    shown : str
+        Its value as shown.
+    rule : str
+        The rule it breaks.
+
+    Returns
+    -------
+    str
+    """
+    return f"{key} = {shown}: {rule}"
+
+
+def require(ok: bool, name: str, value: Any, rule: str) -> None:
+    """Raise ``name = value: rule`` (the value as Python writes it) unless ``ok``.
+
+    The check of a Python argument, for the functions that take settings as
+    arguments rather than as a description (:func:`siro.simulation.simulate`).
+
+    Parameters
+    ----------
+    ok : bool
+        Whether the value obeys the rule.
+    name : str
+        The argument.
+    value : Any
+        Its value.
+    rule : str
+        The rule, e.g. ``POSITIVE.text``.
+
+    Raises
+    ------
+    DescriptionError
+        (a ``ValueError``) when ``ok`` is false.
+    """
+    if not ok:
+        raise DescriptionError(line(name, repr(value), rule), key=name)
+
+
+def fail(source: str, key: str, shown: str, rule: str) -> DescriptionError:
+    """Build the one-line error ``<source>: <key> = <value>: <rule>``.
+
+    Parameters
+    ----------
+    source : str
+        Where the description came from.
+    key : str
+        The dotted key at fault.
+    shown : str
+        Its value as shown (:func:`format_value`, with a unit where one helps).
+    rule : str
+        The rule it breaks.
+
+    Returns
+    -------
+    DescriptionError
+        For the caller to raise.
+    """
+    return DescriptionError(f"{source}: {line(key, shown, rule)}", key=key, source=source)

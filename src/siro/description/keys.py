@@ -31,8 +31,9 @@ from dataclasses import dataclass
 from functools import cache
 from typing import Any
 
-from siro.description.errors import DescriptionError
-from siro.description.rules import REQUIRED, Derive, Field, Rule, exact_degrees, line
+from siro.description.errors import DescriptionError, line
+from siro.description.rules import REQUIRED, Derive, Field, Rule
+from siro.description.toml_files import exact_degrees
 
 __all__ = [
     "Section",

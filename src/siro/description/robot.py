@@ -44,7 +44,7 @@ from importlib.resources.abc import Traversable
 from typing import Any, Final
 
 from siro.description.body3d import SECTIONS_3D, Body3D, body3d_from_dict
-from siro.description.errors import DescriptionError
+from siro.description.errors import DescriptionError, fail, format_value
 from siro.description.keys import build, key, section, sections_of, tables_of, to_tables
 from siro.description.rules import (
     ANGLE,
@@ -55,13 +55,10 @@ from siro.description.rules import (
     UNIT_INTERVAL,
     Failure,
     check_names,
-    fail,
-    format_value,
-    read_description,
-    toml_value,
     validate_section,
     validate_table,
 )
+from siro.description.toml_files import read_description, toml_value
 
 __all__ = [
     "CONTACT_MODELS",
@@ -291,7 +288,7 @@ class Robot:
     body3d : Body3D or None
         The 3-D sections (:data:`SECTIONS_3D`, :mod:`siro.description.robot3d`) when
         the file has any, else ``None`` (the 3-D model then derives its default from
-        the planar description: :func:`siro.description.robot3d.body3d_of`).
+        the planar description: :func:`siro.description.body3d.body3d_of`).
     """
 
     # Order matters twice: a default may read only keys declared before it, and

@@ -1,8 +1,7 @@
 """The robot and its 3-D description, loaded together.
 
 The 3-D dataclasses, their keys and their validation are in
-:mod:`siro.description.body3d` (re-exported here, where they have always been
-imported from); the planar robot, which holds them, is in
+:mod:`siro.description.body3d`; the planar robot, which holds them, is in
 :mod:`siro.description.robot`. This module sits above both, so that neither
 imports the other back.
 """
@@ -11,12 +10,10 @@ from __future__ import annotations
 
 import os
 
-from siro.description import body3d
-from siro.description.body3d import *  # the 3-D names, re-exported where they always were
 from siro.description.body3d import Body3D, body3d_of
 from siro.description.robot import Robot, load_robot
 
-__all__ = [*body3d.__all__, "load_robot3d"]
+__all__ = ["load_robot3d"]
 
 
 def load_robot3d(path: str | os.PathLike[str] | None = None) -> tuple[Robot, Body3D]:

@@ -5,24 +5,18 @@ values (a :class:`Rule` on a number, or a set of choices, an optional default an
 whether the key is an angle); the functions here read a parsed TOML document
 against such tables, key by key, and report the first broken rule as one
 :class:`~siro.description.errors.DescriptionError` line
-``<source>: <key> = <value>: <rule>``. They also parse the TOML file itself and
-write values back (:func:`toml_value`, :func:`exact_degrees`), so that every
-description reads, reports and round-trips the same way.
+``<source>: <key> = <value>: <rule>`` (:mod:`siro.description.errors`). Files are
+read and written by :mod:`siro.description.toml_files`.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from importlib.resources.abc import Traversable
-from pathlib import Path
 from typing import Any, Final
 
-from siro.description.errors import DescriptionError
+from siro.description.errors import DescriptionError, fail, format_value, kind
 
 __all__ = [
     "ANGLE",
@@ -39,16 +33,7 @@ __all__ = [
     "Field",
     "Rule",
     "check_names",
-    "exact_degrees",
-    "fail",
-    "format_value",
-    "kind",
-    "line",
     "one_of",
-    "require",
-    "parse_toml",
-    "read_description",
-    "toml_value",
     "validate_field",
     "validate_section",
     "validate_table",
@@ -172,121 +157,6 @@ Failure = tuple[str, str, str]
 # ----------------------------------------------------------------------------
 # Validation
 # ----------------------------------------------------------------------------
-
-
-def format_value(value: Any) -> str:
-    """Show a value the way TOML would write it (strings quoted, true/false).
-
-    Parameters
-    ----------
-    value : Any
-        A parsed TOML value.
-
-    Returns
-    -------
-    str
-        The value as shown in an error message; a table is ``{...}``.
-    """
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, Mapping):
-        return "{...}"
-    return str(value)
-
-
-def kind(value: Any) -> str:
-    """Name the TOML type of a value, for wrong-type messages.
-
-    Parameters
-    ----------
-    value : Any
-        A parsed TOML value.
-
-    Returns
-    -------
-    str
-        E.g. ``"a boolean"``, ``"a string"``, ``"a table"``, ``"an array"``.
-    """
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, Mapping):
-        return "a table"
-    if isinstance(value, list | tuple):
-        return "an array"
-    return f"a {type(value).__name__}"
-
-
-def line(key: str, shown: str, rule: str) -> str:
-    """The one error format, ``<key> = <value>: <rule>``, before any source.
-
-    Parameters
-    ----------
-    key : str
-        The dotted key or argument name at fault.
-    shown : str
-        Its value as shown.
-    rule : str
-        The rule it breaks.
-
-    Returns
-    -------
-    str
-    """
-    return f"{key} = {shown}: {rule}"
-
-
-def require(ok: bool, name: str, value: Any, rule: str) -> None:
-    """Raise ``name = value: rule`` (the value as Python writes it) unless ``ok``.
-
-    The check of a Python argument, for the functions that take settings as
-    arguments rather than as a description (:func:`siro.simulation.simulate`).
-
-    Parameters
-    ----------
-    ok : bool
-        Whether the value obeys the rule.
-    name : str
-        The argument.
-    value : Any
-        Its value.
-    rule : str
-        The rule, e.g. ``POSITIVE.text``.
-
-    Raises
-    ------
-    DescriptionError
-        (a ``ValueError``) when ``ok`` is false.
-    """
-    if not ok:
-        raise DescriptionError(line(name, repr(value), rule), key=name)
-
-
-def fail(source: str, key: str, shown: str, rule: str) -> DescriptionError:
-    """Build the one-line error ``<source>: <key> = <value>: <rule>``.
-
-    Parameters
-    ----------
-    source : str
-        Where the description came from.
-    key : str
-        The dotted key at fault.
-    shown : str
-        Its value as shown (:func:`format_value`, with a unit where one helps).
-    rule : str
-        The rule it breaks.
-
-    Returns
-    -------
-    DescriptionError
-        For the caller to raise.
-    """
-    return DescriptionError(f"{source}: {line(key, shown, rule)}", key=key, source=source)
 
 
 def validate_field(source: str, dotted: str, spec: Field, value: Any) -> Any:
@@ -466,146 +336,3 @@ def validate_section(
                 f"unknown key (expected one of {', '.join(fields)})",
             )
     return validate_table(source, f"{section}.", table, fields, context)
-
-
-# ----------------------------------------------------------------------------
-# Files
-# ----------------------------------------------------------------------------
-
-
-def read_description(
-    path: str | os.PathLike[str] | Traversable, what: str,
-) -> tuple[dict[str, Any], str]:
-    """Read and parse a description file: its document and the source its errors name.
-
-    Parameters
-    ----------
-    path : str, os.PathLike or Traversable
-        The file (a Traversable for package data, e.g. inside a zip).
-    what : str
-        The kind of description, for the message for an unreadable file.
-
-    Returns
-    -------
-    data : dict
-        The parsed document.
-    source : str
-        The path as the errors show it.
-
-    Raises
-    ------
-    DescriptionError
-        As :func:`parse_toml`.
-    """
-    if isinstance(path, str | os.PathLike):
-        source, read = os.fsdecode(path), Path(path).read_bytes
-    else:
-        source, read = str(path), path.read_bytes
-    return parse_toml(read, source, what), source
-
-
-def parse_toml(read: Callable[[], bytes], source: str, what: str) -> dict[str, Any]:
-    """Read and parse a TOML document, turning every failure into one line.
-
-    Parameters
-    ----------
-    read : callable
-        Returns the file's bytes.
-    source : str
-        Where the document comes from, for the message.
-    what : str
-        The kind of description, for the message for an unreadable file.
-
-    Returns
-    -------
-    dict
-        The parsed document.
-
-    Raises
-    ------
-    DescriptionError
-        If the file cannot be read, is not UTF-8 or is not TOML.
-    """
-    try:
-        raw = read()
-    except OSError as exc:
-        reason = exc.strerror or str(exc)
-        raise DescriptionError(
-            f"{source}: cannot read {what} description: {reason}", source=source
-        ) from exc
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise DescriptionError(
-            f"{source}: not valid TOML: not UTF-8 text ({exc.reason} at byte {exc.start})",
-            source=source,
-        ) from exc
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DescriptionError(f"{source}: not valid TOML: {exc}", source=source) from exc
-
-
-# ----------------------------------------------------------------------------
-# Writing
-# ----------------------------------------------------------------------------
-
-
-def exact_degrees(radians: float) -> float:
-    """Convert to degrees, choosing the value that converts back exactly.
-
-    ``math.radians(math.degrees(x))`` can miss ``x`` by an ulp, which would
-    break the promise that a description's ``to_dict`` round-trips; prefer the
-    shortest decimal (``2.0`` rather than ``2.0000000000000004``) that maps back
-    to the same radians, else the plain conversion.
-
-    Parameters
-    ----------
-    radians : float
-        An angle, rad.
-
-    Returns
-    -------
-    float
-        The angle, deg.
-    """
-    raw = math.degrees(radians)
-    if not math.isfinite(raw):
-        return raw
-    candidates = [round(raw, digits) for digits in range(17)] + [raw]
-    up = down = raw
-    for _ in range(4):  # a few ulps either side covers conversion round-off
-        up, down = math.nextafter(up, math.inf), math.nextafter(down, -math.inf)
-        candidates += [up, down]
-    for candidate in candidates:
-        if math.radians(candidate) == radians:
-            return candidate
-    return raw
-
-
-def toml_value(value: Any) -> str:
-    """Write one scalar as TOML (float repr is exact and valid TOML).
-
-    Parameters
-    ----------
-    value : bool, str, int or float
-        The scalar.
-
-    Returns
-    -------
-    str
-        Its TOML text.
-
-    Raises
-    ------
-    TypeError
-        For any other type.
-    """
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        # A JSON string is a valid TOML basic string.
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, int | float):
-        return repr(value)
-    raise TypeError(f"cannot write {type(value).__name__} as a TOML scalar")

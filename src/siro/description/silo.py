@@ -34,8 +34,16 @@ from typing import Any, Final
 
 import numpy as np
 
-from siro.description.errors import DescriptionError
-from siro.description.keys import build, key, keys_of, section, sections_of, tables_of, to_tables
+from siro.description.errors import DescriptionError, fail, format_value
+from siro.description.keys import (
+    build,
+    key,
+    keys_of,
+    section,
+    sections_of,
+    tables_of,
+    to_tables,
+)
 from siro.description.rules import (
     NON_NEGATIVE,
     POSITIVE,
@@ -43,13 +51,10 @@ from siro.description.rules import (
     Field,
     Rule,
     check_names,
-    fail,
-    format_value,
-    read_description,
-    toml_value,
     validate_field,
     validate_section,
 )
+from siro.description.toml_files import read_description, toml_value
 
 __all__ = [
     "DEFAULT_SILO_PATH",

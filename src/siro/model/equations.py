@@ -17,10 +17,10 @@ or the actuator must supply, which is how stop forces and drive torques are comp
 
 from __future__ import annotations
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.generated import paper_eq6, rigid_body
 
 RIGID_BODY = 0

@@ -6,7 +6,8 @@ import math
 from dataclasses import dataclass
 
 from siro.description.keys import setting, validate_settings
-from siro.description.rules import FINITE, POSITIVE, POSITIVE_INTEGER, Rule, require
+from siro.description.rules import FINITE, POSITIVE, POSITIVE_INTEGER, Rule
+from siro.description.errors import require
 
 __all__ = ["SolverSettings", "check_between_stops", "check_initial"]
 

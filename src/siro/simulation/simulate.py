@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from siro.description import Robot
-from siro.description.rules import require
+from siro.description.errors import require
 from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6, SYMMETRIC
 from siro.model.parameters import parameter_vector
 from siro.simulation import hybrid

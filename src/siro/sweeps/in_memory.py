@@ -23,7 +23,14 @@ from siro.analysis.metrics import METRIC_UNITS
 from siro.description import Robot
 from siro.simulation.batch import METRIC_NAMES
 from siro.sweeps.backends import LocalProcesses, Progress
-from siro.sweeps.grid import INITIAL_CONDITIONS, RunOutputs, RunSpec, default_chunk_size, in_chunks, run_chunk
+from siro.sweeps.grid import (
+    INITIAL_CONDITIONS,
+    RunOutputs,
+    RunSpec,
+    default_chunk_size,
+    in_chunks,
+    run_chunk,
+)
 
 if TYPE_CHECKING:
     import xarray

@@ -37,17 +37,18 @@ from typing import Any
 
 import numpy as np
 
+from siro.description import DescriptionError, Robot, default_robot, load_robot
+from siro.description.errors import line
+from siro.description.rules import FINITE, POSITIVE, Rule
+from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6
+from siro.simulation import SolverSettings
+from siro.simulation.batch import METRIC_NAMES
 from siro.sweeps.grid import (
     INITIAL_CONDITIONS,
     LyapunovSettings,
     RunOutputs,
     RunSpec,
 )
-from siro.description import DescriptionError, Robot, default_robot, load_robot
-from siro.description.rules import FINITE, POSITIVE, Rule, line
-from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6
-from siro.simulation import SolverSettings
-from siro.simulation.batch import METRIC_NAMES
 
 __all__ = ["AXIS_KINDS", "METRIC_CHOICES", "Axis", "SpecError", "SweepSpec", "load_spec", "spec_from_text"]
 

@@ -31,11 +31,11 @@ import numpy as np
 
 from siro._files import atomic_folder, atomic_path
 from siro.analysis.metrics import METRIC_UNITS
-from siro.sweeps.grid import ChunkResult
-from siro.sweeps.spec import SweepSpec
 from siro.simulation.batch import METRIC_NAMES
 from siro.simulation.result import STATE_NAMES, UNITS
 from siro.simulation.simulate import sample_times
+from siro.sweeps.grid import ChunkResult
+from siro.sweeps.spec import SweepSpec
 
 __all__ = ["FORMATS", "ResumeError", "SweepStore", "SweepTable"]
 

@@ -8,9 +8,17 @@ import numpy as np
 import pytest
 
 from siro.description import default_robot
-from siro.description.robot3d import body3d_from_dict, default_body3d
+from siro.description.body3d import body3d_from_dict, default_body3d
 from siro.description.silo import default_silo, silo_from_dict
-from siro.studies.operation.coverage import CLASSES, PressedArm, band_half_height, coverage, hidden, jet_band, wall_grid
+from siro.studies.operation.coverage import (
+    CLASSES,
+    PressedArm,
+    band_half_height,
+    coverage,
+    hidden,
+    jet_band,
+    wall_grid,
+)
 from siro.studies.operation.holding import contact_angle
 from siro.studies.operation.layout import layout_of
 

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from siro.description import default_robot
-from siro.description.robot3d import default_body3d
+from siro.description.body3d import default_body3d
 from siro.description.silo import default_silo
 from siro.studies.operation.deployment import folded_circles, hole_fit, unfolding
 from siro.studies.operation.layout import layout_of

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from siro.description import default_robot
-from siro.description.robot3d import default_body3d
+from siro.description.body3d import default_body3d
 from siro.description.silo import default_silo
 from siro.studies.operation.holding import (
     arm_extension,

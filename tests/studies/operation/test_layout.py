@@ -8,7 +8,7 @@ import tomllib
 import pytest
 
 from siro.description import DescriptionError, default_robot, robot_from_dict
-from siro.description.robot3d import default_body3d
+from siro.description.body3d import default_body3d
 from siro.studies.operation.layout import layout_of
 
 

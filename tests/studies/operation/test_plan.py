@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from siro.description import default_robot
-from siro.description.robot3d import default_body3d
+from siro.description.body3d import default_body3d
 from siro.description.silo import default_silo, silo_from_dict
 from siro.studies.operation.layout import layout_of
 from siro.studies.operation.plan import PlanSettings, make_plan
@@ -131,7 +131,7 @@ def test_working_range_and_stops_by_hand() -> None:
 
 def test_planning_loads_neither_mujoco_nor_matplotlib() -> None:
     code = ("import sys, siro\n"
-            "from siro.description.robot3d import default_body3d\n"
+            "from siro.description.body3d import default_body3d\n"
             "from siro.description.silo import default_silo\n"
             "from siro.studies.operation import make_plan\n"
             "robot = siro.default_robot()\n"

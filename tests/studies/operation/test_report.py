@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import dataclasses
-
 import json
 
 import pytest
 
 from siro.description import default_robot
-from siro.description.robot3d import default_body3d, load_robot3d
+from siro.description.body3d import default_body3d
+from siro.description.robot3d import load_robot3d
 from siro.description.silo import default_silo, load_silo
-from siro.studies.operation.plan import make_plan
 from siro.studies.operation import report as operation_report
+from siro.studies.operation.plan import make_plan
 from siro.studies.operation.report import quantity, write_report
 
 PNG = b"\x89PNG\r\n\x1a\n"

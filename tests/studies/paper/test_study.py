@@ -6,9 +6,16 @@ import math
 
 import pytest
 
-from siro.studies.paper.claims import VARIANTS, check_claims
-from siro.studies.paper.study import DEG, FIGURE_THETA0, Case, figure_cases, quick_settings, run_study
 from siro.description import default_robot
+from siro.studies.paper.claims import VARIANTS, check_claims
+from siro.studies.paper.study import (
+    DEG,
+    FIGURE_THETA0,
+    Case,
+    figure_cases,
+    quick_settings,
+    run_study,
+)
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 from siro.engines.mujoco.files import read_state3d, state3d_path, write_run  # noqa: E402
 from siro.engines.mujoco.model import MujocoSettings, build_spec  # noqa: E402
-from siro.engines.mujoco.run import ModelReader, MujocoRun, Result3D, pose, simulate_mujoco  # noqa: E402
+from siro.engines.mujoco.run import (  # noqa: E402
+           ModelReader,
+           MujocoRun,
+           Result3D,
+           pose,
+           simulate_mujoco,
+)
 
 __all__ = ["ModelReader", "MujocoRun", "MujocoSettings", "Result3D", "build_spec", "pose", "read_state3d",
            "simulate_mujoco",

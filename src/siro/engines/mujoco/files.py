@@ -16,8 +16,8 @@ import tomllib
 
 from siro._files import atomic_path
 from siro.description import robot_from_dict
+from siro.description.body3d import body3d_from_dict
 from siro.description.silo import silo_from_dict
-from siro.description.robot3d import body3d_from_dict
 from siro.engines.mujoco.model import MujocoSettings
 from siro.engines.mujoco.run import MujocoRun, Result3D
 

@@ -33,11 +33,11 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from siro.description import Robot
+from siro.description.body3d import ARM_COUNT, ARM_SPACING, Body3D
 from siro.description.keys import setting, validate_settings
 from siro.description.rules import NON_NEGATIVE, POSITIVE, one_of
 from siro.description.silo import Silo, default_silo
-from siro.description import Robot
-from siro.description.robot3d import ARM_COUNT, ARM_SPACING, Body3D
 
 #: Integrators offered, by MuJoCo's names.
 INTEGRATORS: dict[str, mujoco.mjtIntegrator] = {

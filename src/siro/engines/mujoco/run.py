@@ -22,19 +22,18 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from siro.description.robot3d import check_fits
-from siro.description.silo import Silo, default_silo
 from siro.description import Robot
-from siro.description.robot3d import Body3D
-from siro.description.rules import require
+from siro.description.body3d import Body3D, check_fits
+from siro.description.errors import require
+from siro.description.silo import Silo, default_silo
 from siro.engines.mujoco.model import MujocoSettings, Names, build_spec
-from siro.simulation.settings import check_between_stops, check_initial
 from siro.simulation.result import (
     STATE_NAMES,
     Event,
     InitialConditions,
     SimulationResult,
 )
+from siro.simulation.settings import check_between_stops, check_initial
 
 #: An arm must leave its stop by this much (rad) before a return counts as a new hit.
 REARM_ANGLE = 1e-3

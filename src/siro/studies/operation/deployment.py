@@ -26,8 +26,8 @@ import numpy as np
 from siro.description.robot import Robot
 from siro.description.silo import Silo
 from siro.model.kinematics import ArmGeometry, arm_points, body_axes, hook_position
-from siro.studies.operation.layout import Layout
 from siro.simulation import simulate
+from siro.studies.operation.layout import Layout
 
 #: Turns of the robot about its axis tried against a rectangular hole, per arm spacing.
 _TURNS = 1201

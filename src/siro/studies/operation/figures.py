@@ -12,18 +12,18 @@ import pathlib
 from collections.abc import Callable
 
 import matplotlib
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure as MplFigure
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.colors import BoundaryNorm, ListedColormap
+from matplotlib.figure import Figure as MplFigure
 from matplotlib.patches import Circle, Patch, Rectangle
 
+from siro.presentation.canvas import subplots
+from siro.presentation.document import Figure
 from siro.studies.operation.coverage import CLASSES
 from siro.studies.operation.deployment import folded_circles
 from siro.studies.operation.gait import ACTIONS, PLATFORMS, Timeline
 from siro.studies.operation.plan import Plan
-from siro.presentation.canvas import subplots
-from siro.presentation.document import Figure
 
 DPI = 110
 _ACTION_COLOURS = dict(zip(ACTIONS, ("tab:blue", "lightsteelblue", "tab:orange", "navajowhite", "tab:green",

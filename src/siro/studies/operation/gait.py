@@ -35,7 +35,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from siro.description.silo import Silo
-from siro.studies.operation.holding import arm_extension, contact_angle, holding_capacity
+from siro.studies.operation.holding import (
+    arm_extension,
+    contact_angle,
+    holding_capacity,
+)
 from siro.studies.operation.layout import Layout
 
 #: The platforms, in the order of every (n, 2) array; each is held by one cable.

@@ -2,7 +2,7 @@
 
 Everything here is read from the two descriptions, never stored a second time: the
 planar :class:`~siro.description.robot.Robot` (its arms, its ``[operation]``
-section) and the 3-D :class:`~siro.description.robot3d.Body3D` (two platforms, three
+section) and the 3-D :class:`~siro.description.body3d.Body3D` (two platforms, three
 arms each at 120 deg, the crawling step, the tool). A platform's height ``z`` is
 the height of its arm hinges; its top face, where its cable holds it, is
 ``hinge_depth`` above.
@@ -13,8 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from siro.description.body3d import ARM_COUNT, Body3D
 from siro.description.robot import Operation, Robot
-from siro.description.robot3d import ARM_COUNT, Body3D
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,7 @@ def layout_of(robot: Robot, body: Body3D) -> Layout:
     robot : Robot
         The planar description with its ``[operation]`` section.
     body : Body3D
-        The 3-D description (:func:`~siro.description.robot3d.default_body3d` gives
+        The 3-D description (:func:`~siro.description.body3d.default_body3d` gives
         the one a planar file stands for).
 
     Returns

@@ -15,16 +15,20 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from siro.description.body3d import Body3D
 from siro.description.keys import setting, validate_settings
 from siro.description.robot import Robot
-from siro.description.robot3d import Body3D
 from siro.description.rules import AT_LEAST_ONE, Rule
 from siro.description.silo import Silo
 from siro.studies.operation import deployment, holding, schedule
-from siro.studies.operation.coverage import CLASSES, Coverage, band_half_height, coverage
+from siro.studies.operation.coverage import (
+    CLASSES,
+    Coverage,
+    band_half_height,
+    coverage,
+)
 from siro.studies.operation.gait import INVARIANTS, Gait, Timeline, gait_of
 from siro.studies.operation.layout import Layout, layout_of
-
 
 _SWING = Rule(lambda v: 0.0 <= v < 90.0, "must lie in [0, 90) deg")
 _SHARE = Rule(lambda v: 0.0 < v <= 1.0, "must lie in (0, 1]")

@@ -10,19 +10,25 @@ in at the end, so a failed run leaves the previous report intact.
 from __future__ import annotations
 
 import dataclasses
-
 import json
 import math
 import os
 import pathlib
 
 from siro._files import atomic_folder
+from siro.presentation.document import (
+    Document,
+    Paragraph,
+    Section,
+    Table,
+    to_html,
+    to_markdown,
+)
+from siro.studies.operation import figures as operation_figures
 from siro.studies.operation.coverage import CLASSES
 from siro.studies.operation.deployment import HoleFit
 from siro.studies.operation.gait import INVARIANTS
 from siro.studies.operation.plan import Check, Plan
-from siro.studies.operation import figures as operation_figures
-from siro.presentation.document import Document, Paragraph, Section, Table, to_html, to_markdown
 
 #: How each missed region is filled, or why it is not.
 _FILLS: dict[str, str] = {

@@ -10,16 +10,16 @@ from __future__ import annotations
 import pathlib
 from collections.abc import Callable
 
-from matplotlib.figure import Figure as MplFigure
 import numpy as np
 import xarray as xr
+from matplotlib.figure import Figure as MplFigure
 
+from siro.description import mass_properties
+from siro.presentation.canvas import subplots
+from siro.presentation.document import Figure
+from siro.presentation.timeplot import mark_impacts
 from siro.studies.paper.claims import VARIANTS
 from siro.studies.paper.study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy
-from siro.description import mass_properties
-from siro.presentation.document import Figure
-from siro.presentation.canvas import subplots
-from siro.presentation.timeplot import mark_impacts
 
 DPI = 110
 

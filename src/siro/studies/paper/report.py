@@ -16,13 +16,21 @@ from collections.abc import Callable
 import numpy as np
 
 from siro._files import atomic_folder
-from siro.studies.paper.claims import ClaimCheck, check_claims
-from siro.studies.paper.study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy
 from siro.description import mass_properties
 from siro.model.errata import ERRATA
-from siro.studies.paper import figures as paper_figures
 from siro.presentation.animation import animate
-from siro.presentation.document import Document, Figure, Paragraph, Section, Table, to_html, to_markdown
+from siro.presentation.document import (
+    Document,
+    Figure,
+    Paragraph,
+    Section,
+    Table,
+    to_html,
+    to_markdown,
+)
+from siro.studies.paper import figures as paper_figures
+from siro.studies.paper.claims import ClaimCheck, check_claims
+from siro.studies.paper.study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy
 
 
 def _deg(value: float, digits: int = 1) -> str:

@@ -19,11 +19,11 @@ import numpy as np
 
 from siro.analysis import damping, lyapunov, modes, poincare
 from siro.analysis.metrics import SwingMetrics, swing_metrics
+from siro.description import Robot
+from siro.simulation import SimulationResult, simulate
 from siro.sweeps.backends import default_workers, map_parallel
 from siro.sweeps.grid import RunSpec
 from siro.sweeps.in_memory import sweep
-from siro.description import Robot
-from siro.simulation import SimulationResult, simulate
 
 DEG = math.pi / 180
 
