@@ -1,22 +1,161 @@
-"""Command-line commands beyond the core ones, each with a ``register(app)`` that adds it.
+"""What every command shares: errors, Ctrl-C, progress, the description loaders and the option types.
 
-:func:`fail` is the one way every command reports bad input: one line on stderr, exit
-code 2 (or the code given), nothing written. :func:`progress_bars` is the one progress
-display of long commands.
+:func:`fail` is the one way a command reports bad input: one line ``error: ...`` on
+stderr, exit code 2 (or the code given), nothing written. :func:`interruptible` is the
+one place that turns Ctrl-C into one line and exit code 130. :func:`progress_bars` is
+the one progress display of long commands. The ``Annotated`` aliases below spell each
+shared argument and option once, so that ``--silo`` or ``--workers`` mean the same in
+every command.
 """
 
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Callable, Iterator
+import functools
+import pathlib
+from collections.abc import Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn, Optional, TypeVar
 
 import typer
 
+if TYPE_CHECKING:
+    from siro.description import Robot
+    from siro.description.robot3d import Body3D
+    from siro.description.silo import Silo
 
-def fail(message: str, code: int = 2) -> None:
+#: Exit code of a command stopped by Ctrl-C (128 + SIGINT, as a shell reports it).
+INTERRUPTED = 130
+
+Command = TypeVar("Command", bound=Callable[..., Any])
+
+# Typer reads these at registration, so they are real types, not strings.
+RobotArgument = Annotated[
+    Optional[pathlib.Path],
+    typer.Argument(metavar="ROBOT.toml", show_default=False,
+                   help="Robot description (TOML); the built-in default robot if omitted."),
+]
+ResultArgument = Annotated[
+    pathlib.Path, typer.Argument(metavar="RESULT", help="A result written by siro simulate."),
+]
+SiloOption = Annotated[
+    Optional[pathlib.Path],
+    typer.Option("--silo", metavar="SILO.toml", show_default=False,
+                 help="Silo description (TOML) [default: the built-in 4 m silo]."),
+]
+WorkersOption = Annotated[
+    Optional[int],
+    typer.Option("--workers", show_default=False,
+                 help="Worker processes on this machine, 1 to run in this process "
+                      "[default: every core this process may use]."),
+]
+FpsOption = Annotated[float, typer.Option("--fps", help="Frames per second.")]
+
+
+def out_option(help: str) -> Any:
+    """The ``--out`` option of a command, required, with the command's own ``help``."""
+    return typer.Option("--out", help=help, show_default=False)
+
+
+ReportFolder = Annotated[pathlib.Path, out_option("Report folder (created or replaced).")]
+
+
+def fail(message: str, code: int = 2) -> NoReturn:
     """Print ``error: message`` on stderr and exit with ``code``."""
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code)
+
+
+# What the running command asks to add to its Ctrl-C line; one command runs per process.
+_interrupt_note: list[str] = []
+
+
+def on_interrupt(note: str) -> None:
+    """Say what a Ctrl-C from now on leaves behind: ``error: interrupted: note``."""
+    _interrupt_note[:] = [note]
+
+
+def interruptible(command: Command) -> Command:
+    """Wrap a command so that Ctrl-C prints one line and exits with :data:`INTERRUPTED`.
+
+    Without it Python prints a traceback; typer reads the wrapped signature through
+    ``functools.wraps``, so the options are those of ``command``.
+    """
+
+    @functools.wraps(command)
+    def run(*args: Any, **kwargs: Any) -> Any:
+        _interrupt_note.clear()
+        try:
+            return command(*args, **kwargs)
+        except KeyboardInterrupt:
+            fail(": ".join(["interrupted", *_interrupt_note]), code=INTERRUPTED)
+
+    return run  # type: ignore[return-value]
+
+
+def check_suffix(out: pathlib.Path, suffixes: Sequence[str]) -> None:
+    """:func:`fail` unless ``out`` ends in one of ``suffixes``: checked before any long work."""
+    if out.suffix.lower() in suffixes:
+        return
+    if len(suffixes) <= 2:
+        allowed = " or ".join(suffixes)
+    else:
+        allowed = f"one of {', '.join(suffixes)}"
+    fail(f"out = {str(out)!r}: the extension must be {allowed}")
+
+
+def workers_or_all(workers: int | None) -> int:
+    """The ``--workers`` value, every core this process may use when it was not given.
+
+    Checked here for every command: the paper study would take 0 as 1 and a Dask
+    cluster would start without workers.
+    """
+    from siro.sweeps.grid import default_workers
+
+    if workers is None:
+        return default_workers()
+    if workers < 1:
+        fail(f"workers = {workers!r}: must be a positive integer")
+    return workers
+
+
+def _robot_or_fail(loader: Callable[[Any], Any], path: pathlib.Path | None) -> Any:
+    from siro.description import DescriptionError
+    from siro.description.silo import load_silo as read_silo
+
+    try:
+        return loader(path)
+    except DescriptionError as error:
+        problem = str(error)
+    # a silo file where the robot goes is the old order of siro plan: say what to use
+    with contextlib.suppress(DescriptionError):
+        read_silo(path)
+        fail(f"{path} is a silo description: give the robot first (or none) and the silo as --silo {path}")
+    fail(problem)
+
+
+def load_robot(path: pathlib.Path | None) -> Robot:
+    """The planar robot of ``path`` (``None``: the default); :func:`fail` on a bad file."""
+    from siro.description import load_robot as read_robot
+
+    return _robot_or_fail(read_robot, path)
+
+
+def load_robot3d(path: pathlib.Path | None) -> tuple[Robot, Body3D]:
+    """The planar robot and its 3-D body from ``path`` (``None``: the default); :func:`fail` on a bad file."""
+    from siro.description.robot3d import load_robot3d as read_robot3d
+
+    return _robot_or_fail(read_robot3d, path)
+
+
+def load_silo(path: pathlib.Path | None) -> Silo:
+    """The silo of ``path`` (``None``: the default); :func:`fail` on a bad file."""
+    from siro.description import DescriptionError
+    from siro.description.silo import load_silo as read_silo
+
+    try:
+        return read_silo(path)
+    except DescriptionError as error:
+        fail(str(error))
 
 
 @contextlib.contextmanager

@@ -1,63 +1,65 @@
-"""``siro plan``: deployment, holding, crawling and cleaning of a robot in a silo, with a report.
+"""``siro plan [ROBOT.toml] --silo SILO.toml --out DIR``: deployment, holding, crawling and cleaning, with a report.
 
 The command parses, calls :func:`siro.studies.operation.plan.make_plan` and
-:func:`siro.studies.operation.report.write_report`, and prints a verdict per
-check. Bad input (a description or an option) is one line ``error: ...`` on stderr
-and exit code 2, with nothing written; failed checks are results, not errors.
+:func:`siro.studies.operation.report.write_report`, and prints a verdict per check.
+Bad input (a description or an option) is one line ``error: ...`` on stderr and exit
+code 2, with nothing written; failed checks are results, not errors. The silo came
+first and positional before the robot-first order of every other command: that old
+form is refused with one line saying what to use.
 """
 
 from __future__ import annotations
 
 import math
-import pathlib
 from typing import Annotated
 
 import typer
 
-from siro.cli.common import fail
+from siro.cli.common import ReportFolder, RobotArgument, SiloOption, fail, load_robot3d, load_silo
 
 
-def register(app: typer.Typer) -> None:
-    """Add the ``plan`` command to ``app``."""
+#: app.py registers the command with these: a second file lands in ``context.args``, so
+#: that the old form ``siro plan SILO ROBOT`` gets its own one-line error, not click's usage.
+CONTEXT_SETTINGS = {"allow_extra_args": True}
 
-    @app.command("plan")
-    def plan(
-        silo: Annotated[pathlib.Path | None, typer.Argument(
-            help="Silo description (TOML); the built-in default silo if omitted.", show_default=False)] = None,
-        robot: Annotated[pathlib.Path | None, typer.Argument(
-            help="Robot description (TOML, with optional [operation] and 3-D sections); the built-in default "
-                 "robot if omitted.", show_default=False)] = None,
-        out: Annotated[pathlib.Path, typer.Option("--out", help="Report folder (created or replaced).")] = ...,
-        safety_factor: Annotated[float, typer.Option(
-            "--safety-factor", help="Safety factor on the friction that holds the robot.")] = 2.0,
-        theta0: Annotated[float, typer.Option(
-            "--theta0", help="Initial cable swing when the arms are released, deg.")] = 0.5,
-        coverage_target: Annotated[float, typer.Option(
-            "--coverage-target", help="Share of the wall the cleaning must reach, in (0, 1].")] = 0.9,
-    ) -> None:
-        """Check deployment, holding and crawling of a robot in a silo; plan its cleaning; write report.html."""
-        from siro.description import DescriptionError
-        from siro.description.robot3d import load_robot3d
-        from siro.description.silo import load_silo
-        from siro.studies.operation.plan import PlanSettings, make_plan
-        from siro.studies.operation.report import quantity, write_report
 
-        try:
-            settings = PlanSettings(safety_factor=safety_factor, theta0=math.radians(theta0),
-                                    coverage_target=coverage_target)
-            silo_description = load_silo(silo)
-            planar, body = load_robot3d(robot)
-        except (DescriptionError, ValueError) as error:
-            fail(str(error))
-        result = make_plan(silo_description, planar, body, settings)
-        report = write_report(result, out)
-        for check in result.checks:
-            verdict = "pass" if check.passed else "FAIL"
-            note = f"; {check.advice}" if check.advice else ""
-            typer.echo(f"{verdict}  {check.name}: margin {quantity(check.margin, check.unit)}{note}")
-        cover = result.coverage
-        typer.echo(f"push force per ball screw {result.holding.push_force:.0f} N of "
-                   f"{result.holding.available_force:.0f} N; crawling {result.travel_time['down'] / 60:.1f} min down, "
-                   f"{result.travel_time['up'] / 60:.1f} min up; {cover.fraction:.1%} of the wall cleaned in "
-                   f"{len(cover.stops)} pass(es); the whole job {result.cleaning_time / 60:.1f} min")
-        typer.echo(f"wrote {report} (and report.md, plan.json, figures/)")
+def command(
+    context: typer.Context,
+    robot: RobotArgument = None,
+    silo: SiloOption = None,
+    out: ReportFolder = ...,
+    safety_factor: Annotated[float, typer.Option(
+        "--safety-factor", help="Safety factor on the friction that holds the robot.")] = 2.0,
+    theta0: Annotated[float, typer.Option(
+        "--theta0", help="Initial cable swing when the arms are released, deg.")] = 0.5,
+    coverage_target: Annotated[float, typer.Option(
+        "--coverage-target", help="Share of the wall the cleaning must reach, in (0, 1].")] = 0.9,
+) -> None:
+    """Check deployment, holding and crawling of a robot in a silo; plan its cleaning; write report.html.
+
+    The robot file may carry [operation] and 3-D sections.
+    """
+    from siro.studies.operation.plan import PlanSettings, make_plan
+    from siro.studies.operation.report import quantity, write_report
+
+    if context.args:
+        fail(f"plan takes [ROBOT.toml] then --silo SILO.toml; got two files: {' '.join(map(str, [robot, *context.args]))}")
+    try:
+        settings = PlanSettings(safety_factor=safety_factor, theta0=math.radians(theta0),
+                                coverage_target=coverage_target)
+    except ValueError as error:
+        fail(str(error))
+    silo_description = load_silo(silo)
+    planar, body = load_robot3d(robot)
+    result = make_plan(silo_description, planar, body, settings)
+    report = write_report(result, out)
+    for check in result.checks:
+        verdict = "pass" if check.passed else "FAIL"
+        note = f"; {check.advice}" if check.advice else ""
+        typer.echo(f"{verdict}  {check.name}: margin {quantity(check.margin, check.unit)}{note}")
+    cover = result.coverage
+    typer.echo(f"push force per ball screw {result.holding.push_force:.0f} N of "
+               f"{result.holding.available_force:.0f} N; crawling {result.travel_time['down'] / 60:.1f} min down, "
+               f"{result.travel_time['up'] / 60:.1f} min up; {cover.fraction:.1%} of the wall cleaned in "
+               f"{len(cover.stops)} pass(es); the whole job {result.cleaning_time / 60:.1f} min")
+    typer.echo(f"wrote {report} (and report.md, plan.json, figures/)")

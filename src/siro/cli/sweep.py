@@ -1,10 +1,9 @@
 """``siro sweep SPEC.toml --out RESULT.nc``: many runs, with progress, resume and Dask.
 
-:func:`register` adds the command to a typer app. Exit codes: 0 done; 2 bad input (a
-SPEC that breaks a rule, an output it cannot take up, a missing optional dependency),
-with one line naming the key, the value and the rule, and no output file written;
-130 interrupted (Ctrl-C), 1 a worker lost: in both the finished runs are in a valid
-partial file that ``--resume`` completes.
+Exit codes: 0 done; 2 bad input (a SPEC that breaks a rule, an output it cannot take
+up, a missing optional dependency), with one line naming the key, the value and the
+rule, and no output file written; 130 interrupted (Ctrl-C), 1 a worker lost: in both
+the finished runs are in a valid partial file that ``--resume`` completes.
 """
 
 from __future__ import annotations
@@ -12,21 +11,19 @@ from __future__ import annotations
 import contextlib
 import functools
 import pathlib
-from typing import Annotated
+from typing import Annotated, Optional
 
 import typer
 
-from siro.cli.common import fail, progress_bars
-
-INTERRUPTED = 130
+from siro.cli.common import WorkersOption, fail, on_interrupt, out_option, progress_bars, workers_or_all
 
 
-def sweep(
+def command(
     spec_path: Annotated[pathlib.Path, typer.Argument(metavar="SPEC.toml", help="The sweep specification.")],
-    out: Annotated[pathlib.Path, typer.Option("--out", help="Result: .nc (netCDF) or .zarr.")] = ...,
-    workers: Annotated[int, typer.Option(help="Local worker processes (or workers of --scheduler local).")] = 1,
-    scheduler: Annotated[str | None, typer.Option(
-        help="Dask scheduler address (tcp://host:8786), or 'local' for a LocalCluster of --workers.",
+    out: Annotated[pathlib.Path, out_option("Result: .nc (netCDF) or .zarr.")],
+    workers: WorkersOption = None,
+    scheduler: Annotated[Optional[str], typer.Option(
+        help="Dask scheduler address (tcp://host:8786), or 'local' for a LocalCluster of --workers processes.",
         show_default=False)] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Complete a partial RESULT of the same SPEC.")] = False,
 ) -> None:
@@ -36,8 +33,7 @@ def sweep(
     from siro.sweeps.spec import SpecError, load_spec
     from siro.sweeps.store import ResumeError, SweepStore
 
-    if workers < 1:
-        fail(f"workers = {workers!r}: must be a positive integer")
+    count = workers_or_all(workers)
     try:
         spec = load_spec(spec_path)
     except SpecError as error:
@@ -47,12 +43,13 @@ def sweep(
     except ValueError as error:
         fail(str(error))
     try:
-        backend = make_backend(workers, scheduler)
+        backend = make_backend(count, scheduler)
     except MissingDependency as error:
         fail(str(error))
     except OSError as error:
         fail(f"scheduler = {scheduler!r}: cannot connect ({error})")
     typer.echo(f"{spec.n_runs} runs over {' x '.join(spec.dims)} {spec.shape} on {backend.describe()}")
+    on_interrupt(f"the finished runs are in {out}; complete it with --resume")
     try:
         with contextlib.ExitStack() as stack:
             if hasattr(backend, "close"):
@@ -61,15 +58,8 @@ def sweep(
             outcome = run_sweep(spec, out, backend=backend, resume=resume, progress=progress)
     except ResumeError as error:
         fail(str(error))
-    except KeyboardInterrupt:
-        fail(f"interrupted: the finished runs are in {out}; complete it with --resume", code=INTERRUPTED)
     except WorkerLost as error:
         fail(f"{error}: the finished runs are in {out}; complete it with --resume", code=1)
     failed = f", {outcome.failed} failed (see the error variable)" if outcome.failed else ""
     taken = f" ({outcome.resumed} of them already in the file)" if outcome.resumed else ""
     typer.echo(f"wrote {outcome.path}: {outcome.done} runs{failed}{taken} in {outcome.elapsed:.1f} s")
-
-
-def register(app: typer.Typer) -> None:
-    """Add ``siro sweep`` to ``app``."""
-    app.command(name="sweep")(sweep)

@@ -1,0 +1,38 @@
+"""``siro animate RESULT --out FILE.gif``: a result drawn in 2-D in the silo, with theta and psi beside it."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from typing import Annotated
+
+import typer
+
+from siro.cli.common import FpsOption, ResultArgument, SiloOption, check_suffix, fail, load_silo, out_option
+
+EXTENSIONS = (".gif", ".mp4")
+
+
+def command(
+    result_path: ResultArgument,
+    out: Annotated[pathlib.Path, out_option("Animation file: .gif or .mp4.")],
+    silo: SiloOption = None,
+    fps: FpsOption = 25.0,
+    speed: Annotated[float, typer.Option(help="Playback speed (0.5 = slow motion).")] = 1.0,
+) -> None:
+    """Draw a simulation result in 2-D in the silo, with theta and psi beside it."""
+    from siro.presentation.animation import animate as draw
+    from siro.simulation.result import read_result
+
+    # before reading the result; presentation.animation checks it too but names the file "path"
+    check_suffix(out, EXTENSIONS)
+    silo_diameter = load_silo(silo).cylinder.diameter
+    for name, value in (("speed", speed), ("fps", fps)):
+        if not (math.isfinite(value) and value > 0):
+            fail(f"{name} = {value!r}: must be positive")
+    try:
+        result = read_result(result_path)
+        draw(result, out, silo_diameter=silo_diameter, fps=fps, speed=speed)
+    except (ValueError, RuntimeError) as error:
+        fail(str(error))
+    typer.echo(f"wrote {out}")

@@ -1,0 +1,47 @@
+"""``siro paper [ROBOT.toml] --out DIR``: the paper's dynamic study on a robot, as a self-contained report."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Annotated
+
+import typer
+
+from siro.cli.common import ReportFolder, RobotArgument, WorkersOption, fail, load_robot, progress_bars, workers_or_all
+
+
+def command(
+    robot: RobotArgument = None,
+    out: ReportFolder = ...,
+    workers: WorkersOption = None,
+    tilt_limit: Annotated[float, typer.Option("--tilt-limit", help="Tilt limit for the maps, deg.")] = 5.0,
+    quick: Annotated[bool, typer.Option("--quick", help="Coarse grids and short runs (a check, not a study).")] = (
+        False),
+) -> None:
+    """Run the paper's dynamic study on a robot and write report.html, report.md, figures and data."""
+    import time
+
+    from siro.studies.paper.report import write_report
+    from siro.studies.paper.study import StudySettings, quick_settings, run_study
+
+    description = load_robot(robot)
+    # StudySettings takes any float: the tilt limit is checked here, where it is in degrees
+    if not (math.isfinite(tilt_limit) and 0 < tilt_limit < 90):
+        fail(f"tilt_limit = {tilt_limit!r}: must be between 0 and 90 deg")
+    settings = dataclasses.replace(quick_settings() if quick else StudySettings(),
+                                   tilt_limit=math.radians(tilt_limit), workers=workers_or_all(workers))
+    started = time.perf_counter()
+    with progress_bars() as progress:
+        study = run_study(description, settings, progress=progress)
+        stages: list[str] = []
+
+        def next_stage(stage: str) -> None:
+            if stages:
+                progress(stages[-1], 1, 1)
+            stages.append(stage)
+            progress(stage, 0, 1)
+
+        report = write_report(study, out, elapsed=time.perf_counter() - started, progress=next_stage)
+        progress(stages[-1], 1, 1)
+    typer.echo(f"wrote {report} (and report.md, figures/, data/) in {time.perf_counter() - started:.0f} s")

@@ -1,0 +1,159 @@
+"""``siro simulate [ROBOT.toml] --theta0 DEG --psi0 DEG --out FILE``: one run on the planar or the MuJoCo engine.
+
+Options are in degrees (the user's boundary); the engines take radians. The engines
+check the options themselves: their ``ValueError`` becomes the one-line error.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from enum import Enum
+from typing import TYPE_CHECKING, Annotated, Any, Optional
+
+import typer
+
+from siro.cli.common import RobotArgument, SiloOption, check_suffix, fail, load_robot, load_robot3d, load_silo, out_option
+
+if TYPE_CHECKING:
+    from siro.engines.mujoco import MujocoRun
+    from siro.simulation import SimulationResult
+
+
+class ArmMode(str, Enum):
+    independent = "independent"
+    symmetric = "symmetric"
+    fixed = "fixed"
+
+
+class ModelChoice(str, Enum):
+    rigid_body = "rigid-body"
+    paper = "paper"
+
+
+class Engine(str, Enum):
+    planar = "planar"
+    mujoco = "mujoco"
+    mujoco_planar = "mujoco-planar"
+
+
+def command(
+    robot: RobotArgument = None,
+    theta0: Annotated[float, typer.Option("--theta0", help="Initial cable angle, deg.")] = ...,
+    psi0: Annotated[float, typer.Option("--psi0", help="Initial body tilt, deg.")] = ...,
+    out: Annotated[pathlib.Path, out_option("Output file: .csv, .nc or .parquet.")] = ...,
+    theta_rate0: Annotated[float, typer.Option("--theta-rate0", help="Initial cable rate, deg/s.")] = 0.0,
+    psi_rate0: Annotated[float, typer.Option("--psi-rate0", help="Initial body rate, deg/s.")] = 0.0,
+    alpha0: Annotated[Optional[float], typer.Option(
+        "--alpha0", help="Initial opening angle, deg [default: the release angle].", show_default=False)] = None,
+    arms: Annotated[ArmMode, typer.Option(help="Arm kinematics.")] = ArmMode.independent,
+    model: Annotated[ModelChoice, typer.Option(help="Rigid-body model or the paper's eq (6).")] = (
+        ModelChoice.rigid_body),
+    duration: Annotated[float, typer.Option(help="Simulated time, s.")] = 10.0,
+    sample_rate: Annotated[float, typer.Option(help="Output rate, Hz.")] = 1000.0,
+    rtol: Annotated[float, typer.Option(help="Relative tolerance of the integrator.")] = 1e-10,
+    engine: Annotated[Engine, typer.Option(
+        help="planar: siro's hybrid engine; mujoco: the 3-D robot in MuJoCo (also writes FILE.3d.nc); "
+             "mujoco-planar: MuJoCo's planar-equivalent model.")] = Engine.planar,
+    silo: SiloOption = None,
+) -> None:
+    """Simulate the unfolding and write the state table plus FILE.events.json (--silo: --engine mujoco only)."""
+    from siro.simulation.result import SUFFIXES
+
+    # before the run, which may take minutes; the writer checks it again after
+    check_suffix(out, SUFFIXES)
+    if silo is not None and engine is not Engine.mujoco:
+        fail(f"silo = {str(silo)!r}: only --engine mujoco models the silo wall")
+    initial = {"theta0": theta0, "psi0": psi0, "theta_rate0": theta_rate0, "psi_rate0": psi_rate0,
+               "alpha0": alpha0}
+    radians = {name: None if value is None else math.radians(value) for name, value in initial.items()}
+    if engine is not Engine.planar:
+        if arms is not ArmMode.independent or model is not ModelChoice.rigid_body:
+            fail(f"engine = {engine.value!r}: MuJoCo runs independent arms with the rigid-body model only")
+        mujoco_run = simulate_mujoco_files(robot, out, radians, duration=duration, sample_rate=sample_rate,
+                                           planar_equivalent=engine is Engine.mujoco_planar, silo_path=silo)
+        _print_summary(mujoco_run.result.summary())
+        return
+    result = _simulate_planar(robot, radians, arms=arms.value, model=model.value, duration=duration,
+                              sample_rate=sample_rate, rtol=rtol)
+    events_path = result.write(out)
+    _print_summary(result.summary())
+    typer.echo(f"wrote {out} ({len(result.time)} rows) and {events_path} ({len(result.events)} events)")
+
+
+def _simulate_planar(robot_path: pathlib.Path | None, initial: dict[str, float | None], *, arms: str, model: str,
+                     duration: float, sample_rate: float, rtol: float) -> SimulationResult:
+    """Run siro's planar engine; :func:`fail` with the engine's own message on a bad option."""
+    from siro.simulation import SimulationError, SolverSettings
+    from siro.simulation import simulate as run
+
+    description = load_robot(robot_path)
+    try:
+        # atol follows rtol, as in a sweep SPEC (siro.sweeps.spec); no lower-layer function says it yet
+        solver = SolverSettings(rtol=rtol, atol=min(1e-12, rtol * 1e-2))
+        return run(description, **initial, arms=arms, model=model, duration=duration, sample_rate=sample_rate,
+                   solver=solver)
+    except SimulationError as error:
+        fail(str(error), code=1)
+    except ValueError as error:
+        fail(str(error))
+
+
+def simulate_mujoco_files(robot_path: pathlib.Path | None, out: pathlib.Path, initial: dict[str, float | None], *,
+                          duration: float = 10.0, sample_rate: float = 1000.0, planar_equivalent: bool = False,
+                          silo_path: pathlib.Path | None = None) -> MujocoRun:
+    """Load a robot with its 3-D sections, run MuJoCo, write ``out``, ``FILE.events.json`` and ``FILE.3d.nc``.
+
+    Parameters
+    ----------
+    robot_path : pathlib.Path or None
+        Robot file (planar sections plus optional 3-D ones); ``None``: the default robot.
+    out : pathlib.Path
+        ``.csv``, ``.nc`` or ``.parquet``, the planar engine's columns.
+    initial : dict
+        ``theta0``, ``psi0``, ``theta_rate0``, ``psi_rate0`` (rad, rad/s) and ``alpha0``
+        (rad, ``None``: the release angle).
+    duration, sample_rate : float
+        s and Hz.
+    planar_equivalent : bool
+        Run the planar-equivalent model (one platform, two arms, in the plane)
+        instead of the full robot.
+    silo_path : pathlib.Path or None
+        Silo description (TOML) whose wall the full robot may touch; ``None``: the
+        built-in default silo.
+
+    Returns
+    -------
+    siro.engines.mujoco.MujocoRun
+        What was written. Raises :class:`typer.Exit` (code 2) on bad input.
+    """
+    from siro.engines.mujoco import simulate_mujoco, write_run
+    from siro.simulation.result import SUFFIXES
+
+    check_suffix(out, SUFFIXES)
+    robot, body = load_robot3d(robot_path)
+    silo = load_silo(silo_path)
+    try:
+        run = simulate_mujoco(robot, None if planar_equivalent else body, **initial, duration=duration,
+                              sample_rate=sample_rate, silo=silo)
+    except ValueError as error:
+        fail(str(error))
+    events_path, state_path = write_run(run, out)
+    typer.echo(f"wrote {out} ({len(run.result.time)} rows), {events_path} ({len(run.result.events)} events) "
+               f"and {state_path}")
+    return run
+
+
+def _print_summary(summary: dict[str, Any]) -> None:
+    for arm, time in summary["opening_time"].items():
+        typer.echo(f"{arm} opening time: " + ("did not reach the shoulder" if time is None else f"{time:.4f} s"))
+    for impact in summary["impacts"]:
+        typer.echo(
+            f"impact t = {impact['time']:.4f} s, arm {impact['arm']} on the {impact['stop']}: psi_dot "
+            f"{math.degrees(impact['psi_dot_before']):.3f} -> {math.degrees(impact['psi_dot_after']):.3f} deg/s, "
+            f"energy lost {impact['energy_lost']:.4g} J"
+        )
+    for name in ("theta", "psi"):
+        value = summary[f"max_abs_{name}_after_opening"]
+        text = "n/a (the arms did not open)" if value is None else f"{math.degrees(value):.3f} deg"
+        typer.echo(f"max |{name}| after opening: {text}")
