@@ -8,11 +8,11 @@ import sys
 import time
 
 import pytest
-import typer
 import xarray as xr
 from typer.testing import CliRunner
 
-from siro.cli.sweep import INTERRUPTED, register
+from siro.cli.app import app as siro_app
+from siro.cli.common import INTERRUPTED
 
 SPEC = """
 duration = 1.5
@@ -28,14 +28,7 @@ values = [-4.0, 4.0]
 
 @pytest.fixture(scope="module")
 def app():
-    application = typer.Typer()
-    register(application)
-
-    @application.command()
-    def other() -> None:  # a second command, so that sweep is a subcommand as in siro.cli
-        """Nothing."""
-
-    return application
+    return siro_app
 
 
 def run(app, *arguments):
@@ -90,10 +83,7 @@ def test_the_dask_backend_without_dask_is_one_line(app, tmp_path, monkeypatch):
     assert result.output.strip() == "error: the Dask backend needs dask: pip install 'siro[dask]'"
 
 
-CLI = ("import typer, sys\n"
-       "from siro.cli.sweep import register\n"
-       "app = typer.Typer()\n"
-       "register(app)\n"
+CLI = ("from siro.cli.app import app\n"
        "app()\n")
 
 
@@ -102,7 +92,10 @@ def test_ctrl_c_leaves_a_partial_file_that_resume_completes(app, tmp_path):
         "[output]\ncheckpoint_interval = 0.05\nchunk_size = 10\n")
     (tmp_path / "s.toml").write_text(long_spec)
     out = tmp_path / "r.nc"
-    process = subprocess.Popen([sys.executable, "-c", CLI, str(tmp_path / "s.toml"), "--out", str(out)],
+    process = subprocess.Popen([sys.executable, "-c", CLI, "sweep", str(tmp_path / "s.toml"), "--out", str(out),
+                                # one worker, the default when this test was written: on every core
+                                # the 800 short runs may all be done before the signal lands
+                                "--workers", "1"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while not out.exists() and time.monotonic() < deadline and process.poll() is None:
@@ -119,3 +112,20 @@ def test_ctrl_c_leaves_a_partial_file_that_resume_completes(app, tmp_path):
     assert result.exit_code == 0 and f"({done} of them already in the file)" in result.output
     with xr.open_dataset(out) as complete:
         assert complete.attrs["complete"] == 1 and complete.completed.values.all()
+
+
+def test_workers_default_to_every_core(app, tmp_path):
+    from siro.sweeps.grid import default_workers
+
+    (tmp_path / "s.toml").write_text(SPEC)
+    result = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc")
+    assert result.exit_code == 0, result.output
+    where = "this process" if default_workers() == 1 else f"{default_workers()} local worker processes"
+    assert f"6 runs over theta0 x psi0 (3, 2) on {where}" in result.output
+
+
+def test_zero_workers_is_one_line(app, tmp_path):
+    (tmp_path / "s.toml").write_text(SPEC)
+    result = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc", "--workers", "0")
+    assert result.exit_code == 2
+    assert result.output.strip() == "error: workers = 0: must be a positive integer"

@@ -1,4 +1,4 @@
-"""The command line as a user runs it: outputs, summaries and one-line errors with exit code 2."""
+"""``siro simulate``: outputs, summaries, both engines, --silo and one-line errors with exit code 2."""
 
 from __future__ import annotations
 
@@ -6,19 +6,12 @@ import json
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
-from siro.cli.app import app
 from siro.description import DEFAULT_ROBOT_PATH
-
-runner = CliRunner()
-
-
-def run(*args: str):
-    return runner.invoke(app, list(args))
+from siro.description.silo import DEFAULT_SILO_PATH
 
 
-def test_simulate_writes_the_table_and_events_and_prints_a_summary(tmp_path):
+def test_simulate_writes_the_table_and_events_and_prints_a_summary(run, tmp_path):
     out = tmp_path / "run.csv"
     result = run("simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "2", "--out", str(out))
     assert result.exit_code == 0, result.output
@@ -33,7 +26,7 @@ def test_simulate_writes_the_table_and_events_and_prints_a_summary(tmp_path):
     assert any(e["kind"] == "stop_hit" and e["stop"] == "shoulder" for e in events)
 
 
-def test_simulate_options_reach_the_engine(tmp_path):
+def test_simulate_options_reach_the_engine(run, tmp_path):
     out = tmp_path / "run.nc"
     result = run("simulate", str(DEFAULT_ROBOT_PATH), "--theta0", "1", "--psi0", "0.5", "--arms", "fixed",
                  "--alpha0", "100", "--duration", "1", "--sample-rate", "50", "--out", str(out))
@@ -43,22 +36,6 @@ def test_simulate_options_reach_the_engine(tmp_path):
     back = read_result(out)
     assert back.arms == "fixed" and back.time.size == 51
     assert back["alpha1"][0] == pytest.approx(np.deg2rad(100.0))
-
-
-def test_plot_writes_a_png(tmp_path):
-    out = tmp_path / "run.csv"
-    run("simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "2", "--out", str(out))
-    result = run("plot", str(out))
-    assert result.exit_code == 0, result.output
-    assert (tmp_path / "run.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
-
-def test_params_prints_the_mass_properties():
-    result = run("params")
-    assert result.exit_code == 0, result.output
-    assert "hinge_depth = 0.6" in result.output
-    assert "total with hook = 103 kg" in result.output
-    assert "hanging pendulum" in result.output
 
 
 def _bad_robot(tmp_path, old: str, new: str):
@@ -80,7 +57,7 @@ def _bad_robot(tmp_path, old: str, new: str):
         ('model = "rigid"', 'model = "rubber"', ["contact.model", "rubber"]),
     ],
 )
-def test_bad_robot_gives_one_line_exit_2_and_no_file(tmp_path, old, new, words):
+def test_bad_robot_gives_one_line_exit_2_and_no_file(run, tmp_path, old, new, words):
     robot = _bad_robot(tmp_path, old, new)
     out = tmp_path / "run.csv"
     result = run("simulate", str(robot), "--theta0", "1", "--psi0", "0", "--out", str(out))
@@ -101,7 +78,7 @@ def test_bad_robot_gives_one_line_exit_2_and_no_file(tmp_path, old, new, words):
         (["--rtol", "0"], ["rtol"]),
     ],
 )
-def test_bad_options_give_one_line_exit_2_and_no_file(tmp_path, args, words):
+def test_bad_options_give_one_line_exit_2_and_no_file(run, tmp_path, args, words):
     out = tmp_path / "run.csv"
     result = run("simulate", "--theta0", "1", "--psi0", "0", "--out", str(out), *args)
     assert result.exit_code == 2, result.output
@@ -109,7 +86,13 @@ def test_bad_options_give_one_line_exit_2_and_no_file(tmp_path, args, words):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_unreadable_robot_file(tmp_path):
+def test_an_option_the_engine_refuses_is_its_own_one_line(run, tmp_path, error_line):
+    # the range of alpha0 is checked once, by siro.simulation (in rad), not again by the CLI
+    line = error_line(run("simulate", "--theta0", "1", "--psi0", "0", "--alpha0", "150", "--out", tmp_path / "r.csv"))
+    assert line.startswith("error: alpha0 = ") and "must lie in [fold_angle, stop_angle]" in line
+
+
+def test_unreadable_robot_file(run, tmp_path):
     out = tmp_path / "run.csv"
     result = run("simulate", str(tmp_path / "missing.toml"), "--theta0", "1", "--psi0", "0", "--out", str(out))
     assert result.exit_code == 2
@@ -117,46 +100,45 @@ def test_unreadable_robot_file(tmp_path):
     assert not out.exists()
 
 
-def test_bad_output_extension(tmp_path):
+def test_bad_output_extension(run, tmp_path):
     result = run("simulate", "--theta0", "1", "--psi0", "0", "--out", str(tmp_path / "run.xlsx"))
     assert result.exit_code == 2 and "extension" in result.output
     assert list(tmp_path.iterdir()) == []
 
 
-def test_paper_quick_writes_a_self_contained_report(tmp_path):
-    import re
-
-    out = tmp_path / "report"
-    result = run("paper", "--out", str(out), "--quick", "--workers", "1")
-    assert result.exit_code == 0, result.output
-    page = (out / "report.html").read_text()
-    assert not re.search(r'(src|href)="(?!data:)', page)
-    assert page.count("data:image/png;base64,") == 10 and "data:image/gif;base64," in page
-    markdown = (out / "report.md").read_text()
-    for title in ("Figures 4-7", "claims", "Errata", "Sensitivity", "Modes", "Damping", "avoid"):
-        assert title in markdown
-    assert len(list((out / "figures").glob("*.png"))) == 10
-    assert len(list((out / "data").glob("*.nc"))) == 10
-    assert [p.name for p in tmp_path.iterdir()] == ["report"]
-
-
-def test_paper_bad_option_writes_nothing(tmp_path):
-    result = run("paper", "--out", str(tmp_path / "report"), "--tilt-limit", "0")
-    assert result.exit_code == 2 and "tilt_limit = 0.0" in result.output
+def test_a_silo_file_as_the_robot_says_to_use_silo(run, tmp_path, error_line):
+    result = run("simulate", DEFAULT_SILO_PATH, "--theta0", "1", "--psi0", "0", "--out", tmp_path / "r.csv")
+    assert result.exit_code == 2
+    assert f"give the robot first (or none) and the silo as --silo {DEFAULT_SILO_PATH}" in error_line(result)
     assert list(tmp_path.iterdir()) == []
 
 
-def test_animate_writes_a_gif(tmp_path):
-    out = tmp_path / "run.csv"
-    run("simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "0.5", "--out", str(out))
-    result = run("animate", str(out), "--out", str(tmp_path / "run.gif"), "--fps", "10")
-    assert result.exit_code == 0, result.output
-    assert (tmp_path / "run.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
-    bad = run("animate", str(out), "--out", str(tmp_path / "run.avi"))
-    assert bad.exit_code == 2 and not (tmp_path / "run.avi").exists()
+@pytest.mark.parametrize("engine", ["planar", "mujoco-planar"])
+def test_silo_is_refused_where_the_engine_has_no_wall(run, tmp_path, engine, error_line):
+    result = run("simulate", "--engine", engine, "--silo", DEFAULT_SILO_PATH, "--theta0", "1", "--psi0", "0",
+                 "--out", tmp_path / "r.csv")
+    assert result.exit_code == 2
+    assert "only --engine mujoco models the silo wall" in error_line(result)
+    assert list(tmp_path.iterdir()) == []
 
 
-def test_simulate_with_the_mujoco_planar_equivalent_engine(tmp_path):
+def test_silo_reaches_the_mujoco_engine(run, tmp_path, error_line):
+    silo = tmp_path / "silo.toml"
+    silo.write_text(DEFAULT_SILO_PATH.read_text().replace("diameter = 4.0", "diameter = -6.0", 1))
+    bad = run("simulate", "--engine", "mujoco", "--silo", silo, "--theta0", "1", "--psi0", "0", "--duration", "0.2",
+              "--sample-rate", "50", "--out", tmp_path / "r.csv")
+    assert bad.exit_code == 2 and "-6.0" in error_line(bad) and not (tmp_path / "r.csv").exists()
+    silo.write_text(DEFAULT_SILO_PATH.read_text().replace("diameter = 4.0", "diameter = 6.0", 1))
+    good = run("simulate", "--engine", "mujoco", "--silo", silo, "--theta0", "1", "--psi0", "0", "--duration", "0.2",
+               "--sample-rate", "50", "--out", tmp_path / "r.csv")
+    assert good.exit_code == 0, good.output
+    from siro.engines.mujoco.files import read_state3d, rebuild_description
+
+    _, _, modelled = rebuild_description(read_state3d(tmp_path / "r.3d.nc"))
+    assert modelled.cylinder.diameter == 6.0
+
+
+def test_simulate_with_the_mujoco_planar_equivalent_engine(run, tmp_path):
     out = tmp_path / "mj.csv"
     result = run("simulate", "--engine", "mujoco-planar", "--theta0", "2.5", "--psi0", "0", "--duration", "2",
                  "--sample-rate", "100", "--out", str(out))
@@ -175,31 +157,15 @@ def test_simulate_with_the_mujoco_planar_equivalent_engine(tmp_path):
     assert np.abs(back["psi"] - reference["psi"]).max() < np.deg2rad(0.05)
 
 
-def test_mujoco_engine_rejects_options_it_does_not_model(tmp_path):
+def test_mujoco_engine_rejects_options_it_does_not_model(run, tmp_path):
     result = run("simulate", "--engine", "mujoco", "--arms", "symmetric", "--theta0", "1", "--psi0", "0",
                  "--out", str(tmp_path / "x.csv"))
     assert result.exit_code == 2 and "engine = 'mujoco'" in result.output
     assert list(tmp_path.iterdir()) == []
 
 
-def test_render_a_still(tmp_path, monkeypatch):
-    monkeypatch.setenv("MUJOCO_GL", "egl")
-    out = tmp_path / "mj.csv"
-    assert run("simulate", "--engine", "mujoco", "--theta0", "2.5", "--psi0", "0", "--duration", "0.5",
-               "--sample-rate", "50", "--out", str(out)).exit_code == 0
-    result = run("render", str(tmp_path / "mj.3d.nc"), "--out", str(tmp_path / "still.png"))
-    assert result.exit_code == 0, result.output
-    assert (tmp_path / "still.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
-
-def test_animate_draws_the_silo_of_a_silo_file_and_rejects_a_bad_one(tmp_path):
-    from siro.description.silo import DEFAULT_SILO_PATH
-
-    out = tmp_path / "run.csv"
-    run("simulate", "--theta0", "1", "--psi0", "0", "--duration", "0.2", "--out", str(out))
-    silo = tmp_path / "silo.toml"
-    silo.write_text(DEFAULT_SILO_PATH.read_text().replace("diameter = 4.0", "diameter = 6.0", 1))
-    assert run("animate", str(out), "--silo", str(silo), "--out", str(tmp_path / "a.gif")).exit_code == 0
-    silo.write_text(DEFAULT_SILO_PATH.read_text().replace("diameter = 4.0", "diameter = -6.0", 1))
-    bad = run("animate", str(out), "--silo", str(silo), "--out", str(tmp_path / "b.gif"))
-    assert bad.exit_code == 2 and "-6.0" in bad.output and not (tmp_path / "b.gif").exists()
+def test_mujoco_engine_refuses_a_bad_extension_and_writes_nothing(run, tmp_path):
+    result = run("simulate", "--engine", "mujoco", "--theta0", "2.5", "--psi0", "0", "--duration", "0.1",
+                 "--out", tmp_path / "run.txt")
+    assert result.exit_code == 2
+    assert list(tmp_path.iterdir()) == []
