@@ -8,7 +8,15 @@ from typing import Annotated
 
 import typer
 
-from siro.cli.common import FpsOption, ResultArgument, SiloOption, check_suffix, fail, load_silo, out_option
+from siro.cli.common import (
+    FpsOption,
+    ResultArgument,
+    SiloOption,
+    check_suffix,
+    fail,
+    load_silo,
+    out_option,
+)
 
 EXTENSIONS = (".gif", ".mp4")
 

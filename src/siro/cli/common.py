@@ -14,7 +14,7 @@ import contextlib
 import functools
 import pathlib
 from collections.abc import Callable, Iterator, Sequence
-from typing import TYPE_CHECKING, Annotated, Any, NoReturn, Optional, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn, TypeVar
 
 import typer
 
@@ -30,7 +30,7 @@ Command = TypeVar("Command", bound=Callable[..., Any])
 
 # Typer reads these at registration, so they are real types, not strings.
 RobotArgument = Annotated[
-    Optional[pathlib.Path],
+    pathlib.Path | None,
     typer.Argument(metavar="ROBOT.toml", show_default=False,
                    help="Robot description (TOML); the built-in default robot if omitted."),
 ]
@@ -38,12 +38,12 @@ ResultArgument = Annotated[
     pathlib.Path, typer.Argument(metavar="RESULT", help="A result written by siro simulate."),
 ]
 SiloOption = Annotated[
-    Optional[pathlib.Path],
+    pathlib.Path | None,
     typer.Option("--silo", metavar="SILO.toml", show_default=False,
                  help="Silo description (TOML) [default: the built-in 4 m silo]."),
 ]
 WorkersOption = Annotated[
-    Optional[int],
+    int | None,
     typer.Option("--workers", show_default=False,
                  help="Worker processes on this machine, 1 to run in this process "
                       "[default: every core this process may use]."),

@@ -8,7 +8,15 @@ from typing import Annotated
 
 import typer
 
-from siro.cli.common import ReportFolder, RobotArgument, WorkersOption, fail, load_robot, progress_bars, workers_or_all
+from siro.cli.common import (
+    ReportFolder,
+    RobotArgument,
+    WorkersOption,
+    fail,
+    load_robot,
+    progress_bars,
+    workers_or_all,
+)
 
 
 def command(

@@ -15,8 +15,14 @@ from typing import Annotated
 
 import typer
 
-from siro.cli.common import ReportFolder, RobotArgument, SiloOption, fail, load_robot3d, load_silo
-
+from siro.cli.common import (
+    ReportFolder,
+    RobotArgument,
+    SiloOption,
+    fail,
+    load_robot3d,
+    load_silo,
+)
 
 #: app.py registers the command with these: a second file lands in ``context.args``, so
 #: that the old form ``siro plan SILO ROBOT`` gets its own one-line error, not click's usage.

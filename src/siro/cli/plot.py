@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pathlib
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -12,7 +12,7 @@ from siro.cli.common import ResultArgument, check_suffix, fail
 
 def command(
     result_path: ResultArgument,
-    out: Annotated[Optional[pathlib.Path], typer.Option(
+    out: Annotated[pathlib.Path | None, typer.Option(
         "--out", help="PNG file [default: RESULT with .png].", show_default=False)] = None,
 ) -> None:
     """Plot theta, psi, psi_dot and the arms against time with the impacts marked (PNG)."""

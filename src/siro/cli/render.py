@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 import pathlib
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -15,7 +15,7 @@ def command(
     result3d: Annotated[pathlib.Path, typer.Argument(
         metavar="RESULT3D", help="FILE.3d.nc written by simulate --engine mujoco.")],
     out: Annotated[pathlib.Path, out_option("FILE.mp4 (the motion) or FILE.png (a still).")],
-    time: Annotated[Optional[float], typer.Option(
+    time: Annotated[float | None, typer.Option(
         help="Instant of a PNG still, s [default: the end of the run].", show_default=False)] = None,
     fps: FpsOption = 30.0,
     width: Annotated[int, typer.Option(help="Image width, pixels.")] = 640,

@@ -9,11 +9,20 @@ from __future__ import annotations
 import math
 import pathlib
 from enum import Enum
-from typing import TYPE_CHECKING, Annotated, Any, Optional
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from siro.cli.common import RobotArgument, SiloOption, check_suffix, fail, load_robot, load_robot3d, load_silo, out_option
+from siro.cli.common import (
+    RobotArgument,
+    SiloOption,
+    check_suffix,
+    fail,
+    load_robot,
+    load_robot3d,
+    load_silo,
+    out_option,
+)
 
 if TYPE_CHECKING:
     from siro.engines.mujoco import MujocoRun
@@ -44,7 +53,7 @@ def command(
     out: Annotated[pathlib.Path, out_option("Output file: .csv, .nc or .parquet.")] = ...,
     theta_rate0: Annotated[float, typer.Option("--theta-rate0", help="Initial cable rate, deg/s.")] = 0.0,
     psi_rate0: Annotated[float, typer.Option("--psi-rate0", help="Initial body rate, deg/s.")] = 0.0,
-    alpha0: Annotated[Optional[float], typer.Option(
+    alpha0: Annotated[float | None, typer.Option(
         "--alpha0", help="Initial opening angle, deg [default: the release angle].", show_default=False)] = None,
     arms: Annotated[ArmMode, typer.Option(help="Arm kinematics.")] = ArmMode.independent,
     model: Annotated[ModelChoice, typer.Option(help="Rigid-body model or the paper's eq (6).")] = (

@@ -11,18 +11,25 @@ from __future__ import annotations
 import contextlib
 import functools
 import pathlib
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
-from siro.cli.common import WorkersOption, fail, on_interrupt, out_option, progress_bars, workers_or_all
+from siro.cli.common import (
+    WorkersOption,
+    fail,
+    on_interrupt,
+    out_option,
+    progress_bars,
+    workers_or_all,
+)
 
 
 def command(
     spec_path: Annotated[pathlib.Path, typer.Argument(metavar="SPEC.toml", help="The sweep specification.")],
     out: Annotated[pathlib.Path, out_option("Result: .nc (netCDF) or .zarr.")],
     workers: WorkersOption = None,
-    scheduler: Annotated[Optional[str], typer.Option(
+    scheduler: Annotated[str | None, typer.Option(
         help="Dask scheduler address (tcp://host:8786), or 'local' for a LocalCluster of --workers processes.",
         show_default=False)] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Complete a partial RESULT of the same SPEC.")] = False,
