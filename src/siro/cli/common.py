@@ -128,8 +128,8 @@ def _robot_or_fail(loader: Callable[[Any], Any], path: pathlib.Path | None) -> A
         problem = str(error)
     # a silo file where the robot goes is the old order of siro plan: say what to use
     with contextlib.suppress(DescriptionError):
-        read_silo(path)
-        fail(f"{path} is a silo description: give the robot first (or none) and the silo as --silo {path}")
+        if path is not None and read_silo(path):
+            fail(f"{path} is a silo description: give the robot first (or none) and the silo as --silo {path}")
     fail(problem)
 
 
