@@ -31,7 +31,7 @@ def test_paper_bad_option_writes_nothing(run, tmp_path):
 @pytest.mark.parametrize("given, expected", [(None, "every core"), ("3", 3)])
 def test_workers_reach_the_study(run, tmp_path, monkeypatch, given, expected):
     from siro.studies.paper import study
-    from siro.sweeps.grid import default_workers
+    from siro.sweeps.backends import default_workers
 
     def stop(robot, settings, *, progress=None):
         seen.append(settings.workers)

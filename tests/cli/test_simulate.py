@@ -87,9 +87,11 @@ def test_bad_options_give_one_line_exit_2_and_no_file(run, tmp_path, args, words
 
 
 def test_an_option_the_engine_refuses_is_its_own_one_line(run, tmp_path, error_line):
-    # the range of alpha0 is checked once, by siro.simulation (in rad), not again by the CLI
+    # the range of alpha0 is checked once, by siro.simulation, not again by the CLI; it quotes the
+    # degrees the user typed and the stops of the default robot (0 and 100 deg)
     line = error_line(run("simulate", "--theta0", "1", "--psi0", "0", "--alpha0", "150", "--out", tmp_path / "r.csv"))
-    assert line.startswith("error: alpha0 = ") and "must lie in [fold_angle, stop_angle]" in line
+    assert line.startswith("error: alpha0 = ") and "(150 deg)" in line
+    assert line.endswith("must lie in [fold_angle, stop_angle] = [0, 100] deg")
 
 
 def test_unreadable_robot_file(run, tmp_path):

@@ -115,7 +115,7 @@ def test_ctrl_c_leaves_a_partial_file_that_resume_completes(app, tmp_path):
 
 
 def test_workers_default_to_every_core(app, tmp_path):
-    from siro.sweeps.grid import default_workers
+    from siro.sweeps.backends import default_workers
 
     (tmp_path / "s.toml").write_text(SPEC)
     result = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc")

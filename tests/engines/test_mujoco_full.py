@@ -6,11 +6,8 @@ import math
 
 import numpy as np
 import pytest
-import typer
-from typer.testing import CliRunner
 
 import siro
-from siro.cli.mujoco import register, simulate_mujoco_files
 from siro.description.body3d import body3d_from_dict, default_body3d
 from siro.description.silo import default_silo
 from siro.engines.mujoco import read_state3d, simulate_mujoco, write_run
@@ -63,28 +60,10 @@ def test_in_the_default_4_m_silo_the_arms_touch_the_wall(robot):
     assert run.state3d.wall_contacts[: int(1.5 * 100)].max() == 0  # not before the arms are out
 
 
-def test_files_and_render_commands(full_run, tmp_path):
+def test_run_files_read_back(full_run, tmp_path):
     out = tmp_path / "run.csv"
     events, state_path = write_run(full_run, out)
     assert out.read_text().splitlines()[0] == ",".join(siro.simulation.COLUMNS)
     assert events.exists() and state_path.name == "run.3d.nc"
     state = read_state3d(state_path)
     np.testing.assert_allclose(state.qpos, full_run.state3d.qpos)
-    app = typer.Typer()
-    register(app)
-    app.command("noop")(lambda: None)  # a typer app with one command would make it the root
-    runner = CliRunner()
-    still = tmp_path / "still.png"
-    done = runner.invoke(app, ["render", str(state_path), "--out", str(still), "--time", "1", "--width", "64",
-                               "--height", "48"])
-    assert done.exit_code == 0, done.output
-    assert still.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    bad = runner.invoke(app, ["render", str(state_path), "--out", str(tmp_path / "x.gif")])
-    assert bad.exit_code == 2 and "x.gif" in bad.output and not (tmp_path / "x.gif").exists()
-
-
-def test_simulate_files_refuses_a_bad_extension_and_writes_nothing(tmp_path):
-    with pytest.raises(typer.Exit) as stop:
-        simulate_mujoco_files(None, tmp_path / "run.txt", theta0=2.5, psi0=0.0, duration=0.1)
-    assert stop.value.exit_code == 2
-    assert list(tmp_path.iterdir()) == []

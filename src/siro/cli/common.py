@@ -109,7 +109,7 @@ def workers_or_all(workers: int | None) -> int:
     Checked here for every command: the paper study would take 0 as 1 and a Dask
     cluster would start without workers.
     """
-    from siro.sweeps.grid import default_workers
+    from siro.sweeps.backends import default_workers
 
     if workers is None:
         return default_workers()

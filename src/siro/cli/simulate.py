@@ -87,7 +87,10 @@ def command(
                               sample_rate=sample_rate, rtol=rtol)
     events_path = result.write(out)
     _print_summary(result.summary())
-    typer.echo(f"wrote {out} ({len(result.time)} rows) and {events_path} ({len(result.events)} events)")
+    # a netCDF result holds its events; a CSV or Parquet table has them beside it
+    rows, events = f"{len(result.time)} rows", f"{len(result.events)} events"
+    typer.echo(f"wrote {out} ({rows}, {events} inside)" if events_path == out
+               else f"wrote {out} ({rows}) and {events_path} ({events})")
 
 
 def _simulate_planar(robot_path: pathlib.Path | None, initial: dict[str, float | None], *, arms: str, model: str,
@@ -98,8 +101,7 @@ def _simulate_planar(robot_path: pathlib.Path | None, initial: dict[str, float |
 
     description = load_robot(robot_path)
     try:
-        # atol follows rtol, as in a sweep SPEC (siro.sweeps.spec); no lower-layer function says it yet
-        solver = SolverSettings(rtol=rtol, atol=min(1e-12, rtol * 1e-2))
+        solver = SolverSettings.for_rtol(rtol)
         return run(description, **initial, arms=arms, model=model, duration=duration, sample_rate=sample_rate,
                    solver=solver)
     except SimulationError as error:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from siro.description.errors import DescriptionError, line, require
 from siro.description.keys import setting, validate_settings
 from siro.description.rules import FINITE, POSITIVE, POSITIVE_INTEGER, Rule
-from siro.description.errors import require
 
 __all__ = ["SolverSettings", "check_between_stops", "check_initial"]
 
@@ -52,6 +52,16 @@ class SolverSettings:
     def __post_init__(self) -> None:
         validate_settings(self, "solver.")
 
+    @classmethod
+    def for_rtol(cls, rtol: float) -> SolverSettings:
+        """The settings for a relative tolerance alone: ``atol = min(1e-12, rtol / 100)``.
+
+        The absolute tolerance then stays two decades below the relative one on the
+        angles (order 1 rad), the rule of ``siro simulate --rtol`` and of a sweep SPEC
+        that gives ``rtol`` only.
+        """
+        return cls(rtol=rtol, atol=min(1e-12, rtol * 1e-2))
+
 
 def check_initial(
     *, theta0: float, psi0: float, theta_rate0: float, psi_rate0: float, duration: float, sample_rate: float
@@ -77,7 +87,10 @@ def check_between_stops(name: str, alpha: float, fold: float, stop: float) -> No
     Raises
     ------
     DescriptionError
-        (a ``ValueError``) ``<name> = <alpha>: must lie in [fold_angle, stop_angle] = [...] rad``.
+        (a ``ValueError``) ``<name> = <alpha> rad (<deg> deg): must lie in [fold_angle, stop_angle] = [...] deg``.
     """
-    require(math.isfinite(alpha) and fold <= alpha <= stop, name, alpha,
-            f"must lie in [fold_angle, stop_angle] = [{fold!r}, {stop!r}] rad")
+    if not (math.isfinite(alpha) and fold <= alpha <= stop):
+        # quoted in degrees too: at the command line the user gave degrees
+        shown = f"{alpha!r} rad ({math.degrees(alpha):g} deg)"
+        rule = f"must lie in [fold_angle, stop_angle] = [{math.degrees(fold):g}, {math.degrees(stop):g}] deg"
+        raise DescriptionError(line(name, shown, rule), key=name)

@@ -269,10 +269,9 @@ def _solver(table: Mapping[str, Any]) -> SolverSettings:
         if isinstance(value, bool) or not (isinstance(value, int) if integer else _is_number(value)):
             raise _fail(f"solver.{name}", value, "must be an integer" if integer else "must be a number")
     settings = {name: value if integers[name] else float(value) for name, value in table.items()}
-    if "atol" not in settings and "rtol" in settings:
-        # as `siro simulate --rtol` does: atol follows rtol unless given
-        settings["atol"] = min(1e-12, settings["rtol"] * 1e-2)
     try:
+        if "atol" not in settings and "rtol" in settings:  # atol follows rtol unless given
+            return dataclasses.replace(SolverSettings.for_rtol(settings.pop("rtol")), **settings)
         return SolverSettings(**settings)
     except ValueError as error:
         raise SpecError(str(error), key="solver") from None

@@ -4,7 +4,7 @@ MuJoCo's renderer needs an OpenGL context without a display: ``MUJOCO_GL=egl``
 (Mesa's EGL with its software rasteriser works without a GPU; Debian packages
 ``libegl1 libegl-mesa0 libgl1-mesa-dri``) or ``MUJOCO_GL=osmesa`` (``libosmesa6``).
 The variable is read when mujoco is imported, so the command sets it first
-(:mod:`siro.cli.mujoco`). The half of the silo wall nearer the camera is in a
+(:mod:`siro.cli.render`). The half of the silo wall nearer the camera is in a
 geom group that is not drawn: the wall is cut away.
 """
 
