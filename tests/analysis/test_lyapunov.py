@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from siro.analysis.lyapunov import (
-    largest_lyapunov,
-    largest_lyapunov_map,
+from siro.analysis.lyapunov import largest_lyapunov, largest_lyapunov_map
+from siro.analysis.swing_lyapunov import (
     swing_advance,
     swing_lyapunov,
     swing_norm_weights,

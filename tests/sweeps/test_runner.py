@@ -221,7 +221,7 @@ def test_a_chunk_of_invalid_runs_only():
 
 
 def test_the_lyapunov_metric_is_swing_lyapunov_of_the_run(tmp_path):
-    from siro.analysis.lyapunov import swing_lyapunov
+    from siro.analysis.swing_lyapunov import swing_lyapunov
 
     spec = spec_from_text(SPEC.split("[axes.theta0]")[0] + '[axes.theta0]\nvalues = [2.5]\n'
                           '[metrics]\nnames = ["opening_time", "lyapunov"]\n'

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from siro.analysis import lyapunov
+from siro.analysis import lyapunov, swing_lyapunov
 from siro.description import Robot
 from siro.simulation import SimulationError, SimulationResult, SolverSettings, simulate
 from siro.simulation.batch import BatchCase, batch_case, run_batch
@@ -114,7 +114,7 @@ def in_chunks(indices: np.ndarray, size: int) -> list[np.ndarray]:
 class LyapunovSettings:
     """How :func:`run_chunk` estimates each run's largest Lyapunov exponent.
 
-    The method of :func:`siro.analysis.lyapunov.swing_lyapunov`, started from the
+    The method of :func:`siro.analysis.swing_lyapunov.swing_lyapunov`, started from the
     run's own initial state.
 
     Attributes
@@ -189,10 +189,10 @@ class ChunkResult:
 def _lyapunov_of(robot: Robot, spec: RunSpec, case: BatchCase, settings: LyapunovSettings) -> tuple[float, float]:
     """``swing_lyapunov``'s estimate, started from the run's full initial state."""
     estimate = lyapunov.largest_lyapunov(
-        lyapunov.swing_advance(robot, arms=spec.arms, solver=spec.solver), case.y0,
+        swing_lyapunov.swing_advance(robot, arms=spec.arms, solver=spec.solver), case.y0,
         perturbation=settings.perturbation, interval=settings.interval,
         n_intervals=max(1, round(settings.duration / settings.interval)),
-        norm_weights=lyapunov.swing_norm_weights(robot))
+        norm_weights=swing_lyapunov.swing_norm_weights(robot))
     return estimate.exponent, estimate.spread
 
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from siro.analysis import damping, lyapunov, modes, poincare
+from siro.analysis import damping, modes, poincare, swing_lyapunov
 from siro.analysis.metrics import SwingMetrics, swing_metrics
 from siro.description import Robot
 from siro.simulation import SimulationResult, simulate
@@ -147,7 +147,7 @@ def _case_run(robot: Robot, duration: float, case: Case) -> SimulationResult:
 
 
 def _lyapunov_point(robot: Robot, settings: StudySettings, theta0: float) -> dict[str, float]:
-    estimate = lyapunov.swing_lyapunov(robot, theta0=theta0, duration=settings.lyapunov_duration,
+    estimate = swing_lyapunov.swing_lyapunov(robot, theta0=theta0, duration=settings.lyapunov_duration,
                                        interval=settings.lyapunov_interval,
                                        perturbation=settings.lyapunov_perturbation)
     return {"exponent": estimate.exponent, "spread": estimate.spread}
