@@ -8,8 +8,20 @@ The public API::
     result.to_dataframe(); result.to_netcdf("run.nc"); result.plot("run.png")
 """
 
-from siro.description import DescriptionError, Robot, default_robot, load_robot, robot_from_dict
-from siro.simulation import SimulationError, SimulationResult, SolverSettings, read_result, simulate
+from siro.description import (
+    DescriptionError,
+    Robot,
+    default_robot,
+    load_robot,
+    robot_from_dict,
+)
+from siro.simulation import (
+    SimulationError,
+    SimulationResult,
+    SolverSettings,
+    read_result,
+    simulate,
+)
 
 __all__ = [
     "DescriptionError", "Robot", "SimulationError", "SimulationResult", "SolverSettings", "default_robot",

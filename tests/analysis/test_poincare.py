@@ -10,7 +10,8 @@ import pytest
 from scipy.linalg import eigh
 
 from siro.analysis.poincare import poincare_section
-from siro.description import body_mass, default_robot, hook_to_centre_of_mass
+from siro.description import default_robot
+from siro.description.mass_properties import body_mass, hook_to_centre_of_mass
 from siro.model.equations import RIGID_BODY, mass_and_forcing
 from siro.model.parameters import parameter_vector
 from siro.simulation import Event, simulate

@@ -9,11 +9,10 @@ import numpy.typing as npt
 import pytest
 from scipy.optimize import brentq
 
-from siro.description import (
-    Robot,
+from siro.description import Robot, default_robot
+from siro.description.mass_properties import (
     body_mass,
     centre_of_mass,
-    default_robot,
     hook_to_centre_of_mass,
     inertia_about_centre_of_mass,
     inertia_about_hook,

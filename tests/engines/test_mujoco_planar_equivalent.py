@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import siro
+from siro.description import mass_properties
 from siro.engines.mujoco import MujocoSettings, simulate_mujoco
 
 THETA0 = math.radians(2.5)
@@ -76,7 +77,7 @@ def test_the_cable_never_stretches_beyond_the_tolerance(mujoco_run, robot):
     stretch = mujoco_run.state3d.cable_stretch
     assert np.abs(stretch).max() < STRETCH_LIMIT
     tension = mujoco_run.state3d.cable_tension[1:]
-    weight = siro.description.total_mass(robot) * robot.gravity
+    weight = mass_properties.total_mass(robot) * robot.gravity
     assert tension.min() > 0.5 * weight and tension.max() < 3.0 * weight
 
 

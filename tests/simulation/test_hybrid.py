@@ -9,7 +9,13 @@ import pytest
 from scipy.integrate import quad
 
 from siro.description import default_robot
-from siro.model.equations import INDEPENDENT, RIGID_BODY, constrained_accelerations, mass_and_forcing, structural_basis
+from siro.model.equations import (
+    INDEPENDENT,
+    RIGID_BODY,
+    constrained_accelerations,
+    mass_and_forcing,
+    structural_basis,
+)
 from siro.model.parameters import parameter_vector
 from siro.simulation import SolverSettings, simulate
 from siro.simulation.result import STATE_NAMES

@@ -50,7 +50,8 @@ import numpy.typing as npt
 import scipy.linalg
 import xarray as xr
 
-from siro.description import Robot, hook_to_centre_of_mass
+from siro.description import Robot
+from siro.description.mass_properties import hook_to_centre_of_mass
 from siro.model.equations import FIXED, MODEL_IDS, mass_and_forcing, structural_basis
 from siro.model.parameters import parameter_vector
 

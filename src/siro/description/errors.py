@@ -47,18 +47,7 @@ class DescriptionError(ValueError):
 
 
 def format_value(value: Any) -> str:
-    """Show a value the way TOML would write it (strings quoted, true/false).
-
-    Parameters
-    ----------
-    value : Any
-        A parsed TOML value.
-
-    Returns
-    -------
-    str
-        The value as shown in an error message; a table is ``{...}``.
-    """
+    """Show a parsed TOML value in an error message as TOML writes it (strings quoted, a table ``{...}``)."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, float):
@@ -71,18 +60,7 @@ def format_value(value: Any) -> str:
 
 
 def kind(value: Any) -> str:
-    """Name the TOML type of a value, for wrong-type messages.
-
-    Parameters
-    ----------
-    value : Any
-        A parsed TOML value.
-
-    Returns
-    -------
-    str
-        E.g. ``"a boolean"``, ``"a string"``, ``"a table"``, ``"an array"``.
-    """
+    """Name a parsed TOML value's type for wrong-type messages: ``"a boolean"``, ``"a table"``, ..."""
     if isinstance(value, bool):
         return "a boolean"
     if isinstance(value, str):

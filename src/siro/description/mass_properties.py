@@ -47,32 +47,12 @@ def _out(value: npt.NDArray[np.float64]) -> FloatOrArray:
 
 
 def body_mass(robot: Robot) -> float:
-    """Mass of the robot body: platform plus both arms.
-
-    Parameters
-    ----------
-    robot : Robot
-
-    Returns
-    -------
-    float
-        ``M = m_p + 2 m_a``, kg (the hook excluded).
-    """
+    """Mass of the robot body, platform plus both arms: ``M = m_p + 2 m_a``, kg (the hook excluded)."""
     return robot.platform.mass + 2.0 * robot.arms.mass
 
 
 def total_mass(robot: Robot) -> float:
-    """Mass hanging from the cable: the body plus the hook.
-
-    Parameters
-    ----------
-    robot : Robot
-
-    Returns
-    -------
-    float
-        ``M + m_hook``, kg.
-    """
+    """Mass hanging from the cable, the body plus the hook: ``M + m_hook``, kg."""
     return body_mass(robot) + robot.cable.hook_mass
 
 

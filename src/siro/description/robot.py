@@ -58,7 +58,7 @@ from siro.description.rules import (
     validate_section,
     validate_table,
 )
-from siro.description.toml_files import read_description, toml_value
+from siro.description.toml_files import load_description, toml_value
 
 __all__ = [
     "CONTACT_MODELS",
@@ -496,8 +496,7 @@ def default_robot() -> Robot:
     Robot
         Parsed once and cached; safe to share because it is immutable.
     """
-    data, source = read_description(DEFAULT_ROBOT_PATH, "robot")
-    return robot_from_dict(data, source=source)
+    return load_description(DEFAULT_ROBOT_PATH, "robot", robot_from_dict)
 
 
 def load_robot(path: str | os.PathLike[str] | Traversable | None = None) -> Robot:
@@ -519,7 +518,4 @@ def load_robot(path: str | os.PathLike[str] | Traversable | None = None) -> Robo
         If the file cannot be read, is not TOML, or breaks a rule; the message
         starts with the path.
     """
-    if path is None:
-        return default_robot()
-    data, source = read_description(path, "robot")
-    return robot_from_dict(data, source=source)
+    return default_robot() if path is None else load_description(path, "robot", robot_from_dict)

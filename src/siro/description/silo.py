@@ -54,7 +54,7 @@ from siro.description.rules import (
     validate_field,
     validate_section,
 )
-from siro.description.toml_files import read_description, toml_value
+from siro.description.toml_files import load_description, toml_value
 
 __all__ = [
     "DEFAULT_SILO_PATH",
@@ -388,29 +388,13 @@ def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
 @lru_cache(maxsize=1)
 def default_silo() -> Silo:
     """Return the built-in default silo (``siro/data/default_silo.toml``), parsed once."""
-    data, source = read_description(DEFAULT_SILO_PATH, "silo")
-    return silo_from_dict(data, source=source)
+    return load_description(DEFAULT_SILO_PATH, "silo", silo_from_dict)
 
 
 def load_silo(path: str | os.PathLike[str] | Traversable | None = None) -> Silo:
-    """Load and validate a silo description from a TOML file.
+    """Load and validate a silo description from a TOML file, as :func:`~siro.description.robot.load_robot`.
 
-    Parameters
-    ----------
-    path : str, os.PathLike, Traversable or None, optional
-        The file; ``None`` gives :func:`default_silo`.
-
-    Returns
-    -------
-    Silo
-
-    Raises
-    ------
-    DescriptionError
-        If the file cannot be read, is not TOML, or breaks a rule; the message
-        starts with the path.
+    ``None`` gives :func:`default_silo`; a broken rule raises
+    :class:`~siro.description.errors.DescriptionError`, its message starting with the path.
     """
-    if path is None:
-        return default_silo()
-    data, source = read_description(path, "silo")
-    return silo_from_dict(data, source=source)
+    return default_silo() if path is None else load_description(path, "silo", silo_from_dict)

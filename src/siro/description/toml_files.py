@@ -14,11 +14,13 @@ import tomllib
 from collections.abc import Callable
 from importlib.resources.abc import Traversable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from siro.description.errors import DescriptionError
 
-__all__ = ["exact_degrees", "parse_toml", "read_description", "toml_value"]
+__all__ = ["exact_degrees", "load_description", "parse_toml", "read_description", "toml_value"]
+
+T = TypeVar("T")
 
 
 def read_description(
@@ -50,6 +52,20 @@ def read_description(
     else:
         source, read = str(path), path.read_bytes
     return parse_toml(read, source, what), source
+
+
+def load_description(path: str | os.PathLike[str] | Traversable, what: str,
+                     from_dict: Callable[..., T]) -> T:
+    """Read a description file and build it with ``from_dict(data, source=path)``.
+
+    Raises
+    ------
+    DescriptionError
+        If the file cannot be read, is not TOML, or breaks a rule; the message starts
+        with the path.
+    """
+    data, source = read_description(path, what)
+    return from_dict(data, source=source)
 
 
 def parse_toml(read: Callable[[], bytes], source: str, what: str) -> dict[str, Any]:
