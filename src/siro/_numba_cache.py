@@ -14,14 +14,21 @@ import os
 import pathlib
 
 _PACKAGE = pathlib.Path(__file__).parent
-#: Every module with numba-compiled functions, and what they call.
+#: Every module with numba-compiled functions, and what they call or read as constants.
 COMPILED_SOURCES = (
     "model/generated/rigid_body.py",
     "model/generated/paper_eq6.py",
     "model/equations.py",
     "simulation/dop853_tableau.py",
     "simulation/dop853.py",
-    "simulation/hybrid.py",
+    "simulation/metric_layout.py",
+    "simulation/engine/records.py",
+    "simulation/engine/dynamics.py",
+    "simulation/engine/events.py",
+    "simulation/engine/rigid.py",
+    "simulation/engine/compliant.py",
+    "simulation/engine/reduction.py",
+    "simulation/engine/loop.py",
     "simulation/batch.py",
     "simulation/result.py",
 )

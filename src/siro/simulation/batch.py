@@ -1,12 +1,13 @@
 """The batch engine: many runs of the hybrid system in one compiled call, metrics only.
 
 Each run goes through the same compiled loop as :func:`siro.simulation.simulate`
-(:func:`siro.simulation.hybrid.integrate_reduced`, the reducing twin of
-:func:`~siro.simulation.hybrid.integrate`), so its motion is the same to the last bit;
-instead of a table of samples it returns the swing metrics of the run, computed on
-the fly from the same samples and events that
-:func:`siro.analysis.metrics.swing_metrics` reads from a result. The trajectories can
-be kept too (``keep_samples``), for a sweep that stores them.
+(:func:`siro.simulation.engine.loop.integrate_reduced`, the reducing twin of
+:func:`~siro.simulation.engine.loop.integrate`), so its motion is the same to the
+last bit; instead of a table of samples it returns the swing metrics of the run,
+computed on the fly from the same samples and events that
+:func:`siro.analysis.metrics.swing_metrics` reads from a result. The metric columns
+are those declared in :mod:`siro.simulation.metric_layout` (:data:`METRIC_NAMES`).
+The trajectories can be kept too (``keep_samples``), for a sweep that stores them.
 
 Units: rad, rad/s, s and J.
 """
@@ -15,26 +16,21 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 
 from siro.description import Robot
-from siro.model.equations import FIXED
 from siro.simulation import hybrid
+from siro.simulation.engine import loop
+from siro.simulation.engine.records import OK, STATUS_MESSAGES, ContactLaw, EngineSettings, System, new_system
+from siro.simulation.engine.reduction import finish_metrics
+from siro.simulation.metric_layout import FINAL_WINDOW, METRIC_NAMES, N_METRICS
 from siro.simulation.simulate import prepare_run
 
-#: The per-run metrics in the order of the columns of :attr:`BatchResult.metrics`; the
-#: names and meanings of :class:`siro.analysis.metrics.SwingMetrics`.
-METRIC_NAMES: tuple[str, ...] = (
-    "opening_time_arm1", "opening_time_arm2", "opening_time", "peak_theta_after_opening",
-    "peak_psi_after_opening", "peak_psi_during_opening", "psi_dot_before_impact", "psi_dot_after_impact",
-    "largest_psi_dot_jump", "energy_lost", "final_psi_amplitude", "impacts",
-)
-(OPENING_ARM1, OPENING_ARM2, OPENING, PEAK_THETA_AFTER, PEAK_PSI_AFTER, PEAK_PSI_BEFORE, PSI_DOT_BEFORE,
- PSI_DOT_AFTER, LARGEST_JUMP, ENERGY_LOST, FINAL_PSI, IMPACTS) = range(len(METRIC_NAMES))
+__all__ = ["METRIC_NAMES", "STATISTICS_NAMES", "BatchCase", "BatchResult", "batch_case", "run_batch"]
 
 #: Statistics per run, the columns of :attr:`BatchResult.statistics`.
 STATISTICS_NAMES: tuple[str, ...] = ("accepted_steps", "rejected_steps", "rhs_evaluations")
@@ -115,65 +111,76 @@ class BatchResult:
     trajectories: np.ndarray | None
 
 
-@numba.njit(cache=True)
-def _metric_row(reduction, records, n_events, arm_mode, row, impact_times, jumps):
-    """Fill ``row``, ``impact_times`` and ``jumps`` from a run's reduction and events."""
-    times, kinds, stops, befores, afters = records[0], records[1], records[3], records[4], records[5]
-    row[OPENING_ARM1] = reduction[hybrid.R_OPENING_ARM1]
-    row[OPENING_ARM2] = reduction[hybrid.R_OPENING_ARM2]
-    if arm_mode == FIXED:
-        row[OPENING] = 0.0
-    elif np.isnan(row[OPENING_ARM1]) or np.isnan(row[OPENING_ARM2]):
-        row[OPENING] = np.nan
-    else:
-        row[OPENING] = max(row[OPENING_ARM1], row[OPENING_ARM2])
-    row[PEAK_THETA_AFTER] = reduction[hybrid.R_PEAK_THETA_AFTER]
-    row[PEAK_PSI_AFTER] = reduction[hybrid.R_PEAK_PSI_AFTER]
-    row[PEAK_PSI_BEFORE] = reduction[hybrid.R_PEAK_PSI_BEFORE]
-    row[PSI_DOT_BEFORE] = np.nan
-    row[PSI_DOT_AFTER] = np.nan
-    largest = 0.0
-    hits = 0
-    for i in range(n_events):
-        if kinds[i] != hybrid.STOP_HIT:
-            continue
-        change = afters[i, 5] - befores[i, 5]
-        largest = max(largest, abs(change))
-        if stops[i] == hybrid.SHOULDER and np.isnan(row[PSI_DOT_BEFORE]):
-            row[PSI_DOT_BEFORE] = befores[i, 5]
-            row[PSI_DOT_AFTER] = afters[i, 5]
-        if hits < impact_times.shape[0]:
-            impact_times[hits] = times[i]
-            jumps[hits] = change
-        hits += 1
-    row[LARGEST_JUMP] = largest
-    row[ENERGY_LOST] = reduction[hybrid.R_ENERGY_FIRST] - reduction[hybrid.R_ENERGY_LAST]
-    row[FINAL_PSI] = reduction[hybrid.R_FINAL_PSI]
-    row[IMPACTS] = hits
+class _Cases(NamedTuple):
+    """Every case of a batch, field by field (the compiled loop reads case ``i`` as row ``i``).
+
+    ``contact`` and ``settings`` are a :class:`ContactLaw` and an
+    :class:`EngineSettings` whose fields are arrays with a row per case; the sample
+    times of case ``i`` are ``times[offsets[i]:offsets[i + 1]]``.
+    """
+
+    y0: np.ndarray
+    t_end: np.ndarray
+    times: np.ndarray
+    offsets: np.ndarray
+    model: np.ndarray
+    arm_mode: np.ndarray
+    p: np.ndarray
+    stops: np.ndarray
+    contact: ContactLaw
+    settings: EngineSettings
+
+
+class _Outputs(NamedTuple):
+    """The output arrays of :func:`_run_cases`, a row per case (see :class:`BatchResult`)."""
+
+    metrics: np.ndarray
+    impact_times: np.ndarray
+    jumps: np.ndarray
+    statistics: np.ndarray
+    statuses: np.ndarray
+    last_times: np.ndarray
+    trajectories: np.ndarray
+
+
+def _stack(records: Sequence[tuple], kind: type) -> Any:
+    """One record of ``kind`` whose fields are those of ``records`` stacked into arrays."""
+    return kind(*(np.array(values) for values in zip(*records)))
 
 
 @numba.njit(cache=True)
-def _run_cases(y0s, t_ends, times, offsets, models, arm_modes, ps, stops, contacts, solvers, capacities,
-               final_window, metrics, impact_times, jumps, statistics, statuses, last_times, trajectories):
+def _case(cases: _Cases, i: int) -> tuple[System, EngineSettings]:
+    """The system and settings of case ``i``."""
+    c, s = cases.contact, cases.settings
+    contact = ContactLaw(c.compliant[i], c.restitution[i], c.stiffness[i], c.exponent[i], c.damping[i],
+                         c.lock_velocity[i])
+    system = new_system(cases.model[i], cases.arm_mode[i], cases.p[i], cases.stops[i], contact)
+    settings = EngineSettings(s.rtol[i], s.atol[i], s.first_step[i], s.max_step[i], s.max_steps[i],
+                              s.event_capacity[i])
+    return system, settings
+
+
+@numba.njit(cache=True)
+def _run_cases(cases: _Cases, final_window: float, out: _Outputs) -> None:
     """The compiled loop over cases; fills the output arrays in place, row by row."""
-    keep = trajectories.shape[0] > 0
-    for case in range(y0s.shape[0]):
-        sample_times = times[offsets[case]:offsets[case + 1]]
-        samples = trajectories[case] if keep else np.empty((0, 8))
-        reduction, written, records, n_events, status, stats = hybrid.integrate_reduced(
-            y0s[case], sample_times, t_ends[case], models[case], arm_modes[case], ps[case], stops[case],
-            contacts[case], solvers[case], capacities[case], final_window, samples)
-        statistics[case] = stats
-        statuses[case] = status
-        last_times[case] = sample_times[written - 1] if written > 0 else 0.0
+    keep = out.trajectories.shape[0] > 0
+    for case in range(cases.y0.shape[0]):
+        sample_times = cases.times[cases.offsets[case]:cases.offsets[case + 1]]
+        samples = out.trajectories[case] if keep else np.empty((0, 8))
+        system, settings = _case(cases, case)
+        reduction, written, log, n_events, status, stats = loop.integrate_reduced(
+            cases.y0[case], sample_times, cases.t_end[case], system, settings, final_window, samples)
+        out.statistics[case] = stats
+        out.statuses[case] = status
+        out.last_times[case] = sample_times[written - 1] if written > 0 else 0.0
         if keep:
             samples[written:] = np.nan
-        if status == hybrid.OK:
-            _metric_row(reduction, records, n_events, arm_modes[case], metrics[case], impact_times[case],
-                        jumps[case])
+        if status == OK:
+            finish_metrics(reduction, log, n_events, out.impact_times[case], out.jumps[case])
+            out.metrics[case] = reduction.row
 
 
-def run_batch(cases: Sequence[BatchCase], *, final_window: float = 2.0, impacts: int = 4,
+def run_batch(cases: Sequence[BatchCase], *, final_window: float = FINAL_WINDOW, impacts: int = 4,
               keep_samples: bool = False) -> BatchResult:
     """Integrate every case in one compiled call and return the metrics of each.
 
@@ -202,28 +209,28 @@ def run_batch(cases: Sequence[BatchCase], *, final_window: float = 2.0, impacts:
     if keep_samples and any(not np.array_equal(case.times, cases[0].times) for case in cases):
         raise ValueError("keep_samples: all cases must have the same sample times")
     samples = cases[0].times.shape[0] if keep_samples and n else 0
-    metrics = np.full((n, len(METRIC_NAMES)), np.nan)
-    impact_times = np.full((n, impacts), np.nan)
-    jumps = np.full((n, impacts), np.nan)
-    statistics = np.zeros((n, 3), dtype=np.int64)
-    statuses = np.zeros(n, dtype=np.int64)
-    last_times = np.zeros(n)
-    trajectories = np.empty((n if keep_samples else 0, samples, 8))
+    out = _Outputs(
+        metrics=np.full((n, N_METRICS), np.nan), impact_times=np.full((n, impacts), np.nan),
+        jumps=np.full((n, impacts), np.nan), statistics=np.zeros((n, 3), dtype=np.int64),
+        statuses=np.zeros(n, dtype=np.int64), last_times=np.zeros(n),
+        trajectories=np.empty((n if keep_samples else 0, samples, 8)))
     if n:
-        inputs = [case.inputs for case in cases]
-        _run_cases(
-            np.array([case.y0 for case in cases], dtype=np.float64),
-            np.array([case.duration for case in cases]),
-            np.concatenate([case.times for case in cases]), offsets,
-            np.array([i["model"] for i in inputs], dtype=np.int64),
-            np.array([i["arm_mode"] for i in inputs], dtype=np.int64),
-            np.array([i["p"] for i in inputs]), np.array([i["stops"] for i in inputs]),
-            np.array([i["contact"] for i in inputs]), np.array([i["solver"] for i in inputs]),
-            np.array([i["event_capacity"] for i in inputs], dtype=np.int64),
-            float(final_window), metrics, impact_times, jumps, statistics, statuses, last_times, trajectories)
+        records = [hybrid.engine_records(**case.inputs) for case in cases]
+        systems = [system for system, _ in records]
+        table = _Cases(
+            y0=np.array([case.y0 for case in cases], dtype=np.float64),
+            t_end=np.array([case.duration for case in cases]),
+            times=np.concatenate([case.times for case in cases]), offsets=offsets,
+            model=np.array([system.model for system in systems], dtype=np.int64),
+            arm_mode=np.array([system.arm_mode for system in systems], dtype=np.int64),
+            p=np.array([system.p for system in systems]), stops=np.array([system.stops for system in systems]),
+            contact=_stack([system.contact for system in systems], ContactLaw),
+            settings=_stack([settings for _, settings in records], EngineSettings))
+        _run_cases(table, float(final_window), out)
     errors = tuple(
-        "" if status == hybrid.OK else
-        f"SimulationError: integration stopped at t = {last:.6g} s: {hybrid.STATUS_MESSAGES[int(status)]}"
-        for status, last in zip(statuses, last_times))
-    return BatchResult(metrics=metrics, impact_times=impact_times, psi_dot_jumps=jumps, statistics=statistics,
-                       errors=errors, trajectories=trajectories if keep_samples else None)
+        "" if status == OK else
+        f"SimulationError: integration stopped at t = {last:.6g} s: {STATUS_MESSAGES[int(status)]}"
+        for status, last in zip(out.statuses, out.last_times))
+    return BatchResult(metrics=out.metrics, impact_times=out.impact_times, psi_dot_jumps=out.jumps,
+                       statistics=out.statistics, errors=errors,
+                       trajectories=out.trajectories if keep_samples else None)

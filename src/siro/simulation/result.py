@@ -179,20 +179,28 @@ class SimulationResult:
         return math.nan if None in openings else float(max(openings))
 
     def summary(self) -> dict[str, Any]:
-        """Opening times, psi_dot across each impact, peak swing after the opening."""
-        openings = self.opening_times()
-        after = self.time >= self.opened_at()  # all False while not open (NaN)
-        impacts = [
+        """The swing metrics, the stop hits and the energy at both ends, for a report.
+
+        The metrics are those of :mod:`siro.simulation.metric_layout`, under its names
+        (a metric that does not exist for the run, e.g. before the arms open, is None);
+        ``stop_hits`` lists each impact (time, arm, stop, psi_dot before and after, J
+        lost); ``energy_initial`` and ``energy_final`` are in J.
+        """
+        # metric_layout imports nothing of siro, so this costs nothing and makes no cycle;
+        # local to the method while the rest of this module moves (issue 9)
+        from siro.simulation.metric_layout import metric_values
+
+        metrics = {name: None if isinstance(value, float) and math.isnan(value) else value
+                   for name, value in metric_values(self).items()}
+        stop_hits = [
             {"time": e.time, "arm": e.arm, "stop": e.stop,
              "psi_dot_before": e.state_before["psi_dot"], "psi_dot_after": e.state_after["psi_dot"],
              "energy_lost": e.energy_lost}
             for e in self.events if e.kind == "stop_hit"
         ]
         return {
-            "opening_time": {f"arm{arm}": value for arm, value in openings.items()},
-            "impacts": impacts,
-            "max_abs_theta_after_opening": float(np.max(np.abs(self["theta"][after]))) if after.any() else None,
-            "max_abs_psi_after_opening": float(np.max(np.abs(self["psi"][after]))) if after.any() else None,
+            **metrics,
+            "stop_hits": stop_hits,
             "energy_initial": float(self.energy[0]),
             "energy_final": float(self.energy[-1]),
         }

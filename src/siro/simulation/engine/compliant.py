@@ -1,0 +1,76 @@
+"""Compliant stops: the episodes of a Hunt-Crossley contact, reported as rigid events are.
+
+With compliant contact the arms are always free and a torque ``k d^n (1 + c/k d')``
+acts on a penetration ``d`` past a stop (:func:`siro.simulation.engine.dynamics.contact_torque`).
+The engine follows each arm's contact episode, OUT -> COMPRESSION (onset) ->
+RESTITUTION (maximum compression) -> OUT (separation) or RESTING (come to rest on the
+stop) -> OUT (leaves it), so that the same events are reported: ``stop_hit`` at onset
+(its "after" state and energy loss at the end of the rebound), ``lock`` when the arm
+comes to rest pressed on the stop, ``unlock`` when it separates from that rest.
+"""
+
+from __future__ import annotations
+
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
+import numba
+import numpy as np
+
+from siro.model.equations import SYMMETRIC, total_energy
+from siro.simulation.engine.records import (
+    BOTH_ARMS,
+    COMPRESSION,
+    LOCK,
+    OUT,
+    RESTING,
+    RESTITUTION,
+    UNLOCK,
+    EventLog,
+    Mode,
+    System,
+    record_impact,
+    record_transition,
+)
+
+
+@numba.njit(cache=True)
+def close_episode(log: EventLog, index: int, y: np.ndarray, system: System) -> None:
+    """Give the ``stop_hit`` at record ``index`` its "after" state ``y`` and its energy loss."""
+    if index < log.time.shape[0]:
+        log.after[index] = y
+        log.energy_lost[index] = total_energy(system.model, log.before[index][:4], log.before[index][4:], system.p) \
+            - total_energy(system.model, y[:4], y[4:], system.p)
+
+
+@numba.njit(cache=True)
+def compliant_transition(y: np.ndarray, arm: int, side: int, system: System, mode: Mode, log: EventLog,
+                         count: int, t: float) -> int:
+    """Advance one arm's contact episode at an event of its slot ``side``; returns the event count."""
+    who = BOTH_ARMS if system.arm_mode == SYMMETRIC else arm
+    episode = mode.contact_phase[arm]
+    if episode == OUT:
+        mode.contact_stop[arm] = side
+        mode.contact_phase[arm] = COMPRESSION
+        mode.open_event[arm] = count
+        count = record_impact(log, count, t, who, side, y, y, 0.0)
+    elif episode == COMPRESSION:
+        mode.contact_phase[arm] = RESTITUTION
+    elif episode == RESTITUTION:
+        close_episode(log, mode.open_event[arm], y, system)
+        mode.open_event[arm] = -1
+        if side == 0:
+            mode.contact_phase[arm] = OUT
+        else:
+            mode.contact_phase[arm] = RESTING
+            count = record_transition(log, count, t, LOCK, who, mode.contact_stop[arm], y)
+    else:
+        mode.contact_phase[arm] = OUT
+        count = record_transition(log, count, t, UNLOCK, who, mode.contact_stop[arm], y)
+    return count
+
+
+@numba.njit(cache=True)
+def close_open_episodes(log: EventLog, mode: Mode, y: np.ndarray, system: System) -> None:
+    """At the end of a run, close the episodes still open with the final state ``y``."""
+    for arm in range(2):
+        if mode.open_event[arm] >= 0:
+            close_episode(log, mode.open_event[arm], y, system)

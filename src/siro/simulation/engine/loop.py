@@ -1,0 +1,242 @@
+"""The integration loop: DOP853 steps, event location and the transitions at events.
+
+One loop (:func:`run`) serves :func:`integrate`, which stores every output sample, and
+:func:`integrate_reduced`, which folds them into the swing metrics
+(:mod:`siro.simulation.engine.reduction`) for the batch engine: one code path, so the
+motion is the same to the last bit whichever output is asked for.
+"""
+
+from __future__ import annotations
+
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+from siro.model.equations import SYMMETRIC
+from siro.simulation import dop853
+from siro.simulation.engine.compliant import close_open_episodes, compliant_transition
+from siro.simulation.engine.dynamics import active_columns, derivative, derivative_and_forces
+from siro.simulation.engine.events import departing, earliest_event, event_values, interpolate_state, slot_values
+from siro.simulation.engine.records import (
+    FREE,
+    OK,
+    STEP_TOO_SMALL,
+    TOO_MANY_EVENTS,
+    TOO_MANY_STEPS,
+    EngineSettings,
+    EventLog,
+    Mode,
+    Step,
+    System,
+    new_event_log,
+)
+from siro.simulation.engine.reduction import Reduction, new_reduction, no_reduction, reduce_sample, scan_openings
+from siro.simulation.engine.rigid import initial_phase, release, rigid_impact
+
+# columns of the statistics counters
+ACCEPTED = 0
+REJECTED = 1
+RHS_EVALUATIONS = 2
+
+
+class Outputs(NamedTuple):
+    """Where the output samples go: a table, a reduction, or both.
+
+    Attributes
+    ----------
+    samples : ndarray, shape (n, 8) or (0, 8)
+        A row per sample time, or none to keep no table.
+    reduction : Reduction
+        Its row empty to fold nothing.
+    """
+
+    samples: np.ndarray
+    reduction: Reduction
+
+
+@numba.njit(cache=True)
+def _emit(outputs: Outputs, index: int, sample_times: np.ndarray, y: np.ndarray, log: EventLog, count: int,
+          system: System) -> None:
+    """Hand output sample ``index`` (state ``y``) to the outputs in use."""
+    if outputs.samples.shape[0] > 0:
+        outputs.samples[index] = y
+    if outputs.reduction.row.shape[0] > 0:
+        reduce_sample(outputs.reduction, index, sample_times, y, log, count, system)
+
+
+@numba.njit(cache=True)
+def _advance(y: np.ndarray, t: float, h: float, k: np.ndarray, system: System, active: np.ndarray,
+             settings: EngineSettings, statistics: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float, int]:
+    """Try steps from ``(t, y)`` until one meets the tolerances; ``k[0]`` holds the rate at ``y``.
+
+    Fills the stages ``k`` and returns ``(y_new, forces at y_new, error norm, h, status)``
+    with ``h`` the accepted step (status STEP_TOO_SMALL if it shrank below 1e-14 s).
+    """
+    while True:
+        for s in range(1, dop853.N_STAGES):
+            k[s] = derivative(y + dop853.stage_increment(k, s, h), system, active)
+        y_new = y + dop853.solution_increment(k, h)
+        k[dop853.N_STAGES], forces = derivative_and_forces(y_new, system, active)
+        statistics[RHS_EVALUATIONS] += dop853.N_STAGES
+        norm = dop853.error_norm(k, h, y, y_new, settings.rtol, settings.atol)
+        if np.isfinite(norm) and norm <= 1.0:
+            return y_new, forces, norm, h, OK
+        statistics[REJECTED] += 1
+        h *= dop853.MIN_FACTOR if not np.isfinite(norm) else dop853.step_factor(norm)
+        if h < 1e-14 * max(1.0, t):
+            return y_new, forces, norm, h, STEP_TOO_SMALL
+
+
+@numba.njit(cache=True)
+def _handle_event(y: np.ndarray, which: int, g_old: np.ndarray, system: System, mode: Mode, log: EventLog,
+                  count: int, t: float) -> tuple[np.ndarray, int]:
+    """The transition of event slot ``which`` at ``(t, y)``; returns ``(state after, event count)``."""
+    arm = which // 2
+    side = which % 2
+    if not system.contact.compliant:
+        if mode.phase[arm] == FREE:
+            return rigid_impact(y, arm, side, system, mode.phase, log, count, t)
+        return y, release(y, arm, system, mode.phase, log, count, t)
+    count = compliant_transition(y, arm, side, system, mode, log, count, t)
+    if system.arm_mode != SYMMETRIC:
+        # the other arm may cross at the same instant (a symmetric swing): take it now,
+        # or its slot would start the next step already past zero and be missed
+        other = 1 - arm
+        values = event_values(y, system, mode)
+        for sub in range(2):
+            if g_old[2 * other + sub] < 0.0 and values[2 * other + sub] >= 0.0:
+                count = compliant_transition(y, other, sub, system, mode, log, count, t)
+                break
+    return y, count
+
+
+@numba.njit(cache=True)
+def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, settings: EngineSettings,
+        outputs: Outputs) -> tuple[int, EventLog, int, int, np.ndarray]:
+    """Integrate from ``t = 0`` to ``t_end``, handing each sample at ``sample_times`` to ``outputs``.
+
+    Returns ``(n_samples_written, events, n_events, status, statistics)``; statistics
+    are the counts of accepted and rejected steps and right-hand-side evaluations.
+    """
+    n_samples = sample_times.shape[0]
+    log = new_event_log(settings.event_capacity)
+    count = 0
+    statistics = np.zeros(3, dtype=np.int64)
+    y = y0.copy()
+    phase = initial_phase(y, system)
+    if system.arm_mode == SYMMETRIC:
+        phase[1] = phase[0]
+    mode = Mode(active_columns(system.arm_mode, phase), phase, np.zeros(2, dtype=np.int64),
+                np.zeros(2, dtype=np.int64), np.full(2, -1, dtype=np.int64))
+    max_step = settings.max_step
+    h = min(settings.first_step, max_step)
+    t = 0.0
+    k = np.empty((dop853.N_STAGES_EXTENDED, 8))
+    k[0], forces = derivative_and_forces(y, system, mode.active)
+    statistics[RHS_EVALUATIONS] += 1
+    g_old = departing(slot_values(y, forces, system, mode))
+    next_sample = 0
+    while next_sample < n_samples and sample_times[next_sample] <= 0.0:
+        _emit(outputs, next_sample, sample_times, y, log, count, system)
+        next_sample += 1
+    status = OK
+    while t < t_end:
+        if statistics[ACCEPTED] + statistics[REJECTED] >= settings.max_steps:
+            status = TOO_MANY_STEPS
+            break
+        h = min(h, max_step, t_end - t)
+        y_new, forces, norm, h, status = _advance(y, t, h, k, system, mode.active, settings, statistics)
+        if status != OK:
+            break
+        statistics[ACCEPTED] += 1
+        for s in range(dop853.N_STAGES + 1, dop853.N_STAGES_EXTENDED):
+            k[s] = derivative(y + dop853.stage_increment(k, s, h), system, mode.active)
+        statistics[RHS_EVALUATIONS] += dop853.N_STAGES_EXTENDED - dop853.N_STAGES - 1
+        step = Step(dop853.dense_coefficients(k, h, y, y_new), y, h, t)
+        g_new = slot_values(y_new, forces, system, mode)
+        fraction, which = earliest_event(g_old, g_new, step, system, mode)
+        step_end = t_end if h >= t_end - t else t + h
+        t_next = step_end if which < 0 else t + fraction * h
+        while next_sample < n_samples and sample_times[next_sample] <= t_next:
+            _emit(outputs, next_sample, sample_times, interpolate_state(step, (sample_times[next_sample] - t) / h),
+                  log, count, system)
+            next_sample += 1
+        if which < 0:
+            t = t_next
+            y = y_new
+            k[0] = k[dop853.N_STAGES]
+            g_old = g_new
+            h *= dop853.step_factor(norm)
+            continue
+        t = t_next
+        y, count = _handle_event(interpolate_state(step, fraction), which, g_old, system, mode, log, count, t)
+        if count > settings.event_capacity:
+            status = TOO_MANY_EVENTS
+            break
+        mode.active[:] = active_columns(system.arm_mode, mode.phase)
+        k[0], forces = derivative_and_forces(y, system, mode.active)
+        statistics[RHS_EVALUATIONS] += 1
+        g_old = departing(slot_values(y, forces, system, mode))
+    # episodes still open at the end are closed with the final state
+    close_open_episodes(log, mode, y, system)
+    return next_sample, log, min(count, settings.event_capacity), status, statistics
+
+
+@numba.njit(cache=True)
+def integrate(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System,
+              settings: EngineSettings) -> tuple[np.ndarray, int, EventLog, int, int, np.ndarray]:
+    """Integrate the hybrid system from ``t = 0`` to ``t_end``, storing every sample.
+
+    Parameters
+    ----------
+    y0 : ndarray, shape (8,)
+        Initial ``(theta, psi, alpha1, alpha2, rates)`` in rad and rad/s.
+    sample_times : ndarray, shape (n,)
+        Increasing output times in [0, t_end], s.
+    t_end : float
+        s.
+    system : System
+    settings : EngineSettings
+
+    Returns
+    -------
+    tuple
+        ``(samples (n, 8), n_samples_written, events, n_events, status, statistics
+        [accepted, rejected, rhs_evaluations])``.
+    """
+    samples = np.empty((sample_times.shape[0], 8))
+    written, log, n_events, status, statistics = run(y0, sample_times, t_end, system, settings,
+                                                     Outputs(samples, no_reduction()))
+    return samples, written, log, n_events, status, statistics
+
+
+@numba.njit(cache=True)
+def integrate_reduced(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System,
+                      settings: EngineSettings, final_window: float,
+                      samples: np.ndarray) -> tuple[Reduction, int, EventLog, int, int, np.ndarray]:
+    """:func:`integrate`, folding the samples into the swing metrics as well as (or instead of) storing them.
+
+    Parameters
+    ----------
+    y0, sample_times, t_end, system, settings
+        As in :func:`integrate`.
+    final_window : float
+        Length of the closing window of ``final_psi_amplitude``, s.
+    samples : ndarray, shape (n, 8) or (0, 8)
+        Filled with the samples as :func:`integrate` returns them when it has a row per
+        sample time; empty to keep none.
+
+    Returns
+    -------
+    tuple
+        ``(reduction, n_samples_written, events, n_events, status, statistics)``; the
+        reduction's sample-based metrics and openings are final, its event-based ones
+        are filled by :func:`siro.simulation.engine.reduction.finish_metrics`.
+    """
+    reduction = new_reduction(sample_times, final_window, system.arm_mode)
+    written, log, n_events, status, statistics = run(y0, sample_times, t_end, system, settings,
+                                                     Outputs(samples, reduction))
+    scan_openings(reduction, log, n_events)
+    return reduction, written, log, n_events, status, statistics

@@ -1,0 +1,120 @@
+"""The swing metrics, declared once: name, unit, meaning and column.
+
+Every reader takes the metrics from here: the compiled reduction
+(:mod:`siro.simulation.engine.reduction`) writes a row in this order, the batch engine
+returns it (:attr:`siro.simulation.batch.BatchResult.metrics`), ``SwingMetrics``
+(:mod:`siro.analysis.metrics`) has these fields, and
+:meth:`siro.simulation.SimulationResult.summary` reports them under these names.
+:func:`metric_values` is the plain-Python computation from a result that the compiled
+reduction reproduces bit for bit.
+
+Units: rad, rad/s, s and J.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One swing metric.
+
+    Attributes
+    ----------
+    name : str
+        Its name everywhere (a column, a field, a summary key).
+    unit : str
+        SI unit, ``"1"`` for a count.
+    description : str
+        What it measures, one sentence.
+    """
+
+    name: str
+    unit: str
+    description: str
+
+
+#: The metrics in column order.
+METRICS: tuple[Metric, ...] = (
+    Metric("opening_time_arm1", "s", "First shoulder hit of arm 1 (NaN if it never opens)."),
+    Metric("opening_time_arm2", "s", "First shoulder hit of arm 2 (NaN if it never opens)."),
+    Metric("opening_time", "s", "The later of the two: the robot is open (0 with fixed arms, NaN if not open)."),
+    Metric("peak_theta_after_opening", "rad", "Largest |theta| over the samples from the opening to the end."),
+    Metric("peak_psi_after_opening", "rad", "Largest |psi| over the samples from the opening to the end."),
+    Metric("peak_psi_during_opening", "rad", "Largest |psi| over the samples before the opening."),
+    Metric("psi_dot_before_impact", "rad/s", "psi_dot just before the first shoulder impact (NaN without one)."),
+    Metric("psi_dot_after_impact", "rad/s", "psi_dot just after the first shoulder impact (NaN without one)."),
+    Metric("largest_psi_dot_jump", "rad/s", "Largest |Delta psi_dot| over all impacts (0 without impacts)."),
+    Metric("energy_lost", "J", "Initial minus final energy (impacts and damping)."),
+    Metric("final_psi_amplitude", "rad", "Largest |psi| over the samples of the last final_window seconds."),
+    Metric("impacts", "1", "Number of stop_hit events."),
+)
+METRIC_NAMES: tuple[str, ...] = tuple(metric.name for metric in METRICS)
+METRIC_UNITS: dict[str, str] = {metric.name: metric.unit for metric in METRICS}
+N_METRICS = len(METRICS)
+
+# Column of each metric, for the compiled code (numba reads module integers as constants).
+OPENING_TIME_ARM1 = METRIC_NAMES.index("opening_time_arm1")
+OPENING_TIME_ARM2 = METRIC_NAMES.index("opening_time_arm2")
+OPENING_TIME = METRIC_NAMES.index("opening_time")
+PEAK_THETA_AFTER_OPENING = METRIC_NAMES.index("peak_theta_after_opening")
+PEAK_PSI_AFTER_OPENING = METRIC_NAMES.index("peak_psi_after_opening")
+PEAK_PSI_DURING_OPENING = METRIC_NAMES.index("peak_psi_during_opening")
+PSI_DOT_BEFORE_IMPACT = METRIC_NAMES.index("psi_dot_before_impact")
+PSI_DOT_AFTER_IMPACT = METRIC_NAMES.index("psi_dot_after_impact")
+LARGEST_PSI_DOT_JUMP = METRIC_NAMES.index("largest_psi_dot_jump")
+ENERGY_LOST = METRIC_NAMES.index("energy_lost")
+FINAL_PSI_AMPLITUDE = METRIC_NAMES.index("final_psi_amplitude")
+IMPACTS = METRIC_NAMES.index("impacts")
+
+#: Length of the closing window of ``final_psi_amplitude`` unless told, s.
+FINAL_WINDOW = 2.0
+
+
+def _nan_if_none(value: float | None) -> float:
+    return math.nan if value is None else float(value)
+
+
+def metric_values(result: Any, *, final_window: float = FINAL_WINDOW) -> dict[str, float]:
+    """The metrics of a :class:`~siro.simulation.SimulationResult`, keyed by :data:`METRIC_NAMES`.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    final_window : float
+        Length of the closing window for ``final_psi_amplitude``, s.
+
+    Returns
+    -------
+    dict
+        Floats in the units of :data:`METRIC_UNITS` (``impacts`` an int); NaN where a
+        metric does not exist for the run (see each :class:`Metric`).
+    """
+    openings = result.opening_times()
+    opened_at = result.opened_at()
+    time, theta, psi = result.time, result["theta"], result["psi"]
+    after = time >= opened_at  # all False while not open (NaN)
+    before = ~after
+    hits = [e for e in result.events if e.kind == "stop_hit"]
+    shoulder = [e for e in hits if e.stop == "shoulder"]
+    jumps = [abs(e.state_after["psi_dot"] - e.state_before["psi_dot"]) for e in hits]
+    closing = time >= time[-1] - final_window
+    return {
+        "opening_time_arm1": _nan_if_none(openings[1]),
+        "opening_time_arm2": _nan_if_none(openings[2]),
+        "opening_time": opened_at,
+        "peak_theta_after_opening": float(np.abs(theta[after]).max()) if after.any() else math.nan,
+        "peak_psi_after_opening": float(np.abs(psi[after]).max()) if after.any() else math.nan,
+        "peak_psi_during_opening": float(np.abs(psi[before]).max()) if before.any() else 0.0,
+        "psi_dot_before_impact": shoulder[0].state_before["psi_dot"] if shoulder else math.nan,
+        "psi_dot_after_impact": shoulder[0].state_after["psi_dot"] if shoulder else math.nan,
+        "largest_psi_dot_jump": max(jumps, default=0.0),
+        "energy_lost": float(result.energy[0] - result.energy[-1]),
+        "final_psi_amplitude": float(np.abs(psi[closing]).max()),
+        "impacts": len(hits),
+    }
