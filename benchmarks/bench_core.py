@@ -9,8 +9,8 @@ independent arms, rigid contact, 20 s, rtol 1e-10, atol 1e-12, 1000 Hz output):
    between events, on a right-hand side from ``sympy.lambdify(..., cse=True)`` of the
    derivation's mass matrix and forcing, solved with numpy on every call. At each
    event the baseline calls the engine's own compiled transition functions
-   (``hybrid._rigid_impact``, ``hybrid._record``, ``hybrid.event_values``,
-   ``hybrid.active_columns``, ``hybrid.initial_phase``), so the two runs differ only
+   (``engine.rigid.rigid_impact``, ``engine.rigid.release``, ``engine.events.event_values``,
+   ``engine.dynamics.active_columns``, ``engine.rigid.initial_phase``), so the two runs differ only
    in the integrator and in the right-hand side. Two lambdify back-ends are timed
    ("numpy": matrices built by numpy; "math": a flat list of scalars built with the
    ``math`` module); the faster one is the baseline of the headline ratio.
@@ -152,8 +152,8 @@ def run_engine(arguments):
     from siro.simulation import hybrid
 
     a = arguments
-    return hybrid.integrate(a["y0"], a["times"], DURATION, a["model"], a["arm_mode"], a["p"], a["stops"],
-                            a["contact"], a["solver"], a["event_capacity"])
+    inputs = {name: a[name] for name in ("model", "arm_mode", "p", "stops", "contact", "solver", "event_capacity")}
+    return hybrid.integrate(a["y0"], a["times"], DURATION, **inputs)
 
 
 # --------------------------------------------------------------------------- baseline
@@ -209,8 +209,12 @@ class ScipyBaseline:
 
     def __init__(self, arguments, settings, backend: str):
         from siro.model.equations import structural_basis
+        from siro.simulation import hybrid
 
         self.a = arguments
+        inputs = {name: arguments[name] for name in ("model", "arm_mode", "p", "stops", "contact", "solver",
+                                                      "event_capacity")}
+        self.system, _ = hybrid.engine_records(**inputs)
         self.settings = settings
         self.backend = backend
         self.evaluate, self.unpack = lambdified_model(backend)
@@ -242,20 +246,17 @@ class ScipyBaseline:
                 return out
         return rhs
 
-    def event_functions(self, active, phase, contact_phase, contact_stop):
+    def event_functions(self, mode):
         """The engine's four event slots as terminal, rising scipy events (one compiled call per state)."""
-        from siro.simulation import hybrid
+        from siro.simulation.engine.events import event_values
 
-        a = self.a
-        basis = self.basis
+        system = self.system
         cache = {"key": None, "values": None}
 
         def values_at(t, y):
             key = (t, y.tobytes())
             if cache["key"] != key:
-                cache["values"] = hybrid.event_values(y, a["model"], a["arm_mode"], a["p"], basis, active,
-                                                      a["stops"], a["contact"], phase, contact_phase,
-                                                      contact_stop)
+                cache["values"] = event_values(y, system, mode)
                 cache["key"] = key
             return cache["values"]
 
@@ -273,23 +274,21 @@ class ScipyBaseline:
         """Integrate the workload; returns a dict with samples, event records, counters."""
         from scipy.integrate import solve_ivp
 
-        from siro.simulation import hybrid
+        from siro.simulation.engine.dynamics import active_columns
+        from siro.simulation.engine.records import FREE, Mode, new_event_log
+        from siro.simulation.engine.rigid import initial_phase, release, rigid_impact
 
         a = self.a
+        system = self.system
         rtol = self.settings.rtol if rtol is None else rtol
         atol = self.settings.atol if atol is None else atol
         capacity = a["event_capacity"]
-        records = (
-            np.empty(capacity), np.empty(capacity, dtype=np.int64), np.empty(capacity, dtype=np.int64),
-            np.empty(capacity, dtype=np.int64), np.empty((capacity, 8)), np.empty((capacity, 8)),
-            np.empty(capacity),
-        )
+        records = new_event_log(capacity)
         count = 0
         times = a["times"]
         y = a["y0"].copy()
-        phase = hybrid.initial_phase(y, a["model"], a["arm_mode"], a["p"], a["stops"], a["contact"])
-        contact_phase = np.zeros(2, dtype=np.int64)
-        contact_stop = np.zeros(2, dtype=np.int64)
+        phase = initial_phase(y, system)
+        no_contact = np.zeros(2, dtype=np.int64)
         sample_t = [times[times <= 0.0]]
         sample_y = [np.tile(y, (sample_t[0].shape[0], 1))]
         t = 0.0
@@ -297,11 +296,12 @@ class ScipyBaseline:
         segments = 0
         while t < DURATION:
             segments += 1
-            active = hybrid.active_columns(a["arm_mode"], phase)
+            active = active_columns(a["arm_mode"], phase)
             wanted = times[(times > t) & (times <= DURATION)]
             solution = solve_ivp(
                 self.right_hand_side(active), (t, DURATION), y, method="DOP853", t_eval=wanted,
-                events=self.event_functions(active, phase.copy(), contact_phase, contact_stop),
+                events=self.event_functions(Mode(active, phase.copy(), no_contact, no_contact,
+                                                 np.full(2, -1, dtype=np.int64))),
                 rtol=rtol, atol=atol, first_step=self.settings.first_step, max_step=self.settings.max_step,
             )
             nfev += solution.nfev
@@ -317,15 +317,11 @@ class ScipyBaseline:
             y_event = np.array(solution.y_events[slot][0], dtype=np.float64)
             arm, side = divmod(slot, 2)
             t = t_event
-            if phase[arm] == hybrid.FREE:
-                y, count = hybrid._rigid_impact(y_event, arm, side, a["model"], a["arm_mode"], a["p"],
-                                                self.basis, a["stops"], a["contact"], phase, records,
-                                                count, t)
+            if phase[arm] == FREE:
+                y, count = rigid_impact(y_event, arm, side, system, phase, records, count, t)
             else:
-                # the unlock branch of hybrid.integrate: record it, free the arm, keep the state
-                stop_side = hybrid.SHOULDER if phase[arm] == hybrid.LOCKED_SHOULDER else hybrid.BODY
-                count = hybrid._record(records, count, t, hybrid.UNLOCK, arm, stop_side, y_event, y_event, 0.0)
-                phase[arm] = hybrid.FREE
+                # the unlock branch of the engine's loop: record it, free the arm, keep the state
+                count = release(y_event, arm, system, phase, records, count, t)
                 y = y_event
             if count > capacity:
                 raise RuntimeError("baseline: more events than the event capacity")

@@ -15,7 +15,7 @@ Baselines, all measured in this one run on this machine:
     Euler, at 1 ms and at smaller steps, each against its own tight reference (1e-5 s)
     and against siro's rigid-stop reference.
 (c) The limit: the right-hand-side evaluations the adaptive scheme needs times the cost
-    of one compiled evaluation (``hybrid.derivative``) timed in a tight compiled loop.
+    of one compiled evaluation (``engine.dynamics.derivative``) timed in a tight compiled loop.
 
 Parts of W2 that would take too long here (SciPy, MuJoCo) run on an evenly spread
 subset of the 10,000 points and are extrapolated per run; the report says which.
@@ -74,20 +74,21 @@ def seconds(value: float) -> str:
 
 
 def rhs_cost(repeats: int = 200_000) -> dict:
-    """Seconds per compiled ``hybrid.derivative`` (and per ``mass_and_forcing``) in a tight loop."""
+    """Seconds per compiled ``engine.dynamics.derivative`` (and per ``mass_and_forcing``) in a tight loop."""
     import numba
 
     from siro.description import default_robot
-    from siro.model.equations import mass_and_forcing, structural_basis
+    from siro.model.equations import mass_and_forcing
     from siro.simulation import SolverSettings, hybrid
+    from siro.simulation.engine.dynamics import derivative
     from siro.simulation.simulate import engine_inputs
 
     @numba.njit
-    def loop_derivative(n, y, model, arm_mode, p, basis, active, stops, contact):
+    def loop_derivative(n, y, system, active):
         total = 0.0
         for _ in range(n):
             y[0] += 1e-12  # a new state each time, so nothing is hoisted out of the loop
-            total += hybrid.derivative(y, model, arm_mode, p, basis, active, stops, contact)[5]
+            total += derivative(y, system, active)[5]
         return total
 
     @numba.njit
@@ -101,8 +102,8 @@ def rhs_cost(repeats: int = 200_000) -> dict:
 
     inputs = engine_inputs(default_robot(), arms="independent", model="rigid-body", solver=SolverSettings())
     y = np.array([0.04, 0.01, 0.5, 0.6, 0.01, 0.02, 0.1, 0.2])
-    arguments = (inputs["model"], inputs["arm_mode"], inputs["p"], structural_basis(inputs["arm_mode"]),
-                 np.ones(4, dtype=np.bool_), inputs["stops"], inputs["contact"])
+    system, _ = hybrid.engine_records(**inputs)
+    arguments = (system, np.ones(4, dtype=np.bool_))
     loop_derivative(10, y, *arguments)
     loop_model(10, y, inputs["model"], inputs["p"])
     best_rhs = best_model = math.inf
@@ -299,7 +300,7 @@ def report(r: dict) -> None:
     print(f"siro: commit {source['commit']}" + (" with local modifications" if source["modified"] else ""))
 
     c = r["rhs"]
-    print(f"\n(c) one compiled right-hand side (hybrid.derivative, tight loop): {c['derivative_s'] * 1e6:.3f} us "
+    print(f"\n(c) one compiled right-hand side (engine.dynamics.derivative, tight loop): {c['derivative_s'] * 1e6:.3f} us "
           f"(of which mass_and_forcing {c['mass_and_forcing_s'] * 1e6:.3f} us)")
 
     w1 = r["w1"]
