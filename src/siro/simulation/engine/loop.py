@@ -57,16 +57,6 @@ class Outputs(NamedTuple):
 
 
 @numba.njit(cache=True)
-def _emit(outputs: Outputs, index: int, sample_times: np.ndarray, y: np.ndarray, log: EventLog, count: int,
-          system: System) -> None:
-    """Hand output sample ``index`` (state ``y``) to the outputs in use."""
-    if outputs.samples.shape[0] > 0:
-        outputs.samples[index] = y
-    if outputs.reduction.row.shape[0] > 0:
-        reduce_sample(outputs.reduction, index, sample_times, y, log, count, system)
-
-
-@numba.njit(cache=True)
 def _advance(y: np.ndarray, t: float, h: float, k: np.ndarray, system: System, active: np.ndarray,
              settings: EngineSettings, statistics: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float, int]:
     """Try steps from ``(t, y)`` until one meets the tolerances; ``k[0]`` holds the rate at ``y``.
@@ -121,6 +111,10 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     are the counts of accepted and rejected steps and right-hand-side evaluations.
     """
     n_samples = sample_times.shape[0]
+    # taken apart once: the samples are many, and each read of a record's field costs a
+    # reference-count update
+    samples, reduction = outputs
+    keeping, folding = samples.shape[0] > 0, reduction.row.shape[0] > 0
     log = new_event_log(settings.event_capacity)
     count = 0
     statistics = np.zeros(3, dtype=np.int64)
@@ -139,7 +133,10 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     g_old = departing(slot_values(y, forces, system, mode))
     next_sample = 0
     while next_sample < n_samples and sample_times[next_sample] <= 0.0:
-        _emit(outputs, next_sample, sample_times, y, log, count, system)
+        if keeping:
+            samples[next_sample] = y
+        if folding:
+            reduce_sample(reduction, next_sample, sample_times, y, log, count, system)
         next_sample += 1
     status = OK
     while t < t_end:
@@ -154,14 +151,18 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
         for s in range(dop853.N_STAGES + 1, dop853.N_STAGES_EXTENDED):
             k[s] = derivative(y + dop853.stage_increment(k, s, h), system, mode.active)
         statistics[RHS_EVALUATIONS] += dop853.N_STAGES_EXTENDED - dop853.N_STAGES - 1
-        step = Step(dop853.dense_coefficients(k, h, y, y_new), y, h, t)
+        coefficients = dop853.dense_coefficients(k, h, y, y_new)
+        step = Step(coefficients, y, h, t)
         g_new = slot_values(y_new, forces, system, mode)
         fraction, which = earliest_event(g_old, g_new, step, system, mode)
         step_end = t_end if h >= t_end - t else t + h
         t_next = step_end if which < 0 else t + fraction * h
         while next_sample < n_samples and sample_times[next_sample] <= t_next:
-            _emit(outputs, next_sample, sample_times, interpolate_state(step, (sample_times[next_sample] - t) / h),
-                  log, count, system)
+            y_sample = dop853.interpolate(coefficients, y, (sample_times[next_sample] - t) / h)
+            if keeping:
+                samples[next_sample] = y_sample
+            if folding:
+                reduce_sample(reduction, next_sample, sample_times, y_sample, log, count, system)
             next_sample += 1
         if which < 0:
             t = t_next
