@@ -16,6 +16,6 @@ variants = {
 }
 for name, robot in variants.items():
     result = siro.simulate(robot, theta0=math.radians(2.5), duration=10.0)
-    peak = result.summary()["max_abs_psi_after_opening"]
+    peak = result.summary()["peak_psi_after_opening"]
     print(f"{name:>18}: max |psi| after opening {math.degrees(peak):6.2f} deg, "
           f"{sum(e.kind == 'stop_hit' for e in result.events)} impacts")

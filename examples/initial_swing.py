@@ -13,7 +13,7 @@ out = pathlib.Path("out")
 for theta0_deg in (0.4, 2.5):
     result = siro.simulate(robot, theta0=math.radians(theta0_deg), psi0=0.0, duration=10.0)
     summary = result.summary()
-    openings = ", ".join(f"{arm} {t:.3f} s" for arm, t in summary["opening_time"].items())
+    openings = ", ".join(f"arm{arm} {summary[f'opening_time_arm{arm}']:.3f} s" for arm in (1, 2))
     print(f"theta0 = {theta0_deg} deg: opening {openings}; "
-          f"max |psi| after opening {math.degrees(summary['max_abs_psi_after_opening']):.2f} deg")
+          f"max |psi| after opening {math.degrees(summary['peak_psi_after_opening']):.2f} deg")
     result.plot(out / f"swing_{theta0_deg}.png")

@@ -11,7 +11,7 @@ robot = siro.default_robot()
 for model in ("rigid-body", "paper"):
     result = siro.simulate(robot, theta0=math.radians(2.5), arms="symmetric", model=model, duration=10.0)
     summary = result.summary()
-    hit = summary["impacts"][0]
-    print(f"{model:>10}: opening time {summary['opening_time']['arm1']:.3f} s, "
+    hit = summary["stop_hits"][0]
+    print(f"{model:>10}: opening time {summary['opening_time_arm1']:.3f} s, "
           f"psi_dot {math.degrees(hit['psi_dot_before']):+.2f} -> {math.degrees(hit['psi_dot_after']):+.2f} deg/s "
-          f"at the shoulder hit, max |psi| after {math.degrees(summary['max_abs_psi_after_opening']):.2f} deg")
+          f"at the shoulder hit, max |psi| after {math.degrees(summary['peak_psi_after_opening']):.2f} deg")

@@ -134,8 +134,8 @@ def main() -> None:
         "opening_times": {"planar": planar.opening_times(), "mujoco": equivalent.result.opening_times()},
         "overshoot_deg": math.degrees(equivalent.state3d.arm_angle.max() - robot.arms.stop_angle),
         "max_stretch_m": float(equivalent.state3d.cable_stretch.max()),
-        "planar_max_abs_psi_after_deg": math.degrees(planar.summary()["max_abs_psi_after_opening"]),
-        "planar_max_abs_theta_after_deg": math.degrees(planar.summary()["max_abs_theta_after_opening"]),
+        "planar_max_abs_psi_after_deg": math.degrees(planar.summary()["peak_psi_after_opening"]),
+        "planar_max_abs_theta_after_deg": math.degrees(planar.summary()["peak_theta_after_opening"]),
         "stop_models_overshoot_deg": stop_models(robot, planar),
         "effects": effects(robot, planar, equivalent),
     }
