@@ -136,14 +136,14 @@ def run_siro(robot, settings):
 
 
 def engine_arguments(robot, settings):
-    """The arrays ``simulate`` hands to ``hybrid.integrate`` for this workload."""
+    """What ``simulate`` hands to ``hybrid.integrate`` for this workload: state, times, records."""
     from siro.simulation.simulate import engine_inputs, sample_times
 
     alpha = robot.arms.release_angle
     return {
         "y0": np.array([math.radians(THETA0_DEG), PSI0, alpha, alpha, 0.0, 0.0, 0.0, 0.0]),
         "times": sample_times(DURATION, SAMPLE_RATE),
-        **engine_inputs(robot, arms="independent", model="rigid-body", solver=settings),
+        "inputs": engine_inputs(robot, arms="independent", model="rigid-body", solver=settings),
     }
 
 
@@ -152,8 +152,7 @@ def run_engine(arguments):
     from siro.simulation import hybrid
 
     a = arguments
-    inputs = {name: a[name] for name in ("model", "arm_mode", "p", "stops", "contact", "solver", "event_capacity")}
-    return hybrid.integrate(a["y0"], a["times"], DURATION, **inputs)
+    return hybrid.integrate(a["y0"], a["times"], DURATION, *a["inputs"])
 
 
 # --------------------------------------------------------------------------- baseline
@@ -209,17 +208,14 @@ class ScipyBaseline:
 
     def __init__(self, arguments, settings, backend: str):
         from siro.model.equations import structural_basis
-        from siro.simulation import hybrid
 
         self.a = arguments
-        inputs = {name: arguments[name] for name in ("model", "arm_mode", "p", "stops", "contact", "solver",
-                                                      "event_capacity")}
-        self.system, _ = hybrid.engine_records(**inputs)
+        self.system = arguments["inputs"].system
         self.settings = settings
         self.backend = backend
         self.evaluate, self.unpack = lambdified_model(backend)
-        self.p_list = [float(value) for value in arguments["p"]]
-        self.basis = structural_basis(arguments["arm_mode"])
+        self.p_list = [float(value) for value in self.system.p]
+        self.basis = structural_basis(self.system.arm_mode)
 
     def right_hand_side(self, active: np.ndarray):
         """``f(t, y)`` for one segment: locked structural coordinates have zero acceleration."""
@@ -282,7 +278,7 @@ class ScipyBaseline:
         system = self.system
         rtol = self.settings.rtol if rtol is None else rtol
         atol = self.settings.atol if atol is None else atol
-        capacity = a["event_capacity"]
+        capacity = a["inputs"].settings.event_capacity
         records = new_event_log(capacity)
         count = 0
         times = a["times"]
@@ -296,7 +292,7 @@ class ScipyBaseline:
         segments = 0
         while t < DURATION:
             segments += 1
-            active = active_columns(a["arm_mode"], phase)
+            active = active_columns(system.arm_mode, phase)
             wanted = times[(times > t) & (times <= DURATION)]
             solution = solve_ivp(
                 self.right_hand_side(active), (t, DURATION), y, method="DOP853", t_eval=wanted,

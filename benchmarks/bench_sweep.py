@@ -79,7 +79,7 @@ def rhs_cost(repeats: int = 200_000) -> dict:
 
     from siro.description import default_robot
     from siro.model.equations import mass_and_forcing
-    from siro.simulation import SolverSettings, hybrid
+    from siro.simulation import SolverSettings
     from siro.simulation.engine.dynamics import derivative
     from siro.simulation.simulate import engine_inputs
 
@@ -102,17 +102,17 @@ def rhs_cost(repeats: int = 200_000) -> dict:
 
     inputs = engine_inputs(default_robot(), arms="independent", model="rigid-body", solver=SolverSettings())
     y = np.array([0.04, 0.01, 0.5, 0.6, 0.01, 0.02, 0.1, 0.2])
-    system, _ = hybrid.engine_records(**inputs)
+    system = inputs.system
     arguments = (system, np.ones(4, dtype=np.bool_))
     loop_derivative(10, y, *arguments)
-    loop_model(10, y, inputs["model"], inputs["p"])
+    loop_model(10, y, system.model, system.p)
     best_rhs = best_model = math.inf
     for _ in range(3):
         start = time.perf_counter()
         loop_derivative(repeats, y, *arguments)
         best_rhs = min(best_rhs, (time.perf_counter() - start) / repeats)
         start = time.perf_counter()
-        loop_model(repeats, y, inputs["model"], inputs["p"])
+        loop_model(repeats, y, system.model, system.p)
         best_model = min(best_model, (time.perf_counter() - start) / repeats)
     return {"derivative_s": best_rhs, "mass_and_forcing_s": best_model, "repeats": repeats}
 
@@ -196,7 +196,7 @@ def scipy_baseline(robot, theta0: float, psi0: float, rtol: float, atol: float, 
     alpha = robot.arms.release_angle
     arguments = {"y0": np.array([theta0, psi0, alpha, alpha, 0.0, 0.0, 0.0, 0.0]),
                  "times": sample_times(DURATION, sample_rate),
-                 **engine_inputs(robot, arms="independent", model="rigid-body", solver=settings)}
+                 "inputs": engine_inputs(robot, arms="independent", model="rigid-body", solver=settings)}
     return bench_core.ScipyBaseline(arguments, settings, "math")
 
 

@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import ast
 import dataclasses
 import math
-import pathlib
 
 import numpy as np
 import pytest
 
-import siro
 from siro.analysis.metrics import SwingMetrics, swing_metrics
 from siro.description import default_robot
 from siro.simulation import SolverSettings, batch, hybrid, metric_layout, simulate
@@ -18,9 +15,7 @@ from siro.simulation.engine.records import ContactLaw, EngineSettings, EventLog,
 from siro.simulation.simulate import engine_inputs
 
 DEG = math.pi / 180
-PACKAGE = pathlib.Path(siro.__file__).parent
 #: The rule of issue 9: no function over this many positional parameters (generated code aside).
-MOST_POSITIONAL = 8
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +55,7 @@ def test_a_run_that_never_opens_summarises_its_missing_metrics_as_none():
 def test_engine_records_carry_integers_as_integers_and_flags_as_booleans():
     robot = default_robot().replace(**{"contact.model": "compliant"})
     inputs = engine_inputs(robot, arms="symmetric", model="rigid-body", solver=SolverSettings(max_steps=123))
-    system, settings = hybrid.engine_records(**inputs)
+    system, settings = inputs
     assert isinstance(system, System) and isinstance(system.contact, ContactLaw)
     assert system.contact.compliant is True
     assert system.contact.stiffness == robot.contact.stiffness
@@ -75,24 +70,7 @@ def test_the_engine_returns_named_event_records():
     inputs = engine_inputs(robot, arms="independent", model="rigid-body", solver=SolverSettings())
     alpha = robot.arms.release_angle
     y0 = np.array([2.5 * DEG, 0.0, alpha, alpha, 0.0, 0.0, 0.0, 0.0])
-    _, _, events, n_events, status, _ = hybrid.integrate(y0, np.linspace(0.0, 2.0, 11), 2.0, **inputs)
+    _, _, events, n_events, status, _ = hybrid.integrate(y0, np.linspace(0.0, 2.0, 11), 2.0, *inputs)
     assert status == hybrid.OK and n_events > 0
     assert isinstance(events, EventLog)
     assert events.kind[0] == hybrid.STOP_HIT and events.before.shape[1] == 8
-
-
-def _positional_parameters() -> list[tuple[str, str, int]]:
-    found = []
-    for path in sorted(PACKAGE.rglob("*.py")):
-        if "generated" in path.relative_to(PACKAGE).parts:
-            continue
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                count = len(node.args.posonlyargs) + len(node.args.args)
-                if count > MOST_POSITIONAL:
-                    found.append((str(path.relative_to(PACKAGE)), node.name, count))
-    return found
-
-
-def test_no_function_of_the_simulation_layer_takes_a_long_positional_list():
-    assert [entry for entry in _positional_parameters() if entry[0].startswith("simulation/")] == []

@@ -156,15 +156,16 @@ def simulate_mujoco_files(robot_path: pathlib.Path | None, out: pathlib.Path, in
 
 
 def _print_summary(summary: dict[str, Any]) -> None:
-    for arm, time in summary["opening_time"].items():
-        typer.echo(f"{arm} opening time: " + ("did not reach the shoulder" if time is None else f"{time:.4f} s"))
-    for impact in summary["impacts"]:
+    for arm in (1, 2):
+        time = summary[f"opening_time_arm{arm}"]
+        typer.echo(f"arm{arm} opening time: " + ("did not reach the shoulder" if time is None else f"{time:.4f} s"))
+    for impact in summary["stop_hits"]:
         typer.echo(
             f"impact t = {impact['time']:.4f} s, arm {impact['arm']} on the {impact['stop']}: psi_dot "
             f"{math.degrees(impact['psi_dot_before']):.3f} -> {math.degrees(impact['psi_dot_after']):.3f} deg/s, "
             f"energy lost {impact['energy_lost']:.4g} J"
         )
     for name in ("theta", "psi"):
-        value = summary[f"max_abs_{name}_after_opening"]
+        value = summary[f"peak_{name}_after_opening"]
         text = "n/a (the arms did not open)" if value is None else f"{math.degrees(value):.3f} deg"
         typer.echo(f"max |{name}| after opening: {text}")

@@ -18,17 +18,23 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.description import Robot
-from siro.simulation import hybrid
 from siro.simulation.engine import loop
-from siro.simulation.engine.records import OK, STATUS_MESSAGES, ContactLaw, EngineSettings, System, new_system
+from siro.simulation.engine.records import (
+    OK,
+    STATUS_MESSAGES,
+    ContactLaw,
+    EngineSettings,
+    System,
+    new_system,
+)
 from siro.simulation.engine.reduction import finish_metrics
 from siro.simulation.metric_layout import FINAL_WINDOW, METRIC_NAMES, N_METRICS
-from siro.simulation.simulate import prepare_run
+from siro.simulation.simulate import EngineInputs, prepare_run
 
 __all__ = ["METRIC_NAMES", "STATISTICS_NAMES", "BatchCase", "BatchResult", "batch_case", "run_batch"]
 
@@ -50,14 +56,14 @@ class BatchCase:
         Sample times, s; the metrics are taken on these samples.
     duration : float
         s.
-    inputs : dict
+    inputs : EngineInputs
         :func:`siro.simulation.simulate.engine_inputs` of the run.
     """
 
     y0: np.ndarray
     times: np.ndarray
     duration: float
-    inputs: dict[str, Any]
+    inputs: EngineInputs
 
 
 def batch_case(robot: Robot, *, duration: float = 10.0, **arguments: Any) -> BatchCase:
@@ -215,8 +221,7 @@ def run_batch(cases: Sequence[BatchCase], *, final_window: float = FINAL_WINDOW,
         statuses=np.zeros(n, dtype=np.int64), last_times=np.zeros(n),
         trajectories=np.empty((n if keep_samples else 0, samples, 8)))
     if n:
-        records = [hybrid.engine_records(**case.inputs) for case in cases]
-        systems = [system for system, _ in records]
+        systems = [case.inputs.system for case in cases]
         table = _Cases(
             y0=np.array([case.y0 for case in cases], dtype=np.float64),
             t_end=np.array([case.duration for case in cases]),
@@ -225,7 +230,7 @@ def run_batch(cases: Sequence[BatchCase], *, final_window: float = FINAL_WINDOW,
             arm_mode=np.array([system.arm_mode for system in systems], dtype=np.int64),
             p=np.array([system.p for system in systems]), stops=np.array([system.stops for system in systems]),
             contact=_stack([system.contact for system in systems], ContactLaw),
-            settings=_stack([settings for _, settings in records], EngineSettings))
+            settings=_stack([case.inputs.settings for case in cases], EngineSettings))
         _run_cases(table, float(final_window), out)
     errors = tuple(
         "" if status == OK else

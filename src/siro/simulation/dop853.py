@@ -13,11 +13,11 @@ order-7 exponent, safety factor 0.9, growth bounded to [0.2, 10].
 
 from __future__ import annotations
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 
-from siro.simulation.dop853_tableau import A, B, D, E3, E5, N_STAGES, N_STAGES_EXTENDED
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
+from siro.simulation.dop853_tableau import E3, E5, N_STAGES, N_STAGES_EXTENDED, A, B, D
 
 SAFETY = 0.9
 MIN_FACTOR = 0.2

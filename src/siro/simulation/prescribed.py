@@ -18,7 +18,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from siro.description import Robot
-from siro.model.equations import MODEL_IDS, PAPER_EQ6, constrained_accelerations, mass_and_forcing
+from siro.model.equations import (
+    MODEL_IDS,
+    PAPER_EQ6,
+    constrained_accelerations,
+    mass_and_forcing,
+)
 from siro.model.parameters import parameter_vector
 from siro.simulation.result import energies
 from siro.simulation.simulate import sample_times

@@ -14,13 +14,14 @@ import pathlib
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.description import Robot, robot_from_dict
 from siro.model.equations import total_energy
 from siro.simulation import io
+
 # The table layout and the file names are declared in io.py; they are imported from here too.
 from siro.simulation.io import COLUMNS, STATE_NAMES, SUFFIXES, UNITS, events_file
 from siro.simulation.settings import SolverSettings

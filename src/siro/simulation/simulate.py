@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import inspect
 import math
+from typing import Any, NamedTuple
+
 import numpy as np
 
 from siro.description import Robot
@@ -10,8 +13,21 @@ from siro.description.errors import require
 from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6, SYMMETRIC
 from siro.model.parameters import parameter_vector
 from siro.simulation import hybrid
+from siro.simulation.engine.records import (
+    ContactLaw,
+    EngineSettings,
+    System,
+    new_system,
+)
 from siro.simulation.result import Event, InitialConditions, SimulationResult, energies
 from siro.simulation.settings import SolverSettings, check_between_stops, check_initial
+
+
+class EngineInputs(NamedTuple):
+    """What the compiled engine integrates, besides the initial state and the times."""
+
+    system: System
+    settings: EngineSettings
 
 
 class SimulationError(RuntimeError):
@@ -28,47 +44,28 @@ def sample_times(duration: float, sample_rate: float) -> np.ndarray:
     return np.arange(count) / sample_rate
 
 
-def engine_inputs(robot: Robot, *, arms: str, model: str, solver: SolverSettings) -> dict[str, object]:
-    """The keyword arguments of :func:`siro.simulation.hybrid.integrate` besides the state and times.
+def engine_inputs(robot: Robot, *, arms: str, model: str, solver: SolverSettings) -> EngineInputs:
+    """The compiled engine's records of a run: the system and the integrator settings.
 
-    One place packs a description into the compiled engine's arrays, for
-    :func:`simulate` and for anything else that drives the engine directly.
+    One place packs a description into the engine's records, for :func:`simulate`, the
+    batch engine and anything else that drives the engine directly.
     """
     contact = robot.contact
-    return {
-        "model": MODEL_IDS[model],
-        "arm_mode": ARM_MODES[arms],
-        "p": parameter_vector(robot),
-        "stops": np.array([robot.arms.stop_angle, robot.arms.fold_angle]),
-        "contact": np.array([
-            1.0 if contact.model == "compliant" else 0.0, contact.restitution, contact.stiffness,
-            contact.exponent, contact.damping, solver.lock_velocity,
-        ]),
-        "solver": np.array([solver.rtol, solver.atol, solver.first_step, solver.max_step,
-                            float(solver.max_steps)]),
-        "event_capacity": solver.event_capacity,
-    }
+    law = ContactLaw(contact.model == "compliant", float(contact.restitution), float(contact.stiffness),
+                     float(contact.exponent), float(contact.damping), float(solver.lock_velocity))
+    stops = np.array([robot.arms.stop_angle, robot.arms.fold_angle], dtype=np.float64)
+    system = new_system(MODEL_IDS[model], ARM_MODES[arms], parameter_vector(robot), stops, law)
+    settings = EngineSettings(float(solver.rtol), float(solver.atol), float(solver.first_step),
+                              float(solver.max_step), int(solver.max_steps), int(solver.event_capacity))
+    return EngineInputs(system, settings)
 
 
-def prepare_run(
-    robot: Robot,
-    *,
-    theta0: float = 0.0,
-    psi0: float = 0.0,
-    theta_rate0: float = 0.0,
-    psi_rate0: float = 0.0,
-    alpha0: float | None = None,
-    state0: np.ndarray | None = None,
-    arms: str = "independent",
-    model: str = "rigid-body",
-    duration: float = 10.0,
-    sample_rate: float = 1000.0,
-    solver: SolverSettings = SolverSettings(),
-) -> tuple[np.ndarray, np.ndarray, dict[str, object]]:
+def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray, EngineInputs]:
     """Validate the arguments of a run and pack them for the compiled engine.
 
-    The arguments are those of :func:`simulate`, which calls this first; so does the
-    batch engine (:mod:`siro.simulation.batch`), so both accept and reject the same runs.
+    The arguments are the keyword arguments of :func:`simulate`, with its defaults
+    (declared there, once); :func:`simulate` calls this first, and so does the batch
+    engine (:mod:`siro.simulation.batch`), so both accept and reject the same runs.
 
     Returns
     -------
@@ -76,7 +73,7 @@ def prepare_run(
         Initial state, rad and rad/s.
     times : ndarray, shape (n,)
         Sample times, s (:func:`sample_times`).
-    inputs : dict
+    inputs : EngineInputs
         :func:`engine_inputs`.
 
     Raises
@@ -84,6 +81,13 @@ def prepare_run(
     ValueError
         On an invalid argument, naming it with its value and the rule.
     """
+    # an unknown keyword is a TypeError, as for simulate itself
+    bound = inspect.signature(simulate).bind(robot, **arguments)
+    bound.apply_defaults()
+    run = bound.arguments
+    theta0, psi0, theta_rate0, psi_rate0 = run["theta0"], run["psi0"], run["theta_rate0"], run["psi_rate0"]
+    alpha0, state0, arms, model = run["alpha0"], run["state0"], run["arms"], run["model"]
+    duration, sample_rate, solver = run["duration"], run["sample_rate"], run["solver"]
     require(arms in ARM_MODES, "arms", arms, f"must be one of {sorted(ARM_MODES)}")
     require(model in MODEL_IDS, "model", model, f"must be one of {sorted(MODEL_IDS)}")
     require(not (MODEL_IDS[model] == PAPER_EQ6 and ARM_MODES[arms] == INDEPENDENT), "arms", arms,
@@ -167,15 +171,13 @@ def simulate(
         robot, theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0, alpha0=alpha0,
         state0=state0, arms=arms, model=model, duration=duration, sample_rate=sample_rate, solver=solver)
     initial = InitialConditions.from_state(y0)
-    p = inputs["p"]
-    model_id = inputs["model"]
     samples, written, records, n_events, status, statistics = hybrid.integrate(
-        y0, times, float(duration), **inputs)
+        y0, times, float(duration), *inputs)
     states = samples[:written]
     result = SimulationResult(
         time=times[:written],
         states=states,
-        energy=energies(model_id, states, p),
+        energy=energies(inputs.system.model, states, inputs.system.p),
         events=Event.from_records(records, n_events),
         robot=robot,
         initial=initial,

@@ -11,10 +11,10 @@ comes to rest pressed on the stop, ``unlock`` when it separates from that rest.
 
 from __future__ import annotations
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.equations import SYMMETRIC, total_energy
 from siro.simulation.engine.records import (
     BOTH_ARMS,

@@ -7,11 +7,17 @@ contact every arm is free and a Hunt-Crossley torque acts past a stop.
 
 from __future__ import annotations
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 
-from siro.model.equations import FIXED, SYMMETRIC, arm_column, constrained_accelerations, mass_and_forcing
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
+from siro.model.equations import (
+    FIXED,
+    SYMMETRIC,
+    arm_column,
+    constrained_accelerations,
+    mass_and_forcing,
+)
 from siro.simulation.engine.records import BODY, FREE, SHOULDER, ContactLaw, System
 
 

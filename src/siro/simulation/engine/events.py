@@ -16,10 +16,10 @@ located on the step's 7th-order interpolant by the Illinois method to about 1e-1
 
 from __future__ import annotations
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.equations import FIXED, SYMMETRIC, arm_column
 from siro.simulation import dop853
 from siro.simulation.engine.dynamics import accelerations

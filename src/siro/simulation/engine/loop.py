@@ -8,17 +8,27 @@ motion is the same to the last bit whichever output is asked for.
 
 from __future__ import annotations
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from typing import NamedTuple
 
 import numba
 import numpy as np
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.equations import SYMMETRIC
 from siro.simulation import dop853
 from siro.simulation.engine.compliant import close_open_episodes, compliant_transition
-from siro.simulation.engine.dynamics import active_columns, derivative, derivative_and_forces
-from siro.simulation.engine.events import departing, earliest_event, event_values, interpolate_state, slot_values
+from siro.simulation.engine.dynamics import (
+    active_columns,
+    derivative,
+    derivative_and_forces,
+)
+from siro.simulation.engine.events import (
+    departing,
+    earliest_event,
+    event_values,
+    interpolate_state,
+    slot_values,
+)
 from siro.simulation.engine.records import (
     FREE,
     OK,
@@ -32,7 +42,13 @@ from siro.simulation.engine.records import (
     System,
     new_event_log,
 )
-from siro.simulation.engine.reduction import Reduction, new_reduction, no_reduction, reduce_sample, scan_openings
+from siro.simulation.engine.reduction import (
+    Reduction,
+    new_reduction,
+    no_reduction,
+    reduce_sample,
+    scan_openings,
+)
 from siro.simulation.engine.rigid import initial_phase, release, rigid_impact
 
 # columns of the statistics counters

@@ -16,12 +16,12 @@ Units: rad, rad/s, s, N m and J.
 
 from __future__ import annotations
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from typing import NamedTuple
 
 import numba
 import numpy as np
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.equations import structural_basis
 
 # -- flags -------------------------------------------------------------------------

@@ -9,14 +9,20 @@ the last bit. The sample-based metrics are folded as the samples come
 
 from __future__ import annotations
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from typing import NamedTuple
 
 import numba
 import numpy as np
 
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.equations import FIXED, total_energy
-from siro.simulation.engine.records import BOTH_ARMS, SHOULDER, STOP_HIT, EventLog, System
+from siro.simulation.engine.records import (
+    BOTH_ARMS,
+    SHOULDER,
+    STOP_HIT,
+    EventLog,
+    System,
+)
 from siro.simulation.metric_layout import (
     ENERGY_LOST,
     FINAL_PSI_AMPLITUDE,

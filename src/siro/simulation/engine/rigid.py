@@ -16,11 +16,18 @@ With rigid contact an arm is FREE, LOCKED_SHOULDER or LOCKED_BODY:
 
 from __future__ import annotations
 
-import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 import numba
 import numpy as np
 
-from siro.model.equations import FIXED, SYMMETRIC, arm_column, mass_and_forcing, solve_spd, total_energy
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
+from siro.model.equations import (
+    FIXED,
+    SYMMETRIC,
+    arm_column,
+    mass_and_forcing,
+    solve_spd,
+    total_energy,
+)
 from siro.simulation.engine.dynamics import accelerations, active_columns
 from siro.simulation.engine.records import (
     BODY,
