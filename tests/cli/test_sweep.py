@@ -14,29 +14,24 @@ from typer.testing import CliRunner
 from siro.cli.app import app as siro_app
 from siro.cli.common import INTERRUPTED
 
-SPEC = """
-duration = 1.5
-sample_rate = 100.0
-[solver]
-rtol = 1e-9
-[axes.theta0]
-grid = [0.0, 6.0, 3]
-[axes.psi0]
-values = [-4.0, 4.0]
-"""
-
 
 @pytest.fixture(scope="module")
 def app():
     return siro_app
 
 
+@pytest.fixture(scope="module")
+def spec_text(sweep_spec_text):
+    """Six runs of 1.5 s: theta0 on 3 points, psi0 on 2."""
+    return sweep_spec_text(duration=1.5)
+
+
 def run(app, *arguments):
     return CliRunner().invoke(app, ["sweep", *map(str, arguments)])
 
 
-def test_a_sweep_writes_its_result_and_says_so(app, tmp_path):
-    (tmp_path / "s.toml").write_text(SPEC)
+def test_a_sweep_writes_its_result_and_says_so(app, spec_text, tmp_path):
+    (tmp_path / "s.toml").write_text(spec_text)
     result = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc", "--workers", "2")
     assert result.exit_code == 0, result.output
     assert "6 runs over theta0 x psi0 (3, 2) on 2 local worker processes" in result.output
@@ -47,14 +42,14 @@ def test_a_sweep_writes_its_result_and_says_so(app, tmp_path):
     assert again.exit_code == 0 and "(6 of them already in the file)" in again.output
 
 
-@pytest.mark.parametrize("text, out, words", [
-    (SPEC.replace("grid = [0.0, 6.0, 3]", "grid = [0.0, 6.0, -3]"), "r.nc",
+@pytest.mark.parametrize("edit, out, words", [
+    (lambda spec: spec.replace("grid = [0.0, 6.0, 3]", "grid = [0.0, 6.0, -3]"), "r.nc",
      "axes.theta0.grid = [0.0, 6.0, -3]: the number of points must be an integer >= 1"),
-    (SPEC + '[axes."cable.lenght"]\nvalues = [3.0]\n', "r.nc", 'axes."cable.lenght"'),
-    (SPEC, "r.csv", "out = "),
+    (lambda spec: spec + '[axes."cable.lenght"]\nvalues = [3.0]\n', "r.nc", 'axes."cable.lenght"'),
+    (lambda spec: spec, "r.csv", "out = "),
 ])
-def test_bad_input_is_one_line_exit_2_and_no_file(app, tmp_path, text, out, words):
-    (tmp_path / "s.toml").write_text(text)
+def test_bad_input_is_one_line_exit_2_and_no_file(app, spec_text, tmp_path, edit, out, words):
+    (tmp_path / "s.toml").write_text(edit(spec_text))
     result = run(app, tmp_path / "s.toml", "--out", tmp_path / out)
     assert result.exit_code == 2
     lines = result.output.strip().splitlines()
@@ -62,22 +57,22 @@ def test_bad_input_is_one_line_exit_2_and_no_file(app, tmp_path, text, out, word
     assert list(tmp_path.iterdir()) == [tmp_path / "s.toml"]
 
 
-def test_resume_refuses_another_spec(app, tmp_path):
-    (tmp_path / "a.toml").write_text(SPEC)
-    (tmp_path / "b.toml").write_text(SPEC.replace("duration = 1.5", "duration = 1.0"))
+def test_resume_refuses_another_spec(app, spec_text, tmp_path):
+    (tmp_path / "a.toml").write_text(spec_text)
+    (tmp_path / "b.toml").write_text(spec_text.replace("duration = 1.5", "duration = 1.0"))
     assert run(app, tmp_path / "a.toml", "--out", tmp_path / "r.nc").exit_code == 0
     result = run(app, tmp_path / "b.toml", "--out", tmp_path / "r.nc", "--resume")
     assert result.exit_code == 2 and "another SPEC" in result.output
 
 
-def test_the_dask_backend_without_dask_is_one_line(app, tmp_path, monkeypatch):
+def test_the_dask_backend_without_dask_is_one_line(app, spec_text, tmp_path, monkeypatch):
     from siro.sweeps import backends
 
     def missing():
         raise backends.MissingDependency("the Dask backend needs dask: pip install 'siro[dask]'")
 
     monkeypatch.setattr(backends, "_distributed", missing)
-    (tmp_path / "s.toml").write_text(SPEC)
+    (tmp_path / "s.toml").write_text(spec_text)
     result = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc", "--scheduler", "local")
     assert result.exit_code == 2
     assert result.output.strip() == "error: the Dask backend needs dask: pip install 'siro[dask]'"
@@ -87,8 +82,8 @@ CLI = ("from siro.cli.app import app\n"
        "app()\n")
 
 
-def test_ctrl_c_leaves_a_partial_file_that_resume_completes(app, tmp_path):
-    long_spec = SPEC.replace("grid = [0.0, 6.0, 3]", "grid = [0.0, 6.0, 400]") + (
+def test_ctrl_c_leaves_a_partial_file_that_resume_completes(app, spec_text, tmp_path):
+    long_spec = spec_text.replace("grid = [0.0, 6.0, 3]", "grid = [0.0, 6.0, 400]") + (
         "[output]\ncheckpoint_interval = 0.05\nchunk_size = 10\n")
     (tmp_path / "s.toml").write_text(long_spec)
     out = tmp_path / "r.nc"
@@ -114,18 +109,18 @@ def test_ctrl_c_leaves_a_partial_file_that_resume_completes(app, tmp_path):
         assert complete.attrs["complete"] == 1 and complete.completed.values.all()
 
 
-def test_workers_default_to_every_core(app, tmp_path):
+def test_workers_default_to_every_core(app, spec_text, tmp_path):
     from siro.sweeps.backends import default_workers
 
-    (tmp_path / "s.toml").write_text(SPEC)
+    (tmp_path / "s.toml").write_text(spec_text)
     result = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc")
     assert result.exit_code == 0, result.output
     where = "this process" if default_workers() == 1 else f"{default_workers()} local worker processes"
     assert f"6 runs over theta0 x psi0 (3, 2) on {where}" in result.output
 
 
-def test_zero_workers_is_one_line(app, tmp_path):
-    (tmp_path / "s.toml").write_text(SPEC)
+def test_zero_workers_is_one_line(app, spec_text, tmp_path):
+    (tmp_path / "s.toml").write_text(spec_text)
     result = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc", "--workers", "0")
     assert result.exit_code == 2
     assert result.output.strip() == "error: workers = 0: must be a positive integer"

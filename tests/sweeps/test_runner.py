@@ -18,16 +18,8 @@ from siro.sweeps.runner import run_sweep
 from siro.sweeps.spec import spec_from_text
 from siro.sweeps.store import ResumeError, SweepStore
 
-SPEC = """
-duration = 2.0
-sample_rate = 100.0
-[solver]
-rtol = 1e-9
-[axes.theta0]
-grid = [0.0, 6.0, 3]
-[axes.psi0]
-values = [-4.0, 4.0]
-[axes."platform.mass"]
+#: After the shared opening: a random platform mass, three samples, some of them invalid, four runs a chunk.
+MASS_SAMPLES = """[axes."platform.mass"]
 normal = [80.0, 60.0]
 [random]
 samples = 3
@@ -52,8 +44,14 @@ def assert_same_results(a: xr.Dataset, b: xr.Dataset) -> None:
 
 
 @pytest.fixture(scope="module")
-def spec():
-    return spec_from_text(SPEC)
+def spec_text(sweep_spec_text):
+    """18 runs of 2 s: theta0 on 3 points, psi0 on 2, three samples of the platform mass."""
+    return sweep_spec_text(duration=2.0, extra=MASS_SAMPLES)
+
+
+@pytest.fixture(scope="module")
+def spec(spec_text):
+    return spec_from_text(spec_text)
 
 
 @pytest.fixture(scope="module")
@@ -156,19 +154,19 @@ def test_a_killed_worker_leaves_a_partial_file_that_resume_completes(spec, refer
     assert_same_results(reference, _opened(path))
 
 
-def test_resume_refuses_a_file_of_another_spec(spec, tmp_path):
+def test_resume_refuses_a_file_of_another_spec(spec, spec_text, tmp_path):
     path = tmp_path / "r.nc"
-    other = spec_from_text(SPEC.replace("seed = 3", "seed = 4"))
+    other = spec_from_text(spec_text.replace("seed = 3", "seed = 4"))
     run_sweep(other, path)
     with pytest.raises(ResumeError, match="another SPEC"):
         run_sweep(spec, path, resume=True)
 
 
 @pytest.mark.parametrize("suffix", [".nc", ".zarr"])
-def test_trajectories_are_stored_one_run_per_chunk(spec, tmp_path, suffix):
+def test_trajectories_are_stored_one_run_per_chunk(spec, spec_text, tmp_path, suffix):
     if suffix == ".zarr":
         pytest.importorskip("zarr")
-    small = spec_from_text(SPEC.replace("[output]", "[output]\ntrajectories = true"))
+    small = spec_from_text(spec_text.replace("[output]", "[output]\ntrajectories = true"))
     path = tmp_path / f"r{suffix}"
 
     def interrupt(done, total):
@@ -210,20 +208,20 @@ def test_map_parallel_keeps_the_order():
     assert map_parallel(math.sqrt, [4.0, 9.0, 16.0, 25.0], workers=2) == [2.0, 3.0, 4.0, 5.0]
 
 
-def test_a_chunk_of_invalid_runs_only():
+def test_a_chunk_of_invalid_runs_only(spec_text):
     from siro.sweeps.grid import RunOutputs, RunSpec, run_chunk
 
     specs = [RunSpec(changes=(("cable.length", -1.0),), duration=1.0, sample_rate=10.0)] * 2
-    result = run_chunk(spec_from_text(SPEC).robot, RunOutputs(trajectories=True), (np.array([5, 6]), specs))
+    result = run_chunk(spec_from_text(spec_text).robot, RunOutputs(trajectories=True), (np.array([5, 6]), specs))
     assert all("cable.length" in error for error in result.errors)
     assert result.trajectories.shape == (2, 11, 8) and np.isnan(result.trajectories).all()
     assert np.isnan(result.metrics).all() and (result.rhs_evaluations == 0).all()
 
 
-def test_the_lyapunov_metric_is_swing_lyapunov_of_the_run(tmp_path):
+def test_the_lyapunov_metric_is_swing_lyapunov_of_the_run(spec_text, tmp_path):
     from siro.analysis.swing_lyapunov import swing_lyapunov
 
-    spec = spec_from_text(SPEC.split("[axes.theta0]")[0] + '[axes.theta0]\nvalues = [2.5]\n'
+    spec = spec_from_text(spec_text.split("[axes.theta0]")[0] + '[axes.theta0]\nvalues = [2.5]\n'
                           '[metrics]\nnames = ["opening_time", "lyapunov"]\n'
                           '[metrics.lyapunov]\nduration = 2.0\ninterval = 0.5\n')
     run_sweep(spec, tmp_path / "r.nc")

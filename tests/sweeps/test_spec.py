@@ -10,18 +10,8 @@ import pytest
 from siro.description import default_robot
 from siro.sweeps.spec import SpecError, load_spec, spec_from_text
 
-BASE = """
-duration = 3.0
-sample_rate = 100.0
-[solver]
-rtol = 1e-9
-[axes.theta0]
-grid = [0.0, 6.0, 4]
-[axes.psi0]
-values = [-10.0, 10.0]
-"""
-
-RANDOM = BASE + """
+#: After the opening: four random axes, three of them robot keys, sharing one dimension of 50 samples.
+RANDOM_AXES = """
 [axes."cable.length"]
 uniform = [3.0, 7.0]
 [axes."platform.mass"]
@@ -36,8 +26,19 @@ seed = 3
 """
 
 
-def test_grid_and_list_axes_form_a_product_in_radians():
-    spec = spec_from_text(BASE)
+@pytest.fixture(scope="module")
+def base(sweep_spec_text):
+    """Eight runs of 3 s: theta0 on 4 points, psi0 on 2."""
+    return sweep_spec_text(duration=3.0, theta0_points=4, psi0=(-10.0, 10.0))
+
+
+@pytest.fixture(scope="module")
+def random_text(base):
+    return base + RANDOM_AXES
+
+
+def test_grid_and_list_axes_form_a_product_in_radians(base):
+    spec = spec_from_text(base)
     assert spec.dims == ("theta0", "psi0") and spec.shape == (4, 2) and spec.n_runs == 8
     theta0, psi0 = spec.axes
     assert np.allclose(theta0.values, np.radians([0.0, 2.0, 4.0, 6.0]), rtol=0, atol=1e-15)
@@ -50,13 +51,13 @@ def test_grid_and_list_axes_form_a_product_in_radians():
     assert last.solver.rtol == 1e-9 and last.solver.atol == min(1e-12, 1e-9 * 1e-2)
 
 
-def test_random_axes_share_one_sample_dimension_and_are_reproducible():
-    spec = spec_from_text(RANDOM)
+def test_random_axes_share_one_sample_dimension_and_are_reproducible(random_text):
+    spec = spec_from_text(random_text)
     assert spec.dims == ("theta0", "psi0", "sample") and spec.shape == (4, 2, 50)
-    again = spec_from_text(RANDOM)
+    again = spec_from_text(random_text)
     for axis, other in zip(spec.random_axes, again.random_axes):
         assert np.array_equal(axis.values, other.values)
-    other_seed = spec_from_text(RANDOM.replace("seed = 3", "seed = 4"))
+    other_seed = spec_from_text(random_text.replace("seed = 3", "seed = 4"))
     assert not np.array_equal(spec.random_axes[0].values, other_seed.random_axes[0].values)
     assert spec.digest == again.digest != other_seed.digest
     length, mass, release, arm = spec.random_axes
@@ -78,47 +79,48 @@ def test_robot_keys_stay_in_robot_file_units_and_text_keys_take_lists():
     assert spec.axes[0].unit == "robot file units"
 
 
-def test_a_relative_robot_path_is_taken_from_the_spec_folder(tmp_path):
+def test_a_relative_robot_path_is_taken_from_the_spec_folder(base, tmp_path):
     (tmp_path / "r.toml").write_text(default_robot().replace(**{"cable.length": 4.0}).to_toml())
-    (tmp_path / "s.toml").write_text('robot = "r.toml"\n' + BASE)
+    (tmp_path / "s.toml").write_text('robot = "r.toml"\n' + base)
     assert load_spec(tmp_path / "s.toml").robot.cable.length == 4.0
 
 
-def test_metrics_and_outputs():
-    spec = spec_from_text(BASE + '[metrics]\nnames = ["opening_time", "lyapunov"]\nimpacts = 2\n'
+def test_metrics_and_outputs(base):
+    spec = spec_from_text(base + '[metrics]\nnames = ["opening_time", "lyapunov"]\nimpacts = 2\n'
                           '[metrics.lyapunov]\nduration = 5.0\ninterval = 1.0\n[output]\ntrajectories = true\n')
     assert spec.metrics == ("opening_time", "lyapunov")
     assert spec.outputs.impacts == 2 and spec.outputs.trajectories
     assert spec.outputs.lyapunov.duration == 5.0 and spec.outputs.lyapunov.perturbation == 1e-8
-    assert spec_from_text(BASE).outputs.lyapunov is None
+    assert spec_from_text(base).outputs.lyapunov is None
 
 
-@pytest.mark.parametrize("text, key, words", [
-    ("bogus = 1\n" + BASE, "bogus", "unknown key"),
-    (BASE.replace("duration = 3.0", "duration = -3.0"), "duration", "positive"),
-    (BASE.replace("grid = [0.0, 6.0, 4]", "grid = [0.0, 6.0, 0]"), "axes.theta0.grid", "integer >= 1"),
-    (BASE.replace("grid = [0.0, 6.0, 4]", "grid = [0.0, 6.0]"), "axes.theta0.grid", "[start, stop"),
-    (BASE.replace("values = [-10.0, 10.0]", "values = [1.0, 1.0]"), "axes.psi0.values", "distinct"),
-    (BASE.replace("values = [-10.0, 10.0]", "uniform = [1.0, 0.0]"), "axes.psi0.uniform", "low must be below"),
-    (BASE + '[axes.cable.length]\ngrid = [1, 2, 3]\n', 'axes."cable"', "quote robot keys"),
-    (BASE + '[axes."arms.colour"]\nvalues = [1.0]\n', 'axes."arms.colour"', "nor a robot key"),
-    (BASE + '[axes."contact.model"]\ngrid = [0, 1, 2]\n', 'axes."contact.model".grid', "takes text"),
-    (BASE + '[axes."cable.length"]\nnormal = [5.0, 0.0]\n[random]\nsamples = 4\n',
+@pytest.mark.parametrize("edit, key, words", [
+    (lambda base: "bogus = 1\n" + base, "bogus", "unknown key"),
+    (lambda base: base.replace("duration = 3.0", "duration = -3.0"), "duration", "positive"),
+    (lambda base: base.replace("grid = [0.0, 6.0, 4]", "grid = [0.0, 6.0, 0]"), "axes.theta0.grid", "integer >= 1"),
+    (lambda base: base.replace("grid = [0.0, 6.0, 4]", "grid = [0.0, 6.0]"), "axes.theta0.grid", "[start, stop"),
+    (lambda base: base.replace("values = [-10.0, 10.0]", "values = [1.0, 1.0]"), "axes.psi0.values", "distinct"),
+    (lambda base: base.replace("values = [-10.0, 10.0]", "uniform = [1.0, 0.0]"), "axes.psi0.uniform",
+     "low must be below"),
+    (lambda base: base + '[axes.cable.length]\ngrid = [1, 2, 3]\n', 'axes."cable"', "quote robot keys"),
+    (lambda base: base + '[axes."arms.colour"]\nvalues = [1.0]\n', 'axes."arms.colour"', "nor a robot key"),
+    (lambda base: base + '[axes."contact.model"]\ngrid = [0, 1, 2]\n', 'axes."contact.model".grid', "takes text"),
+    (lambda base: base + '[axes."cable.length"]\nnormal = [5.0, 0.0]\n[random]\nsamples = 4\n',
      'axes."cable.length".normal', "standard deviation"),
-    (BASE + '[axes."cable.length"]\nuniform = [3.0, 7.0]\n', "random.samples", ">= 1"),
-    (BASE.replace("rtol = 1e-9", "rtol = 1e-20"), "solver", "solver.rtol"),
-    (BASE.replace("rtol = 1e-9", "steps = 3"), "solver.steps", "unknown key"),
-    ('arms = "both"\n' + BASE, "arms", "independent"),
-    ('model = "paper"\n' + BASE, "arms", "symmetric"),
-    (BASE + '[metrics]\nnames = ["speed"]\n', "metrics.names", "not a metric"),
-    (BASE + '[metrics.lyapunov]\nduration = 5.0\n', "metrics.lyapunov", "needs"),
-    (BASE + '[output]\ntrajectories = "yes"\n', "output.trajectories", "true or false"),
-    ("[solver]\nrtol = 1e-9\n", "axes", "at least one axis"),
-    ('robot = "missing.toml"\n' + BASE, "robot", "missing.toml"),
+    (lambda base: base + '[axes."cable.length"]\nuniform = [3.0, 7.0]\n', "random.samples", ">= 1"),
+    (lambda base: base.replace("rtol = 1e-9", "rtol = 1e-20"), "solver", "solver.rtol"),
+    (lambda base: base.replace("rtol = 1e-9", "steps = 3"), "solver.steps", "unknown key"),
+    (lambda base: 'arms = "both"\n' + base, "arms", "independent"),
+    (lambda base: 'model = "paper"\n' + base, "arms", "symmetric"),
+    (lambda base: base + '[metrics]\nnames = ["speed"]\n', "metrics.names", "not a metric"),
+    (lambda base: base + '[metrics.lyapunov]\nduration = 5.0\n', "metrics.lyapunov", "needs"),
+    (lambda base: base + '[output]\ntrajectories = "yes"\n', "output.trajectories", "true or false"),
+    (lambda base: "[solver]\nrtol = 1e-9\n", "axes", "at least one axis"),
+    (lambda base: 'robot = "missing.toml"\n' + base, "robot", "missing.toml"),
 ])
-def test_a_broken_rule_is_one_line_naming_key_value_and_rule(text, key, words):
+def test_a_broken_rule_is_one_line_naming_key_value_and_rule(base, edit, key, words):
     with pytest.raises(SpecError) as caught:
-        spec_from_text(text)
+        spec_from_text(edit(base))
     message = str(caught.value)
     assert caught.value.key == key
     assert "\n" not in message and words in message and "=" in message

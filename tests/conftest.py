@@ -1,0 +1,26 @@
+"""Texts several test folders share: the opening of a sweep SPEC."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import pytest
+
+
+def _sweep_spec_text(*, duration: float, theta0_points: int = 3, psi0: Sequence[float] = (-4.0, 4.0),
+                     extra: str = "") -> str:
+    values = ", ".join(repr(float(value)) for value in psi0)
+    return (f"\nduration = {float(duration)!r}\nsample_rate = 100.0\n[solver]\nrtol = 1e-9\n"
+            f"[axes.theta0]\ngrid = [0.0, 6.0, {theta0_points}]\n[axes.psi0]\nvalues = [{values}]\n{extra}")
+
+
+@pytest.fixture(scope="session")
+def sweep_spec_text() -> Callable[..., str]:
+    """``sweep_spec_text(duration=..., theta0_points=3, psi0=(-4.0, 4.0), extra="")``: a SPEC's TOML text.
+
+    The opening every sweep test starts from: ``duration``, ``sample_rate = 100.0``, ``[solver] rtol =
+    1e-9``, theta0 on the grid ``[0.0, 6.0, theta0_points]`` deg and psi0 on the listed ``psi0`` deg,
+    then ``extra`` (more tables) as given. The text starts with a blank line.
+    """
+    return _sweep_spec_text
+
