@@ -1,10 +1,13 @@
-"""Texts several test folders share: the opening of a sweep SPEC."""
+"""Texts and files several test folders share: the opening of a sweep SPEC, a robot file with changes."""
 
 from __future__ import annotations
 
+import pathlib
 from collections.abc import Callable, Sequence
 
 import pytest
+
+from siro.description import default_robot
 
 
 def _sweep_spec_text(*, duration: float, theta0_points: int = 3, psi0: Sequence[float] = (-4.0, 4.0),
@@ -24,3 +27,17 @@ def sweep_spec_text() -> Callable[..., str]:
     """
     return _sweep_spec_text
 
+
+@pytest.fixture
+def robot_file(tmp_path: pathlib.Path) -> Callable[..., pathlib.Path]:
+    """``robot_file(name="robot.toml", **changes)``: TMP_PATH/NAME holding the default robot with CHANGES.
+
+    Changes are robot keys as ``Robot.replace`` takes them, e.g. ``robot_file(**{"cable.length": 4.0})``.
+    """
+
+    def write(name: str = "robot.toml", **changes: object) -> pathlib.Path:
+        path = tmp_path / name
+        path.write_text(default_robot().replace(**changes).to_toml())
+        return path
+
+    return write

@@ -25,12 +25,11 @@ def test_plan_prints_a_verdict_per_check_and_writes_the_report(run, tmp_path) ->
     assert (tmp_path / "plan" / "report.html").is_file() and (tmp_path / "plan" / "plan.json").is_file()
 
 
-def test_plan_reads_both_descriptions_and_the_options(run, tmp_path) -> None:
+def test_plan_reads_both_descriptions_and_the_options(run, tmp_path, robot_file) -> None:
     silo = tmp_path / "silo.toml"
     silo.write_text(default_silo().to_toml().replace('shape = "circular"\ndiameter = 0.8',
                                                      'shape = "rectangular"\nwidth = 0.8\nlength = 0.8'))
-    robot = tmp_path / "robot.toml"
-    robot.write_text(default_robot().replace(**{"operation.payload": 0.0}).to_toml())
+    robot = robot_file(**{"operation.payload": 0.0})
     result = run("plan", str(robot), "--silo", str(silo), "--out", str(tmp_path / "plan"), "--coverage-target",
                  "0.7", "--safety-factor", "1.5", "--theta0", "0.25")
     assert result.exit_code == 0, result.output
@@ -40,10 +39,9 @@ def test_plan_reads_both_descriptions_and_the_options(run, tmp_path) -> None:
     assert "initial swing 0.25 deg" in result.output
 
 
-def test_a_robot_alone_is_planned_in_the_default_silo(run, tmp_path, monkeypatch) -> None:
+def test_a_robot_alone_is_planned_in_the_default_silo(run, tmp_path, monkeypatch, robot_file) -> None:
     """A newcomer's ``siro plan my_robot.toml --out p``: that robot, the built-in silo."""
-    mine = default_robot().replace(**{"operation.payload": 35.0})
-    (tmp_path / "my_robot.toml").write_text(mine.to_toml())
+    robot_file("my_robot.toml", **{"operation.payload": 35.0})
     monkeypatch.chdir(tmp_path)
     result = run("plan", "my_robot.toml", "--out", "p")
     assert result.exit_code == 0, result.output
@@ -56,9 +54,9 @@ def test_a_robot_alone_is_planned_in_the_default_silo(run, tmp_path, monkeypatch
     assert load_silo(tmp_path / "p" / "silo.toml") == default_silo()
 
 
-def test_the_old_order_with_two_files_is_one_line_saying_what_to_use(run, tmp_path, error_line) -> None:
-    robot = tmp_path / "robot.toml"
-    robot.write_text(default_robot().to_toml())
+def test_the_old_order_with_two_files_is_one_line_saying_what_to_use(run, tmp_path, error_line,
+                                                                    robot_file) -> None:
+    robot = robot_file()
     result = run("plan", DEFAULT_SILO_PATH, robot, "--out", tmp_path / "plan")
     assert result.exit_code == 2
     assert error_line(result) == (f"error: plan takes [ROBOT.toml] then --silo SILO.toml; got two files: "

@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from siro.description import default_robot
 from siro.sweeps.spec import SpecError, load_spec, spec_from_text
 
 #: After the opening: four random axes, three of them robot keys, sharing one dimension of 50 samples.
@@ -79,8 +78,8 @@ def test_robot_keys_stay_in_robot_file_units_and_text_keys_take_lists():
     assert spec.axes[0].unit == "robot file units"
 
 
-def test_a_relative_robot_path_is_taken_from_the_spec_folder(base, tmp_path):
-    (tmp_path / "r.toml").write_text(default_robot().replace(**{"cable.length": 4.0}).to_toml())
+def test_a_relative_robot_path_is_taken_from_the_spec_folder(base, tmp_path, robot_file):
+    robot_file("r.toml", **{"cable.length": 4.0})
     (tmp_path / "s.toml").write_text('robot = "r.toml"\n' + base)
     assert load_spec(tmp_path / "s.toml").robot.cable.length == 4.0
 
