@@ -18,6 +18,10 @@ ONE_THING = {
     "analysis/modes.py": "linear modes of the fixed-arm pendulum: linearisation, eigenproblem, grids of them",
     "presentation/animation.py": "the robot in its silo drawn over time: one scene, its frames and stills",
     "studies/operation/gait.py": "the crawling gait as a timed state machine with its invariants",
+    "description/body3d.py": "the 3-D sections of a robot file: platforms, arms, tool, attachment",
+    "description/robot.py": "the planar robot description: its sections, their keys, loading and writing",
+    "engines/mujoco/run.py": "a MuJoCo run and its mapping back to the planar angles and events",
+    "sweeps/spec.py": "reading a sweep SPEC: axes, seeded draws, outputs, solver, one-line errors",
 }
 
 

@@ -48,6 +48,7 @@ class Engine(str, Enum):
 
 def command(
     robot: RobotArgument = None,
+    *,
     theta0: Annotated[float, typer.Option("--theta0", help="Initial cable angle, deg.")] = ...,
     psi0: Annotated[float, typer.Option("--psi0", help="Initial body tilt, deg.")] = ...,
     out: Annotated[pathlib.Path, out_option("Output file: .csv, .nc or .parquet.")] = ...,
@@ -66,7 +67,11 @@ def command(
              "mujoco-planar: MuJoCo's planar-equivalent model.")] = Engine.planar,
     silo: SiloOption = None,
 ) -> None:
-    """Simulate the unfolding and write the state table plus FILE.events.json (--silo: --engine mujoco only)."""
+    """Simulate the unfolding and write the state table (.csv, .nc or .parquet).
+
+    A .nc holds the events too; beside a .csv or .parquet they go to FILE.events.json.
+    --silo works with --engine mujoco only.
+    """
     from siro.simulation.result import SUFFIXES
 
     # before the run, which may take minutes; the writer checks it again after

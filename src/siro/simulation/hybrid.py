@@ -55,24 +55,6 @@ __all__ = [
 
 def integrate(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System,
               settings: EngineSettings) -> tuple:
-    """Integrate the hybrid system from ``t = 0`` to ``t_end``.
-
-    Parameters
-    ----------
-    y0 : ndarray, shape (8,)
-        Initial ``(theta, psi, alpha1, alpha2, rates)`` in rad and rad/s.
-    sample_times : ndarray, shape (n,)
-        Increasing output times in [0, t_end], s.
-    t_end : float
-        s.
-    system, settings : System, EngineSettings
-        The run's records (:func:`siro.simulation.simulate.engine_inputs`).
-
-    Returns
-    -------
-    tuple
-        ``(samples (n, 8), n_samples_written, events (EventLog), n_events, status,
-        statistics [accepted, rejected, rhs_evaluations])``.
-    """
+    """:func:`siro.simulation.engine.loop.integrate` on contiguous float64 arrays (any array-like in)."""
     return _integrate(np.ascontiguousarray(y0, dtype=np.float64), np.ascontiguousarray(sample_times, dtype=np.float64),
                       float(t_end), system, settings)
