@@ -48,10 +48,10 @@ from siro.description.rules import (
     check_names,
     validate_section,
 )
-from siro.description.silo import Silo
 
 if TYPE_CHECKING:  # the planar robot holds a Body3D: this module reads its values only
     from siro.description.robot import Robot
+    from siro.description.silo import Silo
 
 __all__ = [
     "ARM_COUNT",
