@@ -41,7 +41,7 @@ def test_logistic_map_has_exponent_ln2():
 
 
 def test_the_discrete_flag_is_the_same_loop_as_the_map_adapter():
-    logistic = lambda x: 4.0 * x * (1.0 - x)  # noqa: E731
+    logistic = lambda x: 4.0 * x * (1.0 - x)
     direct = largest_lyapunov(lambda x, dt: logistic(x), [0.3], interval=2, n_intervals=500, discrete=True)
     adapted = largest_lyapunov_map(logistic, 0.3, n_iterations=1000, iterations_per_interval=2)
     np.testing.assert_array_equal(direct.local, adapted.local)

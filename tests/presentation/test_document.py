@@ -7,9 +7,9 @@ import re
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-from siro.presentation.document import (  # noqa: E402
+from siro.presentation.document import (
     Document,
     Figure,
     Paragraph,

@@ -117,7 +117,7 @@ def test_opening_time_equals_the_quadrature_of_the_arm_equation():
     k = 2 * arms.mass * robot.gravity * (arms.length / 2) / i_hinge
     alpha0 = arms.release_angle
     # alpha = alpha0 + u^2 removes the inverse-square-root singularity at the release
-    integrand = lambda u: 2 * u / math.sqrt(k * (math.cos(alpha0) - math.cos(alpha0 + u * u)))  # noqa: E731
+    integrand = lambda u: 2 * u / math.sqrt(k * (math.cos(alpha0) - math.cos(alpha0 + u * u)))
     expected, _ = quad(integrand, 0.0, math.sqrt(arms.stop_angle - alpha0), epsabs=0, epsrel=1e-11, limit=200)
     result = simulate(robot, duration=expected + 0.1, solver=SolverSettings(rtol=1e-12, atol=1e-14))
     openings = result.opening_times()

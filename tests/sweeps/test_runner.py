@@ -139,7 +139,7 @@ _real_run_chunk = grid.run_chunk
 
 
 def test_a_killed_worker_leaves_a_partial_file_that_resume_completes(spec, reference, tmp_path, monkeypatch):
-    import siro.sweeps.runner as runner
+    from siro.sweeps import runner
 
     path = tmp_path / "r.nc"
     # the local pool forks, so its workers run the patched chunk function

@@ -11,7 +11,13 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields
 
-from siro.simulation.metric_layout import FINAL_WINDOW, METRIC_NAMES, METRIC_UNITS, METRICS, metric_values
+from siro.simulation.metric_layout import (
+    FINAL_WINDOW,
+    METRIC_NAMES,
+    METRIC_UNITS,
+    METRICS,
+    metric_values,
+)
 from siro.simulation.result import SimulationResult
 
 __all__ = ["METRIC_NAMES", "METRIC_UNITS", "SwingMetrics", "swing_metrics"]

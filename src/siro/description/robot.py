@@ -63,6 +63,7 @@ from siro.description.toml_files import load_description, toml_value
 __all__ = [
     "CONTACT_MODELS",
     "DEFAULT_ROBOT_PATH",
+    "SECTIONS_3D",
     "Arms",
     "Cable",
     "Contact",
@@ -70,7 +71,6 @@ __all__ = [
     "Operation",
     "Platform",
     "Robot",
-    "SECTIONS_3D",
     "default_robot",
     "load_robot",
     "robot_from_dict",

@@ -12,9 +12,9 @@ import os
 # works on machines without a display or a GPU (a user's own MUJOCO_GL is kept).
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from siro.engines.mujoco.files import read_state3d, state3d_path, write_run  # noqa: E402
-from siro.engines.mujoco.model import MujocoSettings, build_spec  # noqa: E402
-from siro.engines.mujoco.run import (  # noqa: E402
+from siro.engines.mujoco.files import read_state3d, state3d_path, write_run
+from siro.engines.mujoco.model import MujocoSettings, build_spec
+from siro.engines.mujoco.run import (
            ModelReader,
            MujocoRun,
            Result3D,

@@ -148,14 +148,12 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
     claims = check_claims(study)
     figures = {name: draw(study, folder) for name, draw in paper_figures.FIGURES.items()}
     crossing = mass_properties.sign_change_angle(robot)
-    r_text = ("r(alpha) changes sign at alpha = {:.1f} deg: on one side of it the body is an inverted pendulum "
+    r_text = (f"r(alpha) changes sign at alpha = {crossing / DEG:.1f} deg: on one side of it the body is an inverted pendulum "
               "and psi = 0 is unstable (an imaginary frequency), so the opening passes through an unstable "
-              "phase.".format(crossing / DEG) if crossing is not None else
-              "r(alpha) keeps its sign over the whole opening (from {:.3f} m to {:.3f} m): the body is a hanging "
+              "phase." if crossing is not None else
+              f"r(alpha) keeps its sign over the whole opening (from {mass_properties.hook_to_centre_of_mass(robot, robot.arms.release_angle):.3f} m to {mass_properties.hook_to_centre_of_mass(robot, robot.arms.stop_angle):.3f} m): the body is a hanging "
               "pendulum throughout, so no unstable phase occurs during the opening; the lower mode's frequency "
-              "changes by the amount shown as the arms move the centre of mass.".format(
-                  mass_properties.hook_to_centre_of_mass(robot, robot.arms.release_angle),
-                  mass_properties.hook_to_centre_of_mass(robot, robot.arms.stop_angle)))
+              "changes by the amount shown as the arms move the centre of mass.")
     damping = study.damped_robot.damping
     sections = [
         Section("Figures 4-7 of the paper, recomputed", tuple(
