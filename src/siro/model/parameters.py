@@ -8,6 +8,7 @@ The order of :data:`PARAMETER_NAMES` is the contract between the sympy derivatio
 
 from __future__ import annotations
 
+import operator
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -15,22 +16,26 @@ import numpy as np
 if TYPE_CHECKING:
     from siro.description import Robot
 
-PARAMETER_NAMES: tuple[str, ...] = (
-    "gravity",
-    "cable_length",
-    "hook_mass",
-    "platform_mass",
-    "platform_inertia",
-    "hinge_depth",
-    "hinge_offset",
-    "cm_depth",
-    "arm_mass",
-    "arm_length",
-    "arm_inertia",
-    "pivot_damping",
-    "hook_damping",
-    "arm_damping",
+#: Each parameter of the model, in the generated code's order: its symbol name and the
+#: dotted robot key (as in the robot file) it is read from.
+PARAMETERS: tuple[tuple[str, str], ...] = (
+    ("gravity", "gravity"),
+    ("cable_length", "cable.length"),
+    ("hook_mass", "cable.hook_mass"),
+    ("platform_mass", "platform.mass"),
+    ("platform_inertia", "platform.inertia"),
+    ("hinge_depth", "platform.hinge_depth"),
+    ("hinge_offset", "platform.hinge_offset"),
+    ("cm_depth", "platform.cm_depth"),
+    ("arm_mass", "arms.mass"),
+    ("arm_length", "arms.length"),
+    ("arm_inertia", "arms.inertia"),
+    ("pivot_damping", "damping.pivot"),
+    ("hook_damping", "damping.hook"),
+    ("arm_damping", "damping.arms"),
 )
+PARAMETER_NAMES: tuple[str, ...] = tuple(name for name, _ in PARAMETERS)
+_READERS = tuple(operator.attrgetter(key) for _, key in PARAMETERS)
 
 
 def parameter_vector(robot: Robot) -> np.ndarray:
@@ -46,20 +51,4 @@ def parameter_vector(robot: Robot) -> np.ndarray:
     numpy.ndarray, shape (14,)
         Values in the order of :data:`PARAMETER_NAMES`.
     """
-    values = {
-        "gravity": robot.gravity,
-        "cable_length": robot.cable.length,
-        "hook_mass": robot.cable.hook_mass,
-        "platform_mass": robot.platform.mass,
-        "platform_inertia": robot.platform.inertia,
-        "hinge_depth": robot.platform.hinge_depth,
-        "hinge_offset": robot.platform.hinge_offset,
-        "cm_depth": robot.platform.cm_depth,
-        "arm_mass": robot.arms.mass,
-        "arm_length": robot.arms.length,
-        "arm_inertia": robot.arms.inertia,
-        "pivot_damping": robot.damping.pivot,
-        "hook_damping": robot.damping.hook,
-        "arm_damping": robot.damping.arms,
-    }
-    return np.array([values[name] for name in PARAMETER_NAMES], dtype=np.float64)
+    return np.array([read(robot) for read in _READERS], dtype=np.float64)
