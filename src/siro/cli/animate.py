@@ -13,6 +13,7 @@ from siro.cli.common import (
     ResultArgument,
     SiloOption,
     check_suffix,
+    claim_files,
     fail,
     load_silo,
     out_option,
@@ -34,6 +35,7 @@ def command(
 
     # before reading the result; presentation.animation checks it too but names the file "path"
     check_suffix(out, EXTENSIONS)
+    claim_files(out, inputs=[result_path, silo])
     silo_diameter = load_silo(silo).cylinder.diameter
     for name, value in (("speed", speed), ("fps", fps)):
         if not (math.isfinite(value) and value > 0):

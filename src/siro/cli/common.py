@@ -3,7 +3,9 @@
 :func:`fail` is the one way a command reports bad input: one line ``error: ...`` on
 stderr, exit code 2 (or the code given), nothing written. :func:`interruptible` is the
 one place that turns Ctrl-C into one line and exit code 130. :func:`progress_bars` is
-the one progress display of long commands. The ``Annotated`` aliases below spell each
+the one progress display of long commands. :func:`claim_folder` and :func:`claim_files`
+check an output before any work, so a command never computes for minutes and then
+cannot write (or would replace what it must not). The ``Annotated`` aliases below spell each
 shared argument and option once, so that ``--silo`` or ``--workers`` mean the same in
 every command.
 """
@@ -56,7 +58,10 @@ def out_option(help: str) -> Any:
     return typer.Option("--out", help=help, show_default=False)
 
 
-ReportFolder = Annotated[pathlib.Path, out_option("Report folder (created or replaced).")]
+ReportFolder = Annotated[pathlib.Path, out_option(
+    "Report folder: created, or replaced when siro wrote it or it is empty (else see --force).")]
+ForceOption = Annotated[bool, typer.Option(
+    "--force", help="Replace a non-empty folder siro did not write (never the working directory or an input's).")]
 
 
 def fail(message: str, code: int = 2) -> NoReturn:
@@ -101,6 +106,36 @@ def check_suffix(out: pathlib.Path, suffixes: Sequence[str]) -> None:
     else:
         allowed = f"one of {', '.join(suffixes)}"
     fail(f"out = {str(out)!r}: the extension must be {allowed}")
+
+
+def claim_folder(out: pathlib.Path, *, inputs: Sequence[pathlib.Path | None], force: bool) -> None:
+    """:func:`fail` unless the report folder ``out`` may be written: checked before any computation.
+
+    The rule is :func:`siro._files.claim_folder`'s: a folder siro wrote, an empty one, or
+    with ``force`` any folder, never a file, the working directory or an input's folder.
+    """
+    from siro._files import OutputError
+    from siro._files import claim_folder as claim
+
+    try:
+        claim(out, inputs=inputs, force=force)
+    except OutputError as error:
+        fail(str(error))
+
+
+def claim_files(*outs: pathlib.Path, inputs: Sequence[pathlib.Path | None]) -> None:
+    """:func:`fail` unless every output file of ``outs`` may be written: checked before any computation.
+
+    The rule is :func:`siro._files.claim_file`'s: an existing regular file is replaced,
+    never a folder or one of ``inputs``; the folder must be writable.
+    """
+    from siro._files import OutputError, claim_file
+
+    try:
+        for out in outs:
+            claim_file(out, inputs=inputs)
+    except OutputError as error:
+        fail(str(error))
 
 
 def workers_or_all(workers: int | None) -> int:

@@ -9,9 +9,11 @@ from typing import Annotated
 import typer
 
 from siro.cli.common import (
+    ForceOption,
     ReportFolder,
     RobotArgument,
     WorkersOption,
+    claim_folder,
     fail,
     load_robot,
     progress_bars,
@@ -26,9 +28,13 @@ def command(
     tilt_limit: Annotated[float, typer.Option("--tilt-limit", help="Tilt limit for the maps, deg.")] = 5.0,
     quick: Annotated[bool, typer.Option("--quick", help="Coarse grids and short runs (a check, not a study).")] = (
         False),
+    force: ForceOption = False,
 ) -> None:
     """Run the paper's dynamic study on a robot and write report.html, report.md, figures and data."""
     import time
+
+    # before the study, which takes minutes, and before its heavy imports
+    claim_folder(out, inputs=[robot], force=force)
 
     from siro.studies.paper.report import write_report
     from siro.studies.paper.study import StudySettings, quick_settings, run_study
@@ -50,6 +56,7 @@ def command(
             stages.append(stage)
             progress(stage, 0, 1)
 
-        report = write_report(study, out, elapsed=time.perf_counter() - started, progress=next_stage)
+        report = write_report(study, out, elapsed=time.perf_counter() - started, progress=next_stage,
+                              force=force)
         progress(stages[-1], 1, 1)
     typer.echo(f"wrote {report} (and report.md, figures/, data/) in {time.perf_counter() - started:.0f} s")

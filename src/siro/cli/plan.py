@@ -16,9 +16,11 @@ from typing import Annotated
 import typer
 
 from siro.cli.common import (
+    ForceOption,
     ReportFolder,
     RobotArgument,
     SiloOption,
+    claim_folder,
     fail,
     load_robot3d,
     load_silo,
@@ -40,16 +42,20 @@ def command(
         "--theta0", help="Initial cable swing when the arms are released, deg.")] = 0.5,
     coverage_target: Annotated[float, typer.Option(
         "--coverage-target", help="Share of the wall the cleaning must reach, in (0, 1].")] = 0.9,
+    force: ForceOption = False,
 ) -> None:
     """Check deployment, holding and crawling of a robot in a silo; plan its cleaning; write report.html.
 
     The robot file may carry [operation] and 3-D sections.
     """
+    if context.args:
+        fail(f"plan takes [ROBOT.toml] then --silo SILO.toml; got two files: {' '.join(map(str, [robot, *context.args]))}")
+    # before the plan and its heavy imports: `--out my` beside my/robot.toml once deleted the inputs
+    claim_folder(out, inputs=[robot, silo], force=force)
+
     from siro.studies.operation.plan import PlanSettings, make_plan
     from siro.studies.operation.report import quantity, write_report
 
-    if context.args:
-        fail(f"plan takes [ROBOT.toml] then --silo SILO.toml; got two files: {' '.join(map(str, [robot, *context.args]))}")
     try:
         settings = PlanSettings(safety_factor=safety_factor, theta0=math.radians(theta0),
                                 coverage_target=coverage_target)
@@ -58,7 +64,7 @@ def command(
     silo_description = load_silo(silo)
     planar, body = load_robot3d(robot)
     result = make_plan(silo_description, planar, body, settings)
-    report = write_report(result, out)
+    report = write_report(result, out, force=force)
     for check in result.checks:
         verdict = "pass" if check.passed else "FAIL"
         note = f"; {check.advice}" if check.advice else ""

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from siro.cli.common import ResultArgument, check_suffix, fail
+from siro.cli.common import ResultArgument, check_suffix, claim_files, fail
 
 
 def command(
@@ -20,6 +20,7 @@ def command(
 
     target = out if out is not None else result_path.with_suffix(".png")
     check_suffix(target, (".png",))
+    claim_files(target, inputs=[result_path])
     try:
         result = read_result(result_path)
     except ValueError as error:

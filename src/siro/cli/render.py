@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from siro.cli.common import FpsOption, fail, out_option
+from siro.cli.common import FpsOption, claim_files, fail, out_option
 
 
 def command(
@@ -22,6 +22,8 @@ def command(
     height: Annotated[int, typer.Option(help="Image height, pixels.")] = 480,
 ) -> None:
     """Render the 3-D motion offscreen with MuJoCo, the silo wall cut away."""
+    # before importing mujoco and rendering, which takes a minute for a long run
+    claim_files(out, inputs=[result3d])
     try:
         # imported here: importing mujoco picks the OpenGL backend (siro.engines.mujoco sets MUJOCO_GL)
         from siro.engines.mujoco.render import render as draw

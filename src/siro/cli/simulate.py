@@ -17,6 +17,7 @@ from siro.cli.common import (
     RobotArgument,
     SiloOption,
     check_suffix,
+    claim_files,
     fail,
     load_robot,
     load_robot3d,
@@ -88,6 +89,7 @@ def command(
                                            planar_equivalent=engine is Engine.mujoco_planar, silo_path=silo)
         _print_summary(mujoco_run.result.summary())
         return
+    claim_files(*_result_files(out), inputs=[robot, silo])
     result = _simulate_planar(robot, radians, arms=arms.value, model=model.value, duration=duration,
                               sample_rate=sample_rate, rtol=rtol)
     events_path = result.write(out)
@@ -144,9 +146,11 @@ def simulate_mujoco_files(robot_path: pathlib.Path | None, out: pathlib.Path, in
         What was written. Raises :class:`typer.Exit` (code 2) on bad input.
     """
     from siro.engines.mujoco import simulate_mujoco, write_run
+    from siro.engines.mujoco.files import state3d_path
     from siro.simulation.result import SUFFIXES
 
     check_suffix(out, SUFFIXES)
+    claim_files(*_result_files(out), state3d_path(out), inputs=[robot_path, silo_path])
     robot, body = load_robot3d(robot_path)
     silo = load_silo(silo_path)
     try:
@@ -158,6 +162,13 @@ def simulate_mujoco_files(robot_path: pathlib.Path | None, out: pathlib.Path, in
     typer.echo(f"wrote {out} ({len(run.result.time)} rows), {events_path} ({len(run.result.events)} events) "
                f"and {state_path}")
     return run
+
+
+def _result_files(out: pathlib.Path) -> list[pathlib.Path]:
+    """The files a result written to ``out`` takes: a netCDF file holds its events, a table has them beside it."""
+    from siro.simulation.io import events_file
+
+    return [out] if out.suffix.lower() == ".nc" else [out, events_file(out)]
 
 
 def _print_summary(summary: dict[str, Any]) -> None:

@@ -15,7 +15,7 @@ import math
 import os
 import pathlib
 
-from siro._files import atomic_folder
+from siro._files import atomic_folder, claim_folder
 from siro.presentation.document import (
     Document,
     Paragraph,
@@ -167,21 +167,30 @@ def _robot_toml(plan: Plan) -> str:
     return dataclasses.replace(plan.robot, body3d=plan.body).to_toml()
 
 
-def write_report(plan: Plan, out: str | os.PathLike) -> pathlib.Path:
+def write_report(plan: Plan, out: str | os.PathLike, *, force: bool = False) -> pathlib.Path:
     """Write the whole report folder; returns the path of ``report.html``.
 
     Parameters
     ----------
     plan : Plan
     out : path-like
-        The folder, created or replaced whole.
+        The folder, created or replaced whole: replaced when siro wrote it (it holds
+        :data:`siro._files.MARKER`) or it is empty.
+    force : bool
+        Replace any other folder too (never a file or the working directory).
 
     Returns
     -------
     pathlib.Path
+
+    Raises
+    ------
+    siro._files.OutputError
+        ``out`` may not be replaced (:func:`siro._files.claim_folder`).
     """
     out = pathlib.Path(out)
-    with atomic_folder(out) as staging:
+    claim_folder(out, force=force)
+    with atomic_folder(out, command="siro plan") as staging:
         document = build_document(plan, staging)
         (staging / "report.md").write_text(to_markdown(document))
         (staging / "report.html").write_text(to_html(document, staging))

@@ -15,7 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from siro._files import atomic_folder
+from siro._files import atomic_folder, claim_folder
 from siro.description import mass_properties
 from siro.model.errata import ERRATA
 from siro.presentation.animation import animate
@@ -192,10 +192,17 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
 
 
 def write_report(study: PaperStudy, out: str | os.PathLike, *, elapsed: float = 0.0,
-                 animation_fps: int = 15, progress: Callable[[str], None] | None = None) -> pathlib.Path:
-    """Write the whole report folder; returns the path of ``report.html``."""
+                 animation_fps: int = 15, progress: Callable[[str], None] | None = None,
+                 force: bool = False) -> pathlib.Path:
+    """Write the whole report folder; returns the path of ``report.html``.
+
+    ``out`` is created, or replaced when siro wrote it (it holds
+    :data:`siro._files.MARKER`) or it is empty; any other folder only with ``force``
+    (:func:`siro._files.claim_folder`, which raises :class:`siro._files.OutputError`).
+    """
     out = pathlib.Path(out)
-    with atomic_folder(out) as staging:
+    claim_folder(out, force=force)
+    with atomic_folder(out, command="siro paper") as staging:
         if progress is not None:
             progress("animation")
         run = study.runs[Case(FIGURE_THETA0[1], "independent", "rigid")]
