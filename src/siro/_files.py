@@ -60,6 +60,14 @@ def _within(inner: pathlib.Path, outer: pathlib.Path) -> bool:
     return inner == outer or outer in inner.parents
 
 
+def _resolve(target: pathlib.Path) -> pathlib.Path:
+    """``target`` resolved, so that "..", "../here" and a link all name the folder they reach."""
+    try:
+        return target.resolve()
+    except (OSError, RuntimeError) as error:  # a loop of links: RuntimeError before Python 3.13
+        raise _refuse(target, f"cannot be resolved ({error})") from None
+
+
 def _resolved_inputs(inputs: Inputs) -> list[tuple[str, pathlib.Path]]:
     return [(str(path), pathlib.Path(path).resolve()) for path in inputs if path is not None]
 
@@ -121,8 +129,7 @@ def claim_folder(target: str | os.PathLike[str], *, inputs: Inputs = (), force: 
     target = pathlib.Path(target)
     if os.path.lexists(target) and not target.is_dir():
         raise _refuse(target, "a file, not a folder; a report folder never replaces a file")
-    # resolved, so that "..", "../here" and a link all name the folder they reach
-    resolved = target.resolve()
+    resolved = _resolve(target)
     if _within(pathlib.Path.cwd().resolve(), resolved):
         raise _refuse(target, "the working directory or a folder that contains it; choose a new folder")
     for name, path in _resolved_inputs(inputs):
@@ -130,7 +137,11 @@ def claim_folder(target: str | os.PathLike[str], *, inputs: Inputs = (), force: 
             raise _refuse(target, f"holds the input {name!r}; choose a new folder")
     if target.is_dir():
         siro_wrote_it = (target / MARKER).is_file()
-        if not (siro_wrote_it or force or not any(target.iterdir())):
+        try:
+            empty = not any(target.iterdir())
+        except OSError as error:
+            raise _refuse(target, f"cannot read the folder ({error.strerror or error})") from None
+        if not (siro_wrote_it or force or empty):
             raise _refuse(target, f"a folder siro did not write (no {MARKER}); choose a new folder or add --force")
         # an existing folder is swapped out beside itself: its parent must take new names
         _check_writable(target)
@@ -164,7 +175,7 @@ def claim_file(target: str | os.PathLike[str], *, inputs: Inputs = ()) -> None:
         raise _refuse(target, "a folder; a file never replaces a folder")
     if os.path.lexists(target) and not target.is_file():
         raise _refuse(target, "not a regular file")
-    resolved = target.resolve()
+    resolved = _resolve(target)
     for name, path in _resolved_inputs(inputs):
         if path == resolved:
             raise _refuse(target, f"is the input {name!r}; choose another file")

@@ -150,6 +150,23 @@ def test_a_plain_file_is_never_replaced_by_a_report_folder(refused, in_tmp, no_c
     assert (in_tmp / "important.txt").read_text() == "keep"
 
 
+def test_a_folder_made_while_the_command_ran_is_checked_again_when_written(refused, in_tmp, monkeypatch) -> None:
+    """main: checked nothing; a folder the user made while the plan ran was replaced whole."""
+    import siro.studies.operation.plan as planning
+
+    make_plan = planning.make_plan
+
+    def meanwhile(*args: object, **kwargs: object) -> object:
+        (in_tmp / "out").mkdir()
+        (in_tmp / "out" / "notes.txt").write_text("written during the run")
+        return make_plan(*args, **kwargs)
+
+    monkeypatch.setattr(planning, "make_plan", meanwhile)
+    line = refused("plan", "--out", "out")
+    assert line.startswith("error: out = 'out': a folder siro did not write")
+    assert (in_tmp / "out" / "notes.txt").read_text() == "written during the run"
+
+
 # ---------------------------------------------------------------- single files
 
 

@@ -36,6 +36,7 @@ def command(
     # before the study, which takes minutes, and before its heavy imports
     claim_folder(out, inputs=[robot], force=force)
 
+    from siro._files import OutputError
     from siro.studies.paper.report import write_report
     from siro.studies.paper.study import StudySettings, quick_settings, run_study
 
@@ -56,7 +57,10 @@ def command(
             stages.append(stage)
             progress(stage, 0, 1)
 
-        report = write_report(study, out, elapsed=time.perf_counter() - started, progress=next_stage,
-                              force=force)
+        try:
+            report = write_report(study, out, elapsed=time.perf_counter() - started, progress=next_stage,
+                                  force=force)
+        except OutputError as error:  # checked again when written: the folder may have changed meanwhile
+            fail(str(error))
         progress(stages[-1], 1, 1)
     typer.echo(f"wrote {report} (and report.md, figures/, data/) in {time.perf_counter() - started:.0f} s")

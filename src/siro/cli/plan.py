@@ -53,6 +53,7 @@ def command(
     # before the plan and its heavy imports: `--out my` beside my/robot.toml once deleted the inputs
     claim_folder(out, inputs=[robot, silo], force=force)
 
+    from siro._files import OutputError
     from siro.studies.operation.plan import PlanSettings, make_plan
     from siro.studies.operation.report import quantity, write_report
 
@@ -64,7 +65,10 @@ def command(
     silo_description = load_silo(silo)
     planar, body = load_robot3d(robot)
     result = make_plan(silo_description, planar, body, settings)
-    report = write_report(result, out, force=force)
+    try:
+        report = write_report(result, out, force=force)
+    except OutputError as error:  # checked again when written: the folder may have changed meanwhile
+        fail(str(error))
     for check in result.checks:
         verdict = "pass" if check.passed else "FAIL"
         note = f"; {check.advice}" if check.advice else ""

@@ -34,8 +34,10 @@ def test_the_folder_holds_the_page_the_figures_and_the_plan(report) -> None:
     names = {path.name for path in (folder / "figures").iterdir()}
     assert names == {"deployment.png", "holding.png", "gait_cycles.png", "job.png", "coverage.png"}
     assert all((folder / "figures" / name).read_bytes()[:8] == PNG for name in names)
+    # .siro-report marks the folder as siro's, so that the next run may replace it
     assert {path.name for path in folder.iterdir()} == {"figures", "report.html", "report.md", "plan.json",
-                                                        "silo.toml", "robot.toml"}
+                                                        "silo.toml", "robot.toml", ".siro-report"}
+    assert json.loads((folder / ".siro-report").read_text())["written_by"] == "siro plan"
 
 
 def test_the_page_is_self_contained_with_a_verdict_per_check(report, plan) -> None:
