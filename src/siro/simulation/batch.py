@@ -23,10 +23,16 @@ import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.description import Robot
+from siro.simulation import hybrid
+from siro.simulation.diagnosis import stop_message
 from siro.simulation.engine import loop
 from siro.simulation.engine.records import (
+    CURRENT,
+    INTERRUPTED,
     OK,
-    STATUS_MESSAGES,
+    REQUEST,
+    TARGET,
+    TIME_BUDGET,
     ContactLaw,
     EngineSettings,
     System,
@@ -34,7 +40,7 @@ from siro.simulation.engine.records import (
 )
 from siro.simulation.engine.reduction import finish_metrics
 from siro.simulation.metric_layout import FINAL_WINDOW, METRIC_NAMES, N_METRICS
-from siro.simulation.simulate import EngineInputs, prepare_run
+from siro.simulation.simulate import WALL_TIME, EngineInputs, prepare_run
 
 __all__ = ["METRIC_NAMES", "STATISTICS_NAMES", "BatchCase", "BatchResult", "batch_case", "run_batch"]
 
@@ -77,13 +83,16 @@ def batch_case(robot: Robot, *, duration: float = 10.0, **arguments: Any) -> Bat
     **arguments
         The other keyword arguments of :func:`siro.simulation.simulate` (``theta0``,
         ``psi0``, ``theta_rate0``, ``psi_rate0``, ``alpha0``, ``state0``, ``arms``,
-        ``model``, ``sample_rate``, ``solver``), with the same meaning and defaults.
+        ``model``, ``sample_rate``, ``solver``), with the same meaning and defaults;
+        the wall-time budget is :func:`run_batch`'s.
 
     Raises
     ------
     ValueError
         On an invalid argument, with the message ``simulate`` gives.
     """
+    if "wall_time" in arguments:
+        raise TypeError("batch_case() got an unexpected keyword argument 'wall_time' (it is run_batch's)")
     y0, times, inputs = prepare_run(robot, duration=duration, **arguments)
     return BatchCase(y0=y0, times=times, duration=float(duration), inputs=inputs)
 
@@ -166,16 +175,33 @@ def _case(cases: _Cases, i: int) -> tuple[System, EngineSettings]:
     return system, settings
 
 
-@numba.njit(cache=True)
-def _run_cases(cases: _Cases, final_window: float, out: _Outputs) -> None:
-    """The compiled loop over cases; fills the output arrays in place, row by row."""
+@numba.njit(cache=True, nogil=True)
+def _run_cases(cases: _Cases, final_window: float, out: _Outputs, control: np.ndarray) -> None:
+    """The compiled loop over cases; fills the output arrays in place, row by row.
+
+    ``control`` is the loop's control array (:mod:`siro.simulation.engine.records`):
+    the case running is written into ``control[CURRENT]``; a time budget stops the
+    case it names in ``control[TARGET]`` and the batch goes on; an interruption stops
+    the batch.
+    """
     keep = out.trajectories.shape[0] > 0
-    for case in range(cases.y0.shape[0]):
+    case = 0
+    while case < cases.y0.shape[0]:
+        control[CURRENT] = case
+        if control[REQUEST] == TIME_BUDGET and control[TARGET] != case:
+            control[REQUEST] = OK  # the budget of the case before, already spent
         sample_times = cases.times[cases.offsets[case]:cases.offsets[case + 1]]
         samples = out.trajectories[case] if keep else np.empty((0, 8))
         system, settings = _case(cases, case)
         reduction, written, log, n_events, status, stats = loop.integrate_reduced(
-            cases.y0[case], sample_times, cases.t_end[case], system, settings, final_window, samples)
+            cases.y0[case], sample_times, cases.t_end[case], system, settings, final_window, samples, control)
+        if status == TIME_BUDGET and control[TARGET] != case:
+            # the waiting thread saw the case before at the moment this one began:
+            # not this case's budget, so run it again (the same motion to the bit)
+            control[REQUEST] = OK
+            continue
+        if status == INTERRUPTED:
+            return
         out.statistics[case] = stats
         out.statuses[case] = status
         out.last_times[case] = sample_times[written - 1] if written > 0 else 0.0
@@ -184,10 +210,11 @@ def _run_cases(cases: _Cases, final_window: float, out: _Outputs) -> None:
         if status == OK:
             finish_metrics(reduction, log, n_events, out.impact_times[case], out.jumps[case])
             out.metrics[case] = reduction.row
+        case += 1
 
 
 def run_batch(cases: Sequence[BatchCase], *, final_window: float = FINAL_WINDOW, impacts: int = 4,
-              keep_samples: bool = False) -> BatchResult:
+              keep_samples: bool = False, wall_time: float | None = WALL_TIME) -> BatchResult:
     """Integrate every case in one compiled call and return the metrics of each.
 
     Parameters
@@ -200,12 +227,20 @@ def run_batch(cases: Sequence[BatchCase], *, final_window: float = FINAL_WINDOW,
     keep_samples : bool
         Also return the sampled states; all cases must then have the same sample
         times.
+    wall_time : float or None
+        Wall-clock seconds each case may take (as in ``simulate``); a case past it
+        fails with its reason and the batch goes on. ``None``: no limit.
 
     Returns
     -------
     BatchResult
         A run that the integrator cannot finish gets NaN metrics and its reason, as
         :class:`siro.simulation.SimulationError` would state it.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        On Ctrl-C, within a step of the case running.
     """
     n = len(cases)
     if impacts < 0:
@@ -231,11 +266,11 @@ def run_batch(cases: Sequence[BatchCase], *, final_window: float = FINAL_WINDOW,
             p=np.array([system.p for system in systems]), stops=np.array([system.stops for system in systems]),
             contact=_stack([system.contact for system in systems], ContactLaw),
             settings=_stack([case.inputs.settings for case in cases], EngineSettings))
-        _run_cases(table, float(final_window), out)
+        hybrid.watched(_run_cases, (table, float(final_window), out), wall_time)
     errors = tuple(
         "" if status == OK else
-        f"SimulationError: integration stopped at t = {last:.6g} s: {STATUS_MESSAGES[int(status)]}"
-        for status, last in zip(out.statuses, out.last_times))
+        "SimulationError: " + stop_message(int(status), float(last), case.inputs.system, case.y0, wall_time)
+        for status, last, case in zip(out.statuses, out.last_times, cases))
     return BatchResult(metrics=out.metrics, impact_times=out.impact_times, psi_dot_jumps=out.jumps,
                        statistics=out.statistics, errors=errors,
                        trajectories=out.trajectories if keep_samples else None)

@@ -30,8 +30,10 @@ from siro.simulation.engine.events import (
     slot_values,
 )
 from siro.simulation.engine.records import (
+    CURRENT,
     FREE,
     OK,
+    REQUEST,
     STEP_TOO_SMALL,
     TOO_MANY_EVENTS,
     TOO_MANY_STEPS,
@@ -120,8 +122,12 @@ def _handle_event(y: np.ndarray, which: int, g_old: np.ndarray, system: System, 
 
 @numba.njit(cache=True)
 def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, settings: EngineSettings,
-        outputs: Outputs) -> tuple[int, EventLog, int, int, np.ndarray]:
+        outputs: Outputs, control: np.ndarray) -> tuple[int, EventLog, int, int, np.ndarray]:
     """Integrate from ``t = 0`` to ``t_end``, handing each sample at ``sample_times`` to ``outputs``.
+
+    Before each step the loop reads ``control[REQUEST]`` (see
+    :mod:`siro.simulation.engine.records`): a status written there by another thread
+    ends the run with that status.
 
     Returns ``(n_samples_written, events, n_events, status, statistics)``; statistics
     are the counts of accepted and rejected steps and right-hand-side evaluations.
@@ -156,6 +162,10 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
         next_sample += 1
     status = OK
     while t < t_end:
+        # one load per step, against the dozen right-hand sides of a step: free
+        if control[REQUEST] != OK:
+            status = control[REQUEST]
+            break
         if statistics[ACCEPTED] + statistics[REJECTED] >= settings.max_steps:
             status = TOO_MANY_STEPS
             break
@@ -201,9 +211,9 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     return next_sample, log, min(count, settings.event_capacity), status, statistics
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def integrate(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System,
-              settings: EngineSettings) -> tuple[np.ndarray, int, EventLog, int, int, np.ndarray]:
+              settings: EngineSettings, control: np.ndarray) -> tuple[np.ndarray, int, EventLog, int, int, np.ndarray]:
     """Integrate the hybrid system from ``t = 0`` to ``t_end``, storing every sample.
 
     Parameters
@@ -216,6 +226,10 @@ def integrate(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: Sy
         s.
     system : System
     settings : EngineSettings
+    control : ndarray of int64, shape (CONTROL_SIZE,)
+        Read before each step: a status in ``control[REQUEST]`` stops the run with
+        that status (:mod:`siro.simulation.engine.records`). The GIL is released
+        during the call, so another thread can write it.
 
     Returns
     -------
@@ -223,21 +237,22 @@ def integrate(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: Sy
         ``(samples (n, 8), n_samples_written, events, n_events, status, statistics
         [accepted, rejected, rhs_evaluations])``.
     """
+    control[CURRENT] = 0  # running: from here the waiting thread counts the budget
     samples = np.empty((sample_times.shape[0], 8))
     written, log, n_events, status, statistics = run(y0, sample_times, t_end, system, settings,
-                                                     Outputs(samples, no_reduction()))
+                                                     Outputs(samples, no_reduction()), control)
     return samples, written, log, n_events, status, statistics
 
 
 @numba.njit(cache=True)
 def integrate_reduced(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System,
-                      settings: EngineSettings, final_window: float,
-                      samples: np.ndarray) -> tuple[Reduction, int, EventLog, int, int, np.ndarray]:
+                      settings: EngineSettings, final_window: float, samples: np.ndarray,
+                      control: np.ndarray) -> tuple[Reduction, int, EventLog, int, int, np.ndarray]:
     """:func:`integrate`, folding the samples into the swing metrics as well as (or instead of) storing them.
 
     Parameters
     ----------
-    y0, sample_times, t_end, system, settings
+    y0, sample_times, t_end, system, settings, control
         As in :func:`integrate`.
     final_window : float
         Length of the closing window of ``final_psi_amplitude``, s.
@@ -254,6 +269,6 @@ def integrate_reduced(y0: np.ndarray, sample_times: np.ndarray, t_end: float, sy
     """
     reduction = new_reduction(sample_times, final_window, system.arm_mode)
     written, log, n_events, status, statistics = run(y0, sample_times, t_end, system, settings,
-                                                     Outputs(samples, reduction))
+                                                     Outputs(samples, reduction), control)
     scan_openings(reduction, log, n_events)
     return reduction, written, log, n_events, status, statistics

@@ -51,12 +51,27 @@ OK = 0
 TOO_MANY_EVENTS = 1
 STEP_TOO_SMALL = 2
 TOO_MANY_STEPS = 3
+INTERRUPTED = 4
+TIME_BUDGET = 5
 STATUS_MESSAGES: dict[int, str] = {
     OK: "ok",
     TOO_MANY_EVENTS: "more events than the event capacity (chattering?)",
     STEP_TOO_SMALL: "step size fell below 1e-14 s (stiff or singular dynamics)",
     TOO_MANY_STEPS: "step limit reached",
+    INTERRUPTED: "interrupted",
+    TIME_BUDGET: "wall-time budget spent",
 }
+
+# The control array of a running loop (int64, CONTROL_SIZE entries), shared with the
+# thread that waits for it (siro.simulation.hybrid): that thread writes a status into
+# REQUEST (INTERRUPTED, or TIME_BUDGET for the case named in TARGET) and the loop
+# stops at its next step with that status; the compiled entry points write the case
+# they are running into CURRENT (-1 before: numba may still be compiling or loading),
+# so that a budget is counted per case and from the start of the integration.
+REQUEST = 0
+TARGET = 1
+CURRENT = 2
+CONTROL_SIZE = 3
 
 #: Number of event slots: two per arm (see :mod:`siro.simulation.engine.events`).
 N_SLOTS = 4
