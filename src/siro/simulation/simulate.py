@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import inspect
 import math
+import warnings
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from siro.description import Robot
-from siro.description.errors import require
+from siro.description.errors import DescriptionError, line, require
 from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6, SYMMETRIC
 from siro.model.parameters import parameter_vector
 from siro.simulation import hybrid
+from siro.simulation.diagnosis import stop_message
 from siro.simulation.engine.records import (
     ContactLaw,
     EngineSettings,
@@ -21,6 +23,27 @@ from siro.simulation.engine.records import (
 )
 from siro.simulation.result import Event, InitialConditions, SimulationResult, energies
 from siro.simulation.settings import SolverSettings, check_between_stops, check_initial
+
+#: Wall-clock seconds a run may take by default (the ``wall_time`` of :func:`simulate`):
+#: the default robot's 10 s take about 10 ms, so only a model too stiff to integrate
+#: (or a very long run) reaches it.
+WALL_TIME = 60.0
+#: Most output samples a run may ask for (``duration * sample_rate``): 50 million rows
+#: of 8 states are 3.2 GB, so a mistyped duration or rate is refused before allocating.
+MAX_SAMPLES = 50_000_000
+#: Most event records a run may ask for (``solver.event_capacity``): 144 bytes each.
+MAX_EVENTS = 10_000_000
+#: How far past a compliant stop an arm may go, rad (10 deg), before
+#: :class:`PenetrationWarning` says that the contact is too soft to hold it.
+PENETRATION_LIMIT = math.radians(10.0)
+
+
+class SiroWarning(UserWarning):
+    """A run that finished, but whose result the user should not trust as it is."""
+
+
+class PenetrationWarning(SiroWarning):
+    """An arm went further past a compliant stop than :data:`PENETRATION_LIMIT`."""
 
 
 class EngineInputs(NamedTuple):
@@ -36,6 +59,30 @@ class SimulationError(RuntimeError):
     def __init__(self, message: str, result: SimulationResult) -> None:
         super().__init__(message)
         self.result = result
+
+    def __reduce__(self) -> tuple[type, tuple[str, SimulationResult]]:
+        # an exception pickles as its class and ``args`` (the message alone), which
+        # this ``__init__`` cannot take back: a worker process's error would not
+        # reach its parent
+        return type(self), (str(self), self.result)
+
+
+def check_sizes(duration: float, sample_rate: float, solver: SolverSettings) -> None:
+    """Refuse a run whose arrays would not fit: more than :data:`MAX_SAMPLES` samples or :data:`MAX_EVENTS` events.
+
+    Raises
+    ------
+    DescriptionError
+        (a ``ValueError``) ``duration * sample_rate = D s * R Hz = N samples: must be
+        at most 50,000,000 ...`` or ``solver.event_capacity = N: must be at most ...``.
+    """
+    samples = duration * sample_rate
+    if not samples <= MAX_SAMPLES:
+        shown = f"{duration:g} s * {sample_rate:g} Hz = {samples:.3g} samples"
+        raise DescriptionError(line("duration * sample_rate", shown, f"must be at most {MAX_SAMPLES:,} "
+                                    "(shorten the run or lower the sample rate)"), key="duration")
+    require(solver.event_capacity <= MAX_EVENTS, "solver.event_capacity", solver.event_capacity,
+            f"must be at most {MAX_EVENTS:,}")
 
 
 def sample_times(duration: float, sample_rate: float) -> np.ndarray:
@@ -87,13 +134,16 @@ def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray,
     run = bound.arguments
     theta0, psi0, theta_rate0, psi_rate0 = run["theta0"], run["psi0"], run["theta_rate0"], run["psi_rate0"]
     alpha0, state0, arms, model = run["alpha0"], run["state0"], run["arms"], run["model"]
-    duration, sample_rate, solver = run["duration"], run["sample_rate"], run["solver"]
+    duration, sample_rate, solver, wall_time = run["duration"], run["sample_rate"], run["solver"], run["wall_time"]
     require(arms in ARM_MODES, "arms", arms, f"must be one of {sorted(ARM_MODES)}")
     require(model in MODEL_IDS, "model", model, f"must be one of {sorted(MODEL_IDS)}")
     require(not (MODEL_IDS[model] == PAPER_EQ6 and ARM_MODES[arms] == INDEPENDENT), "arms", arms,
             "the paper's model has symmetric arms: use 'symmetric' or 'fixed'")
     check_initial(theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0,
                   duration=duration, sample_rate=sample_rate)
+    check_sizes(duration, sample_rate, solver)
+    seconds = isinstance(wall_time, int | float) and not isinstance(wall_time, bool) and wall_time > 0
+    require(wall_time is None or seconds, "wall_time", wall_time, "must be a positive number of seconds or None")
     fold, stop = robot.arms.fold_angle, robot.arms.stop_angle
     alpha_start = robot.arms.release_angle if alpha0 is None else float(alpha0)
     check_between_stops("alpha0", alpha_start, fold, stop)
@@ -125,6 +175,7 @@ def simulate(
     duration: float = 10.0,
     sample_rate: float = 1000.0,
     solver: SolverSettings = SolverSettings(),
+    wall_time: float | None = WALL_TIME,
 ) -> SimulationResult:
     """Simulate the unfolding robot from rest of the arms.
 
@@ -155,6 +206,10 @@ def simulate(
         Output rate, Hz; rows are at exact multiples of ``1 / sample_rate``.
     solver : SolverSettings
         Integrator settings.
+    wall_time : float or None
+        Wall-clock seconds the integration may take (:data:`WALL_TIME` by default);
+        ``None``: no limit. A robot too stiff to integrate stops there, with a
+        message that names the key most likely at fault.
 
     Returns
     -------
@@ -163,16 +218,26 @@ def simulate(
     Raises
     ------
     ValueError
-        On an invalid option, naming it with its value and the rule.
+        On an invalid option, naming it with its value and the rule, and on a run
+        of more than :data:`MAX_SAMPLES` samples (before allocating them).
     SimulationError
-        When the integrator stops early; ``error.result`` holds what was computed.
+        When the integrator stops early (its step or wall-time budget spent, ...);
+        ``error.result`` holds what was computed.
+    KeyboardInterrupt
+        On Ctrl-C, within a step of the integration.
+
+    Warns
+    -----
+    PenetrationWarning
+        When an arm goes more than :data:`PENETRATION_LIMIT` past a compliant stop.
     """
     y0, times, inputs = prepare_run(
         robot, theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0, alpha0=alpha0,
-        state0=state0, arms=arms, model=model, duration=duration, sample_rate=sample_rate, solver=solver)
+        state0=state0, arms=arms, model=model, duration=duration, sample_rate=sample_rate, solver=solver,
+        wall_time=wall_time)
     initial = InitialConditions.from_state(y0)
     samples, written, records, n_events, status, statistics = hybrid.integrate(
-        y0, times, float(duration), *inputs)
+        y0, times, float(duration), *inputs, wall_time=wall_time)
     states = samples[:written]
     result = SimulationResult(
         time=times[:written],
@@ -190,7 +255,30 @@ def simulate(
         duration=duration,
     )
     if status != hybrid.OK:
-        raise SimulationError(
-            f"integration stopped at t = {result.time[-1] if written else 0.0:.6g} s: "
-            f"{hybrid.STATUS_MESSAGES[int(status)]}", result)
+        last = states[-1] if written else y0
+        raise SimulationError(stop_message(int(status), float(result.time[-1]) if written else 0.0, inputs.system,
+                                           last, wall_time), result)
+    if robot.contact.model == "compliant":
+        warn_penetration(states, robot)
     return result
+
+
+def warn_penetration(states: np.ndarray, robot: Robot) -> None:
+    """Warn (:class:`PenetrationWarning`) if an arm went past a stop by more than :data:`PENETRATION_LIMIT`.
+
+    Parameters
+    ----------
+    states : ndarray, shape (n, 8)
+        The sampled states of a run with compliant contact.
+    robot : Robot
+    """
+    if states.shape[0] == 0:
+        return
+    alpha = states[:, 2:4]
+    depth = np.maximum(alpha - robot.arms.stop_angle, robot.arms.fold_angle - alpha)
+    deepest = float(np.max(depth))
+    if deepest > PENETRATION_LIMIT:
+        warnings.warn(
+            f"contact.stiffness = {robot.contact.stiffness:g}: an arm went {math.degrees(deepest):.3g} deg past a "
+            f"stop (more than {math.degrees(PENETRATION_LIMIT):g} deg): the compliant contact is too soft to hold "
+            "it", PenetrationWarning, stacklevel=3)
