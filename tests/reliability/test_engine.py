@@ -233,6 +233,23 @@ def test_the_size_check_is_the_batch_engines_too() -> None:
         batch_case(default_robot(), duration=1e9)
 
 
+def test_the_size_check_is_mujocos_too() -> None:
+    """``simulate_mujoco(duration=1e9)`` is refused before the model is built (on main: a MemoryError)."""
+    pytest.importorskip("mujoco")
+    from siro.engines.mujoco import simulate_mujoco
+
+    with pytest.raises(ValueError, match=r"^duration \* sample_rate = 1e\+09 s \* 1000 Hz"):
+        simulate_mujoco(default_robot(), None, duration=1e9)
+
+
+def test_an_absurd_event_capacity_is_refused() -> None:
+    """``solver.event_capacity = 10**12`` would allocate 144 TB of event records (on main: a MemoryError)."""
+    from siro.simulation import SolverSettings
+
+    with pytest.raises(ValueError, match=r"^solver.event_capacity = 1000000000000: must be at most 10,000,000$"):
+        simulate(default_robot(), duration=0.1, solver=SolverSettings(event_capacity=10**12))
+
+
 # -- errors that cross processes ---------------------------------------------------
 
 def test_a_simulation_error_survives_pickle() -> None:

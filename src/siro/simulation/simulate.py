@@ -67,22 +67,22 @@ class SimulationError(RuntimeError):
         return type(self), (str(self), self.result)
 
 
-def check_sizes(duration: float, sample_rate: float, solver: SolverSettings) -> None:
-    """Refuse a run whose arrays would not fit: more than :data:`MAX_SAMPLES` samples or :data:`MAX_EVENTS` events.
+def check_sizes(duration: float, sample_rate: float) -> None:
+    """Refuse a run of more than :data:`MAX_SAMPLES` samples, before anything is allocated.
+
+    Shared by every engine that samples at ``sample_rate`` (the hybrid one, MuJoCo's).
 
     Raises
     ------
     DescriptionError
         (a ``ValueError``) ``duration * sample_rate = D s * R Hz = N samples: must be
-        at most 50,000,000 ...`` or ``solver.event_capacity = N: must be at most ...``.
+        at most 50,000,000 (shorten the run or lower the sample rate)``.
     """
     samples = duration * sample_rate
     if not samples <= MAX_SAMPLES:
         shown = f"{duration:g} s * {sample_rate:g} Hz = {samples:.3g} samples"
         raise DescriptionError(line("duration * sample_rate", shown, f"must be at most {MAX_SAMPLES:,} "
                                     "(shorten the run or lower the sample rate)"), key="duration")
-    require(solver.event_capacity <= MAX_EVENTS, "solver.event_capacity", solver.event_capacity,
-            f"must be at most {MAX_EVENTS:,}")
 
 
 def sample_times(duration: float, sample_rate: float) -> np.ndarray:
@@ -141,7 +141,9 @@ def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray,
             "the paper's model has symmetric arms: use 'symmetric' or 'fixed'")
     check_initial(theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0,
                   duration=duration, sample_rate=sample_rate)
-    check_sizes(duration, sample_rate, solver)
+    check_sizes(duration, sample_rate)
+    require(solver.event_capacity <= MAX_EVENTS, "solver.event_capacity", solver.event_capacity,
+            f"must be at most {MAX_EVENTS:,}")
     seconds = isinstance(wall_time, int | float) and not isinstance(wall_time, bool) and wall_time > 0
     require(wall_time is None or seconds, "wall_time", wall_time, "must be a positive number of seconds or None")
     fold, stop = robot.arms.fold_angle, robot.arms.stop_angle

@@ -34,6 +34,7 @@ from siro.simulation.result import (
     SimulationResult,
 )
 from siro.simulation.settings import check_between_stops, check_initial
+from siro.simulation.simulate import check_sizes
 
 #: An arm must leave its stop by this much (rad) before a return counts as a new hit.
 REARM_ANGLE = 1e-3
@@ -282,6 +283,7 @@ def simulate_mujoco(
             "the mujoco engine has plastic stops: use 0")
     check_initial(theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0,
                   duration=duration, sample_rate=sample_rate)
+    check_sizes(duration, sample_rate)
     steps_per_sample = round(1.0 / (sample_rate * settings.timestep))
     require(steps_per_sample >= 1 and abs(steps_per_sample * settings.timestep * sample_rate - 1) < 1e-9,
             "sample_rate", sample_rate, f"1/sample_rate must be a whole number of timesteps ({settings.timestep} s)")
