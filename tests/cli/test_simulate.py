@@ -171,3 +171,12 @@ def test_mujoco_engine_refuses_a_bad_extension_and_writes_nothing(run, tmp_path)
                  "--out", tmp_path / "run.txt")
     assert result.exit_code == 2
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_wall_time_budget_stops_a_long_run_in_one_line(run, error_line, tmp_path):
+    out = tmp_path / "long.csv"
+    done = run("simulate", "--theta0", "1", "--psi0", "0", "--duration", "1e5", "--sample-rate", "1",
+               "--wall-time", "0.5", "--out", out)
+    assert done.exit_code == 1
+    assert "wall-time budget spent" in error_line(done) and "--wall-time 0" in error_line(done)
+    assert not out.exists()

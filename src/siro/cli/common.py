@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import warnings
 import pathlib
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn, TypeVar
@@ -79,9 +80,15 @@ def on_interrupt(note: str) -> None:
     _interrupt_note[:] = [note]
 
 
+def _show_warning(message: Warning | str, category: type[Warning], *_: Any, **__: Any) -> None:
+    """Show a warning as one line ``warning: ...`` on stderr, not Python's two with the source line."""
+    typer.echo(f"warning: {message}", err=True)
+
+
 def interruptible(command: Command) -> Command:
     """Wrap a command so that Ctrl-C prints one line and exits with :data:`INTERRUPTED`.
 
+    Warnings (a compliant stop too soft, say) are shown as one line ``warning: ...``.
     Without it Python prints a traceback; typer reads the wrapped signature through
     ``functools.wraps``, so the options are those of ``command``.
     """
@@ -90,7 +97,9 @@ def interruptible(command: Command) -> Command:
     def run(*args: Any, **kwargs: Any) -> Any:
         _interrupt_note.clear()
         try:
-            return command(*args, **kwargs)
+            with warnings.catch_warnings():
+                warnings.showwarning = _show_warning
+                return command(*args, **kwargs)
         except KeyboardInterrupt:
             fail(": ".join(["interrupted", *_interrupt_note]), code=INTERRUPTED)
 

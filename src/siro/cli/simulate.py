@@ -24,6 +24,7 @@ from siro.cli.common import (
     load_silo,
     out_option,
 )
+from siro.simulation.simulate import WALL_TIME
 
 if TYPE_CHECKING:
     from siro.engines.mujoco import MujocoRun
@@ -63,6 +64,8 @@ def command(
     duration: Annotated[float, typer.Option(help="Simulated time, s.")] = 10.0,
     sample_rate: Annotated[float, typer.Option(help="Output rate, Hz.")] = 1000.0,
     rtol: Annotated[float, typer.Option(help="Relative tolerance of the integrator.")] = 1e-10,
+    wall_time: Annotated[float, typer.Option(
+        help="Wall-clock seconds the planar integration may take; 0: no limit.")] = WALL_TIME,
     engine: Annotated[Engine, typer.Option(
         help="planar: siro's hybrid engine; mujoco: the 3-D robot in MuJoCo (also writes FILE.3d.nc); "
              "mujoco-planar: MuJoCo's planar-equivalent model.")] = Engine.planar,
@@ -91,7 +94,7 @@ def command(
         return
     claim_files(*_result_files(out), inputs=[robot, silo])
     result = _simulate_planar(robot, radians, arms=arms.value, model=model.value, duration=duration,
-                              sample_rate=sample_rate, rtol=rtol)
+                              sample_rate=sample_rate, rtol=rtol, wall_time=wall_time or None)
     events_path = result.write(out)
     _print_summary(result.summary())
     # a netCDF result holds its events; a CSV or Parquet table has them beside it
@@ -101,7 +104,8 @@ def command(
 
 
 def _simulate_planar(robot_path: pathlib.Path | None, initial: dict[str, float | None], *, arms: str, model: str,
-                     duration: float, sample_rate: float, rtol: float) -> SimulationResult:
+                     duration: float, sample_rate: float, rtol: float,
+                     wall_time: float | None) -> SimulationResult:
     """Run siro's planar engine; :func:`fail` with the engine's own message on a bad option."""
     from siro.simulation import SimulationError, SolverSettings
     from siro.simulation import simulate as run
@@ -110,7 +114,7 @@ def _simulate_planar(robot_path: pathlib.Path | None, initial: dict[str, float |
     try:
         solver = SolverSettings.for_rtol(rtol)
         return run(description, **initial, arms=arms, model=model, duration=duration, sample_rate=sample_rate,
-                   solver=solver)
+                   solver=solver, wall_time=wall_time)
     except SimulationError as error:
         fail(str(error), code=1)
     except ValueError as error:

@@ -185,6 +185,6 @@ def stop_message(status: int, t: float, system: System, y: np.ndarray, wall_time
     cause = likely_cause(system, y) if status in STIFF_STATUSES else None
     if status == TIME_BUDGET:
         return f"integration stopped at t = {t:.6g} s after {wall_time:g} s: " + (
-            cause or f"{STATUS_MESSAGES[TIME_BUDGET]} (a long run? pass a larger wall_time, or None)")
+            cause or f"{STATUS_MESSAGES[TIME_BUDGET]} (a long run? a larger wall_time, or None; siro simulate --wall-time 0 for no limit)")
     text = f"integration stopped at t = {t:.6g} s: {STATUS_MESSAGES[int(status)]}"
     return f"{text}: {cause}" if cause else text
