@@ -60,7 +60,9 @@ def format_value(value: Any) -> str:
 
 
 def kind(value: Any) -> str:
-    """Name a parsed TOML value's type for wrong-type messages: ``"a boolean"``, ``"a table"``, ..."""
+    """Name a value's type for wrong-type messages: ``"a boolean"``, ``"a table"``, ``"None"``, ..."""
+    if value is None:  # a Python argument; TOML has no null
+        return "None"
     if isinstance(value, bool):
         return "a boolean"
     if isinstance(value, str):

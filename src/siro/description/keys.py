@@ -32,7 +32,7 @@ from functools import cache
 from typing import Any
 
 from siro.description.errors import DescriptionError, line
-from siro.description.rules import REQUIRED, Derive, Field, Rule
+from siro.description.rules import REQUIRED, Derive, Field, Rule, broken_rule, is_number
 from siro.description.toml_files import exact_degrees
 
 __all__ = [
@@ -293,12 +293,12 @@ def validate_settings(obj: Any, prefix: str = "") -> None:
     ------
     DescriptionError
         (a ``ValueError``) ``<prefix><name> = <value>: <rule>`` for the first value
-        that breaks a rule of its key, in field order.
+        that breaks a rule of its key, in field order; a value of the wrong type (a
+        boolean or a string for a number, 1.5 for a count) breaks it too.
     """
     for name, spec in keys_of(type(obj)).items():
         value = getattr(obj, name)
-        checked = math.degrees(value) if spec.angle else value
-        for rule in spec.rules:
-            if not rule.test(checked):
-                shown = f"{checked:g} deg" if spec.angle else repr(value)
-                raise DescriptionError(line(prefix + name, shown, rule.text), key=prefix + name)
+        broken = broken_rule(spec.rules, value, angle=spec.angle)
+        if broken is not None:
+            shown = f"{math.degrees(value):g} deg" if spec.angle and is_number(value) else repr(value)
+            raise DescriptionError(line(prefix + name, shown, broken), key=prefix + name)

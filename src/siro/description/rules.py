@@ -12,7 +12,8 @@ read and written by :mod:`siro.description.toml_files`.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+import numbers
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Final
 
@@ -32,7 +33,9 @@ __all__ = [
     "Failure",
     "Field",
     "Rule",
+    "broken_rule",
     "check_names",
+    "is_number",
     "one_of",
     "validate_field",
     "validate_section",
@@ -55,10 +58,14 @@ class Rule:
         ``test(value) -> bool``, true when the value obeys the rule.
     text : str
         What the value must be, the end of the error message.
+    number : bool
+        Whether the rule is on a number: a value of another type (a boolean, a
+        string) breaks it before ``test`` is asked (:func:`broken_rule`).
     """
 
     test: Callable[[Any], bool]
     text: str
+    number: bool = True
 
 
 # Every rule text is written here, once; NaN fails every comparison below.
@@ -74,8 +81,8 @@ UNIT_INTERVAL = Rule(
 )
 #: A finite number >= 1.
 AT_LEAST_ONE = Rule(lambda v: math.isfinite(v) and v >= 1.0, "must be a finite number >= 1")
-#: An integer count of at least one.
-POSITIVE_INTEGER = Rule(lambda v: v >= 1, "must be a positive integer")
+#: An integer count of at least one (1.5 is not a count; numpy's integers are).
+POSITIVE_INTEGER = Rule(lambda v: isinstance(v, numbers.Integral) and v >= 1, "must be a positive integer")
 #: A finite angle in [0, 180) degrees.
 ANGLE = Rule(
     lambda v: math.isfinite(v) and 0.0 <= v < 180.0, "angles must be finite and in [0, 180) deg"
@@ -98,7 +105,8 @@ def one_of(choices: tuple[str, ...]) -> Rule:
     -------
     Rule
     """
-    return Rule(lambda v: v in choices, f"must be one of {', '.join(choices)}")
+    return Rule(lambda v: isinstance(v, str) and v in choices, f"must be one of {', '.join(choices)}",
+                number=False)
 
 
 #: Computes an omitted key from the table's already-validated values (TOML units)
@@ -159,6 +167,51 @@ Failure = tuple[str, str, str]
 # ----------------------------------------------------------------------------
 
 
+def is_number(value: Any) -> bool:
+    """Whether ``value`` is a real number: ``int``, ``float`` or numpy's, never a boolean or a string."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def broken_rule(rules: Sequence[Rule], value: Any, *, angle: bool = False) -> str | None:
+    """The text of the first rule a Python value breaks, its type first; ``None`` when it obeys all.
+
+    The one check of a value given in Python rather than in a file (a settings field,
+    an argument of :func:`siro.simulation.simulate`); :func:`validate_field` checks a
+    TOML value the same way.
+
+    Parameters
+    ----------
+    rules : sequence of Rule
+        Checked in order.
+    value : Any
+        The value as Python holds it.
+    angle : bool, optional
+        ``value`` is in radians and the rules are on degrees.
+
+    Returns
+    -------
+    str or None
+        ``"must be a number, not a boolean"`` for a value of the wrong type (booleans
+        are not numbers), else the broken rule's text.
+    """
+    if any(rule.number for rule in rules):
+        if not is_number(value):
+            return f"must be a number, not {kind(value)}"
+        if angle:
+            try:
+                value = math.degrees(value)
+            except OverflowError:  # an integer too large for a float
+                value = math.inf
+    for rule in rules:
+        try:
+            obeyed = rule.test(value)
+        except OverflowError:  # an integer too large for a float is no finite number
+            obeyed = False
+        if not obeyed:
+            return rule.text
+    return None
+
+
 def validate_field(source: str, dotted: str, spec: Field, value: Any) -> Any:
     """Check one present value against its field; return it in TOML units.
 
@@ -190,7 +243,7 @@ def validate_field(source: str, dotted: str, spec: Field, value: Any) -> Any:
             raise fail(source, dotted, format_value(value), f"must be one of {allowed}")
         return value
     # bool is an int subclass but True is no mass; TOML strings are never numbers.
-    if isinstance(value, bool) or not isinstance(value, int | float):
+    if not is_number(value):
         raise fail(source, dotted, format_value(value), f"must be a number, not {kind(value)}")
     try:
         number = float(value)

@@ -16,7 +16,7 @@ from importlib.resources.abc import Traversable
 from pathlib import Path
 from typing import Any, TypeVar
 
-from siro.description.errors import DescriptionError
+from siro.description.errors import DescriptionError, line
 
 __all__ = ["exact_degrees", "load_description", "parse_toml", "read_description", "toml_value"]
 
@@ -45,12 +45,15 @@ def read_description(
     Raises
     ------
     DescriptionError
-        As :func:`parse_toml`.
+        As :func:`parse_toml`; ``path = <value>: must be a path to a TOML file`` for
+        anything that is no path (a number, ``None`` where a path is needed).
     """
     if isinstance(path, str | os.PathLike):
         source, read = os.fsdecode(path), Path(path).read_bytes
-    else:
+    elif isinstance(path, Traversable):
         source, read = str(path), path.read_bytes
+    else:
+        raise DescriptionError(line("path", repr(path), "must be a path to a TOML file"), key="path")
     return parse_toml(read, source, what), source
 
 
@@ -88,12 +91,13 @@ def parse_toml(read: Callable[[], bytes], source: str, what: str) -> dict[str, A
     Raises
     ------
     DescriptionError
-        If the file cannot be read, is not UTF-8 or is not TOML.
+        If the file cannot be read, is not UTF-8 or is not TOML (a UTF-8 byte-order
+        mark is allowed).
     """
     try:
         raw = read()
-    except OSError as exc:
-        reason = exc.strerror or str(exc)
+    except (OSError, ValueError) as exc:  # ValueError: a path with a NUL character
+        reason = getattr(exc, "strerror", None) or str(exc)
         raise DescriptionError(
             f"{source}: cannot read {what} description: {reason}", source=source
         ) from exc
@@ -104,6 +108,8 @@ def parse_toml(read: Callable[[], bytes], source: str, what: str) -> dict[str, A
             f"{source}: not valid TOML: not UTF-8 text ({exc.reason} at byte {exc.start})",
             source=source,
         ) from exc
+    # A byte-order mark is valid UTF-8 (editors on Windows write one) but no TOML.
+    text = text.removeprefix("\ufeff")
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

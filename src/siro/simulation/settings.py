@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from siro.description.errors import DescriptionError, line, require
 from siro.description.keys import setting, validate_settings
-from siro.description.rules import FINITE, POSITIVE, POSITIVE_INTEGER, Rule
+from siro.description.rules import FINITE, POSITIVE, POSITIVE_INTEGER, Rule, broken_rule
 
 __all__ = ["SolverSettings", "check_between_stops", "check_initial"]
 
@@ -73,12 +73,14 @@ def check_initial(
     Raises
     ------
     DescriptionError
-        (a ``ValueError``) ``<name> = <value>: <rule>`` for the first that breaks its rule.
+        (a ``ValueError``) ``<name> = <value>: <rule>`` for the first that breaks its rule
+        (a boolean or a string is not a number).
     """
     for name, value, rule in (("theta0", theta0, FINITE), ("psi0", psi0, FINITE),
                               ("theta_rate0", theta_rate0, FINITE), ("psi_rate0", psi_rate0, FINITE),
                               ("duration", duration, POSITIVE), ("sample_rate", sample_rate, POSITIVE)):
-        require(rule.test(value), name, value, rule.text)
+        broken = broken_rule((rule,), value)
+        require(broken is None, name, value, broken or "")
 
 
 def check_between_stops(name: str, alpha: float, fold: float, stop: float) -> None:
