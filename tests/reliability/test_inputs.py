@@ -8,13 +8,18 @@ fail there.
 
 from __future__ import annotations
 
+import json
+import math
 import pickle
 
+import numpy as np
 import pytest
 
 from siro.description import DescriptionError, default_robot, load_robot
 from siro.description.robot import DEFAULT_ROBOT_PATH
 from siro.description.silo import DEFAULT_SILO_PATH, default_silo, load_silo
+from siro.simulation import read_result, simulate
+from siro.simulation.io import FORMAT_VERSION
 from siro.simulation.settings import SolverSettings, check_initial
 
 
@@ -140,3 +145,166 @@ def test_a_description_error_survives_pickling():
     assert type(back) is DescriptionError
     assert str(back) == str(caught.value) == "worker.toml: arms.mass = -1.0: must be a positive finite number"
     assert (back.key, back.source) == ("arms.mass", "worker.toml")
+
+
+# ----------------------------------------------------------------------------
+# Result files: damaged, cut short, of another version, not a siro result
+# ----------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def result():
+    """2 s at 100 Hz: 201 rows, a few events."""
+    return simulate(default_robot(), theta0=math.radians(2.5), duration=2.0, sample_rate=100.0)
+
+
+def _read_error(path) -> str:
+    with pytest.raises(ValueError) as caught:
+        read_result(path)
+    return _one_line(caught.value)
+
+
+def _edit_side_file(side, change) -> None:
+    document = json.loads(side.read_text())
+    change(document)
+    side.write_text(json.dumps(document))
+
+
+def test_a_truncated_events_file_is_one_line(result, tmp_path):
+    """Main: ``result = '.../x.csv': cannot be read (Unterminated string ...)``: the table named, not the file at fault."""
+    side = result.write(tmp_path / "x.csv")
+    side.write_text(side.read_text()[:500])
+    assert _read_error(tmp_path / "x.csv").startswith(f"{side}: not valid JSON, damaged or cut short (")
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    # main: one line, "... lacks or garbles 'robot'"; kept, naming the file first
+    (lambda d: d.pop("robot"), "robot: missing"),
+    # main: read silently, a sample rate of "abc"
+    (lambda d: d.update(sample_rate="abc"), 'sample_rate = "abc": must be a positive finite number'),
+    # main: read silently
+    (lambda d: d.update(duration=None), "duration = None: must be a finite number >= 0"),
+    # main: ValueError: could not convert string to float: 'x' (no file named)
+    (lambda d: d["initial"].update(theta="x"), "initial = {...}: must be a table of numbers (the initial state)"),
+    # main: "... lacks or garbles Event.__init__() missing 6 required positional arguments ..."
+    (lambda d: d.update(events=[{"time": 1.0}]), "events[0].kind: missing"),
+    (lambda d: d["events"][0].update(kind="bounce"), 'events[0].kind = "bounce": must be one of stop_hit, lock, unlock'),
+    (lambda d: d["events"][0]["state_after"].pop("psi"), "events[0].state_after = {...}: must be a table of the eight"),
+    # main: one line, but "'int' object is not iterable"
+    (lambda d: d.update(solver=7), "solver = 7: must be a table (the solver settings)"),
+    # main: "... lacks or garbles must be real number, not str"
+    (lambda d: d["solver"].update(rtol="x"), "solver.rtol = 'x': must be a number, not a string"),
+])
+def test_a_wrong_or_missing_field_of_the_events_file_is_one_line_naming_it(result, tmp_path, change, message):
+    """Main read several of these silently and gave a traceback or no file name for others (each noted)."""
+    side = result.write(tmp_path / "x.csv")
+    _edit_side_file(side, change)
+    line = _read_error(tmp_path / "x.csv")
+    assert line.startswith(f"{side}: ") and message in line, line
+
+
+def test_an_events_file_that_is_no_object_is_one_line(result, tmp_path):
+    """Main: ``AttributeError: 'list' object has no attribute 'get'`` (a traceback)."""
+    side = result.write(tmp_path / "x.parquet")
+    side.write_text("[1, 2]")
+    assert _read_error(tmp_path / "x.parquet") == f"{side}: not a siro result document (a JSON object), but an array"
+
+
+def test_a_csv_whose_last_row_is_partial_is_cut_short(result, tmp_path):
+    """Main: one line, but numpy's "the number of columns changed from 10 to 5 at row 94; use `usecols` ..."."""
+    path = tmp_path / "x.csv"
+    result.write(path)
+    text = path.read_text()
+    path.write_text(text[:len(text) // 2])
+    assert "x.csv: cut short: the last row (line " in _read_error(path)
+
+
+def test_a_csv_cut_in_its_last_number_is_cut_short(result, tmp_path):
+    """Main: read silently, the last value a few digits short."""
+    path = tmp_path / "x.csv"
+    result.write(path)
+    path.write_text(path.read_text()[:-3])
+    assert _read_error(path) == f"{path}: cut short: the last row (line 202) has no end of line"
+
+
+def test_a_csv_with_fewer_rows_than_recorded_is_cut_short(result, tmp_path):
+    """Main: read silently (49 of 201 rows)."""
+    path = tmp_path / "x.csv"
+    result.write(path)
+    path.write_text("".join(path.read_text().splitlines(keepends=True)[:50]))
+    assert _read_error(path) == f"{path}: cut short: 49 of 201 rows"
+
+
+def test_a_csv_of_an_older_side_file_is_checked_against_the_run(result, tmp_path):
+    """A side file of format 0 records no rows: ``duration * sample_rate + 1`` is the count. Main: read silently."""
+    path = tmp_path / "x.csv"
+    side = result.write(path)
+    _edit_side_file(side, lambda d: [d.pop(k) for k in ("rows", "format_version", "written_by")])
+    assert read_result(path).time.shape == (201,)  # a whole format-0 file still reads
+    path.write_text("".join(path.read_text().splitlines(keepends=True)[:-1]))
+    assert _read_error(path) == f"{path}: cut short: 200 of 201 rows"
+
+
+def test_a_csv_with_only_its_header_is_cut_short(result, tmp_path):
+    """Main: ``IndexError: index 9 is out of bounds for axis 1 with size 1`` (a traceback)."""
+    path = tmp_path / "x.csv"
+    result.write(path)
+    path.write_text(path.read_text().splitlines()[0] + "\n")
+    assert _read_error(path) == f"{path}: cut short: 0 of 201 rows"
+
+
+def test_every_file_records_its_format_and_its_writer(result, tmp_path):
+    """Main recorded neither: a file of another version could not be told from a damaged one."""
+    side = result.write(tmp_path / "x.csv")
+    document = json.loads(side.read_text())
+    assert document["format_version"] == FORMAT_VERSION and document["written_by"].startswith("siro ")
+    assert document["rows"] == 201
+    xr = pytest.importorskip("xarray")
+    result.to_netcdf(tmp_path / "x.nc")
+    with xr.open_dataset(tmp_path / "x.nc") as dataset:
+        assert dataset.attrs["format_version"] == FORMAT_VERSION
+        assert dataset.attrs["written_by"] == document["written_by"]
+
+
+def test_a_side_file_of_a_later_format_names_both_versions(result, tmp_path):
+    """Main: read it as if it were its own layout (no version was recorded)."""
+    side = result.write(tmp_path / "x.csv")
+    _edit_side_file(side, lambda d: d.update(format_version=FORMAT_VERSION + 1, written_by="siro 9.0"))
+    line = _read_error(tmp_path / "x.csv")
+    assert line.startswith(f"{side}: written by siro 9.0 in result format {FORMAT_VERSION + 1}; this siro (siro ")
+    assert line.endswith(f"reads formats up to {FORMAT_VERSION}: upgrade siro to read it")
+
+
+def test_a_netcdf_of_a_later_format_names_both_versions(result, tmp_path):
+    """Main: read it as if it were its own layout, or failed on whatever had moved."""
+    pytest.importorskip("xarray")
+    dataset = result.to_dataset()
+    dataset.attrs.update(format_version=FORMAT_VERSION + 1, written_by="siro 9.0")
+    dataset.to_netcdf(tmp_path / "x.nc")
+    assert f"x.nc: written by siro 9.0 in result format {FORMAT_VERSION + 1};" in _read_error(tmp_path / "x.nc")
+
+
+def test_a_netcdf_that_is_not_a_siro_result_is_one_line(tmp_path):
+    """Main: one line, "cannot be read (the attributes ... are missing: not a siro result)"; kept, naming the file."""
+    xr = pytest.importorskip("xarray")
+    xr.Dataset({"a": ("x", np.arange(3.0))}).to_netcdf(tmp_path / "other.nc")
+    assert _read_error(tmp_path / "other.nc") == (
+        f"{tmp_path / 'other.nc'}: not a siro simulation result (no attribute metadata_json or events_json)")
+    (tmp_path / "text.nc").write_text("hello")
+    assert _read_error(tmp_path / "text.nc").startswith(f"{tmp_path / 'text.nc'}: not a netCDF file (")
+
+
+def test_a_netcdf_without_a_column_is_one_line(result, tmp_path):
+    """Main: "cannot be read (\"No variable named 'energy'. Variables on the dataset include ...\")"."""
+    pytest.importorskip("xarray")
+    result.to_dataset().drop_vars("energy").to_netcdf(tmp_path / "x.nc")
+    assert _read_error(tmp_path / "x.nc") == f"{tmp_path / 'x.nc'}: not a siro simulation result (no variable 'energy' along t)"
+
+
+def test_a_damaged_parquet_table_is_one_line(result, tmp_path):
+    """Main: one line through pyarrow's message; kept, naming the file first."""
+    pytest.importorskip("pyarrow")
+    path = tmp_path / "x.parquet"
+    result.write(path)
+    path.write_bytes(path.read_bytes()[:100])
+    assert _read_error(path).startswith(f"{path}: not a Parquet table, or damaged (")

@@ -13,13 +13,27 @@ statistics, the sample rate and the duration (see
 * **CSV and Parquet** hold a bare table, so the document goes beside it to
   ``FILE.events.json``, the name every script and page already knows.
 
-The side file records which output it belongs to (``"table": "FILE.csv"``) and
-:func:`read_stored` checks it. Why not a name like ``FILE.csv.events.json``: since a
-netCDF result needs no side file, the only outputs left that could share one are a CSV
-and a Parquet table of the same stem, and there the check turns a silent mix-up (the
-events of one run read with the table of another) into a one-line error. Only the
+The side file records which output it belongs to (``"table": "FILE.csv"``) and how
+many rows it has (``"rows"``), and :func:`read_stored` checks both: a table cut short
+(a partial last row, fewer rows) is refused, not read silently. Why not a name like
+``FILE.csv.events.json``: since a netCDF result needs no side file, the only outputs
+left that could share one are a CSV and a Parquet table of the same stem, and there
+the check turns a silent mix-up (the events of one run read with the table of
+another) into a one-line error. Only the
 extension is compared, so a table renamed together with its side file still reads. A
-side file without the record (written before it existed) is accepted as it is.
+side file without the record (written before it existed) is accepted as it is; its
+table must then have the ``duration * sample_rate + 1`` rows of the run.
+
+**Versions.** Every file records the layout it was written in
+(:data:`~siro.simulation.result_layout.FORMAT_VERSION`, declared with the columns and
+the document's fields in :mod:`siro.simulation.result_layout`)
+(``"format_version"`` in the side file, the ``format_version`` attribute of a netCDF
+file), and the siro that wrote it (``"written_by"``). A file of a later format is
+refused, naming both versions; a file without the record is format 0, written before
+the record existed in the layout of format 1. Every read checks the layout itself
+(the columns, each field of the document and of each event) and reports the first
+thing out of place in one line that names the file: ``x.csv: cut short: 1203 of 20001
+rows``.
 
 This module works on the result's data and never on the class, so that
 :mod:`siro.simulation.result` can call it without an import cycle;
@@ -30,6 +44,7 @@ a :class:`~siro.simulation.result.SimulationResult`.
 from __future__ import annotations
 
 import json
+import math
 import os
 import pathlib
 from dataclasses import dataclass
@@ -39,33 +54,34 @@ import numpy as np
 
 from siro._files import atomic_path, write_text_atomic
 
+# The layout is declared in result_layout.py; its names are imported from here too.
+from siro.simulation.result_layout import (
+    COLUMNS,
+    EVENT_KINDS,
+    FORMAT_KEY,
+    FORMAT_VERSION,
+    STATE_NAMES,
+    STOP_NAMES,
+    UNITS,
+    WRITER_KEY,
+    check_document,
+    check_version,
+    field_error,
+    stamp,
+)
+
 if TYPE_CHECKING:
     import xarray
 
     from siro.simulation.result import SimulationResult
 
-__all__ = ["COLUMNS", "STATE_NAMES", "SUFFIXES", "UNITS", "StoredResult", "events_file", "read_stored",
-           "to_dataset", "write_netcdf", "write_result"]
+__all__ = ["COLUMNS", "EVENT_KINDS", "FORMAT_VERSION", "STATE_NAMES", "STOP_NAMES", "SUFFIXES", "UNITS",
+           "StoredResult", "events_file", "read_stored", "to_dataset", "write_netcdf", "write_result"]
 
-#: The eight states of the planar model, in the order of every state vector.
-STATE_NAMES: tuple[str, ...] = (
-    "theta", "psi", "alpha1", "alpha2", "theta_dot", "psi_dot", "alpha1_dot", "alpha2_dot",
-)
-#: The columns of a result's table, in order: time, the states, the total energy.
-COLUMNS: tuple[str, ...] = ("t", *STATE_NAMES, "energy")
-#: The unit of each column.
-UNITS: dict[str, str] = {
-    "t": "s", "theta": "rad", "psi": "rad", "alpha1": "rad", "alpha2": "rad",
-    "theta_dot": "rad/s", "psi_dot": "rad/s", "alpha1_dot": "rad/s", "alpha2_dot": "rad/s",
-    "energy": "J",
-}
 #: The file formats, by extension.
 SUFFIXES: tuple[str, ...] = (".csv", ".nc", ".parquet")
-
 # The dataset attributes that carry the document inside a netCDF file.
 _ROBOT_ATTRIBUTE, _METADATA_ATTRIBUTE, _EVENTS_ATTRIBUTE = "robot_toml", "metadata_json", "events_json"
-
-
 @dataclass(frozen=True)
 class StoredResult:
     """What a result file holds, before it becomes a result object.
@@ -108,6 +124,7 @@ def to_dataset(result: SimulationResult) -> xarray.Dataset:
     document = result.document()
     events = document.pop("events")
     # the robot twice: as TOML for a person reading the attributes, inside the metadata for reading back
+    dataset.attrs.update(stamp())
     dataset.attrs[_ROBOT_ATTRIBUTE] = result.robot.to_toml()
     dataset.attrs[_METADATA_ATTRIBUTE] = json.dumps(document)
     dataset.attrs[_EVENTS_ATTRIBUTE] = json.dumps(events)
@@ -144,31 +161,129 @@ def write_result(result: SimulationResult, path: str | os.PathLike) -> pathlib.P
         with atomic_path(path) as temporary:
             result.to_dataframe().to_parquet(temporary, index=False)
     side = events_file(path)
-    document = {"table": path.name, **result.document(), "summary": result.summary()}
+    document = {**stamp(), "table": path.name, "rows": len(result.time), **result.document(),
+                "summary": result.summary()}
     write_text_atomic(side, json.dumps(document, indent=1))
     return side
 
 
-def _read_netcdf(path: pathlib.Path) -> tuple[list[str], np.ndarray, dict[str, Any]]:
+# ----------------------------------------------------------------------------
+# Reading: every damage is one line that names the file
+# ----------------------------------------------------------------------------
+
+
+def _unreadable(path: pathlib.Path, error: OSError) -> ValueError:
+    return ValueError(f"{path}: cannot be read: {error.strerror or error}")
+
+
+def _json(text: str, name: str) -> Any:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as error:  # truncated, or not JSON at all
+        raise ValueError(f"{name}: not valid JSON, damaged or cut short ({error})") from None
+
+
+def _read_netcdf(path: pathlib.Path) -> tuple[np.ndarray, dict[str, Any]]:
     import xarray as xr
 
-    with xr.open_dataset(path, engine="netcdf4") as dataset:
+    try:
+        dataset = xr.open_dataset(path, engine="netcdf4")
+    except (FileNotFoundError, IsADirectoryError, PermissionError) as error:
+        raise _unreadable(path, error) from None
+    except (OSError, ValueError) as error:  # netCDF4 says "Unknown file format" as an OSError
+        raise ValueError(f"{path}: not a netCDF file ({error})") from None
+    with dataset:
         attrs = dataset.attrs
-        if _METADATA_ATTRIBUTE not in attrs or _EVENTS_ATTRIBUTE not in attrs:
-            raise ValueError(f"the attributes {_METADATA_ATTRIBUTE!r} and {_EVENTS_ATTRIBUTE!r} are missing: "
-                             "not a siro result")
+        check_version(attrs.get(FORMAT_KEY), attrs.get(WRITER_KEY), str(path))
+        missing = [name for name in (_METADATA_ATTRIBUTE, _EVENTS_ATTRIBUTE) if name not in attrs]
+        if missing:
+            raise ValueError(f"{path}: not a siro simulation result (no attribute {' or '.join(missing)})")
+        for name in COLUMNS:
+            if name not in dataset.variables or dataset[name].dims != ("t",):
+                raise ValueError(f"{path}: not a siro simulation result (no variable {name!r} along t)")
         table = np.column_stack([dataset[name].values for name in COLUMNS])
-        document = {**json.loads(attrs[_METADATA_ATTRIBUTE]), "events": json.loads(attrs[_EVENTS_ATTRIBUTE])}
-    return list(COLUMNS), table, document
+        metadata = _json(attrs[_METADATA_ATTRIBUTE], f"{path}: attribute {_METADATA_ATTRIBUTE}")
+        events = _json(attrs[_EVENTS_ATTRIBUTE], f"{path}: attribute {_EVENTS_ATTRIBUTE}")
+    if not isinstance(metadata, dict):
+        raise field_error(str(path), _METADATA_ATTRIBUTE, metadata, "must be a JSON object")
+    return table, {**metadata, "events": events}
+
+
+def _read_csv(path: pathlib.Path) -> np.ndarray:
+    text = path.read_text(encoding="utf-8")
+    lines = text.splitlines()
+    if not lines or lines[0].split(",") != list(COLUMNS):
+        header = lines[0] if lines else ""
+        raise ValueError(f"{path}: the header {header!r} is not {','.join(COLUMNS)}: not a siro result table")
+    rows = lines[1:]
+    while rows and not rows[-1].strip():  # blank lines at the end (an editor's) are no rows
+        rows.pop()
+    width = len(COLUMNS)
+    for number, row in enumerate(rows, start=2):
+        count = row.count(",") + 1
+        if count != width:
+            where = "the last row" if number == len(rows) + 1 else f"row {number}"
+            problem = "cut short: " if where == "the last row" and count < width else ""
+            raise ValueError(f"{path}: {problem}{where} (line {number}) has {count} of {width} values")
+    if rows and not text.endswith(("\n", "\r")):  # every row written ends its line
+        raise ValueError(f"{path}: cut short: the last row (line {len(rows) + 1}) has no end of line")
+    if not rows:
+        return np.empty((0, width))
+    try:
+        return np.loadtxt(rows, delimiter=",", ndmin=2)
+    except ValueError as error:
+        raise ValueError(f"{path}: not a table of numbers ({error})") from None
+
+
+def _read_parquet(path: pathlib.Path) -> np.ndarray:
+    import pandas as pd
+
+    try:
+        frame = pd.read_parquet(path)
+    except (FileNotFoundError, IsADirectoryError, PermissionError) as error:
+        raise _unreadable(path, error) from None
+    except Exception as error:  # noqa: BLE001  (pyarrow's errors for a damaged file have no common base)
+        raise ValueError(f"{path}: not a Parquet table, or damaged ({error})") from None
+    if list(frame.columns) != list(COLUMNS):
+        raise ValueError(f"{path}: columns {list(frame.columns)} are not {list(COLUMNS)}: not a siro result table")
+    try:
+        return frame.to_numpy(dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"{path}: not a table of numbers ({error})") from None
 
 
 def _read_side_file(path: pathlib.Path) -> dict[str, Any]:
     side = events_file(path)
-    document = json.loads(side.read_text())
+    try:
+        text = side.read_text(encoding="utf-8")
+    except OSError as error:
+        raise ValueError(f"{side}: cannot be read: {error.strerror or error} (the events of {path.name})") from None
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{side}: not UTF-8 text ({error.reason} at byte {error.start})") from None
+    document = _json(text, str(side))
+    check_document(document, str(side))
     table = document.get("table")
-    if table is not None and pathlib.Path(table).suffix.lower() != path.suffix.lower():
+    if table is not None and pathlib.Path(str(table)).suffix.lower() != path.suffix.lower():
         raise ValueError(f"{side.name} belongs to {table}, written after this file; write this result again")
     return document
+
+
+def _check_rows(path: pathlib.Path, table: np.ndarray, document: dict[str, Any], side: str) -> None:
+    """Refuse a table with other than the rows its side file records (or, unrecorded, fewer than the run's)."""
+    recorded = document.get("rows")
+    found = table.shape[0]
+    if recorded is None:
+        # the samples k / sample_rate, k = 0 .. floor(duration * rate): simulate.sample_times' rule
+        expected = math.floor(document["duration"] * document["sample_rate"] * (1 + 1e-12)) + 1
+        if found < expected:
+            raise ValueError(f"{path}: cut short: {found} of {expected} rows")
+        return
+    if not isinstance(recorded, int) or isinstance(recorded, bool) or recorded < 0:
+        raise field_error(side, "rows", recorded, "must be a count of rows")
+    if found < recorded:
+        raise ValueError(f"{path}: cut short: {found} of {recorded} rows")
+    if found > recorded:
+        raise ValueError(f"{path}: {found} rows where {pathlib.Path(side).name} records {recorded}")
 
 
 def read_stored(path: str | os.PathLike) -> StoredResult:
@@ -177,28 +292,23 @@ def read_stored(path: str | os.PathLike) -> StoredResult:
     Raises
     ------
     ValueError
-        If the file or its side file is missing, malformed, or not of this result,
-        naming it.
+        One line naming the file at fault, if the file or its side file is missing,
+        damaged, cut short, of a later format or not of this result:
+        ``x.csv: cut short: 1203 of 20001 rows``.
     """
     path = pathlib.Path(path)
     suffix = _suffix(path, "result")
-    source = str(path if suffix == ".nc" else events_file(path))
+    if suffix == ".nc":
+        table, document = _read_netcdf(path)
+        check_document(document, str(path))
+        return StoredResult(table=table, document=document, source=str(path))
+    source = str(events_file(path))
     try:
-        if suffix == ".nc":
-            header, table, document = _read_netcdf(path)
-        else:
-            if suffix == ".csv":
-                with open(path) as handle:
-                    header = handle.readline().strip().split(",")
-                table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-            else:
-                import pandas as pd
-
-                frame = pd.read_parquet(path)
-                header, table = list(frame.columns), frame.to_numpy()
-            document = _read_side_file(path)
-    except (OSError, ValueError, KeyError) as error:
-        raise ValueError(f"result = {str(path)!r}: cannot be read ({error})") from None
-    if list(header) != list(COLUMNS):
-        raise ValueError(f"result = {str(path)!r}: columns {header} are not {list(COLUMNS)}")
+        table = _read_csv(path) if suffix == ".csv" else _read_parquet(path)
+    except OSError as error:
+        raise _unreadable(path, error) from None
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{path}: not UTF-8 text ({error.reason} at byte {error.start})") from None
+    document = _read_side_file(path)
+    _check_rows(path, table, document, source)
     return StoredResult(table=table, document=document, source=source)

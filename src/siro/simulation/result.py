@@ -22,8 +22,16 @@ from siro.description import Robot, robot_from_dict
 from siro.model.equations import total_energy
 from siro.simulation import io
 
-# The table layout and the file names are declared in io.py; they are imported from here too.
-from siro.simulation.io import COLUMNS, STATE_NAMES, SUFFIXES, UNITS, events_file
+# The table layout (result_layout.py) and the file names (io.py); they are imported from here too.
+from siro.simulation.io import (
+    COLUMNS,
+    EVENT_KINDS,
+    STATE_NAMES,
+    STOP_NAMES,
+    SUFFIXES,
+    UNITS,
+    events_file,
+)
 from siro.simulation.settings import SolverSettings
 
 if TYPE_CHECKING:
@@ -32,10 +40,6 @@ if TYPE_CHECKING:
 
 __all__ = ["COLUMNS", "EVENT_KINDS", "STATE_NAMES", "STOP_NAMES", "SUFFIXES", "UNITS", "Event",
            "InitialConditions", "SimulationResult", "energies", "events_file", "read_result"]
-
-EVENT_KINDS = ("stop_hit", "lock", "unlock")
-STOP_NAMES = ("shoulder", "body")
-
 
 @numba.njit(cache=True)
 def energies(model: int, states: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -351,10 +355,17 @@ def read_result(path: str | os.PathLike) -> SimulationResult:
     Raises
     ------
     ValueError
-        If the file or its events file is missing or malformed, naming it.
+        One line naming the file at fault, if the file or its events file is missing,
+        damaged, cut short, of a later format or not a siro result
+        (:func:`siro.simulation.io.read_stored`), or if what it describes breaks a
+        rule (the robot, the solver settings: ``x.events.json: arms.mass = -1.0: ...``).
     """
     stored = io.read_stored(path)
     try:
         return SimulationResult.from_document(stored.table, stored.document, source=stored.source)
-    except (KeyError, TypeError) as error:
-        raise ValueError(f"result = {str(path)!r}: {stored.source} lacks or garbles {error}") from None
+    except (KeyError, TypeError, ValueError) as error:
+        # the robot's errors name the file already; the settings' and the initial state's do not
+        message = str(error)
+        if not message.startswith(stored.source):
+            message = f"{stored.source}: {message}"
+        raise ValueError(message) from None
