@@ -96,11 +96,15 @@ def test_angles_are_declared_in_degrees():
 
 
 def test_every_field_of_a_description_is_declared():
-    """A field is a key, a section or computed from the context: none is a bare copy of another."""
+    """A field is a key, a section or computed from the context: none is a bare copy of another.
+
+    The robot's two plain fields hold no value of a key: its 3-D sections, and the
+    record of which keys its description left out (``omitted``, outside equality).
+    """
     classes = {part.cls for cls in (Robot, Body3D, Silo) for part in _sections(cls)} | {Robot, Body3D, Silo}
     for cls in classes:
         plain = [f.name for f in dataclasses.fields(cls) if not f.metadata]
-        assert plain == (["body3d"] if cls is Robot else []), cls
+        assert plain == (["body3d", "omitted"] if cls is Robot else []), cls
 
 
 def _sections(cls: type) -> list:

@@ -451,8 +451,8 @@ def test_replace_with_no_changes_is_equal() -> None:
 
 
 def test_replace_none_restores_a_default() -> None:
-    robot = default_robot().replace(**{"arms.length": 2.0})
-    assert robot.arms.inertia == 1.875  # resolved values are kept
+    robot = default_robot().replace(**{"arms.inertia": 1.875, "arms.length": 2.0})
+    assert robot.arms.inertia == 1.875  # an inertia set explicitly is kept
     rederived = robot.replace(**{"arms.inertia": None})
     assert rederived.arms.inertia == pytest.approx(10.0 * 2.0**2 / 12.0, rel=1e-15)
 

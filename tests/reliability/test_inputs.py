@@ -308,3 +308,103 @@ def test_a_damaged_parquet_table_is_one_line(result, tmp_path):
     result.write(path)
     path.write_bytes(path.read_bytes()[:100])
     assert _read_error(path).startswith(f"{path}: not a Parquet table, or damaged (")
+
+
+# ----------------------------------------------------------------------------
+# Robot files: a base, and derived defaults that follow their inputs
+# ----------------------------------------------------------------------------
+
+
+def test_a_derived_arm_inertia_follows_the_arm_through_replace():
+    """Main: ``replace(**{"arms.length": 2.0})`` kept the 1.5 m arm's inertia, 1.875 kg m^2."""
+    longer = default_robot().replace(**{"arms.length": 2.0})
+    assert longer.arms.inertia == 10.0 * 2.0**2 / 12.0
+    heavier = longer.replace(**{"arms.mass": 12.0})
+    assert heavier.arms.inertia == 12.0 * 2.0**2 / 12.0
+
+
+def test_a_derived_cm_depth_follows_the_hinge_depth_through_replace():
+    """Main: ``replace(**{"platform.hinge_depth": 0.4})`` kept cm_depth at the old 0.6 m."""
+    assert default_robot().replace(**{"platform.hinge_depth": 0.4}).platform.cm_depth == 0.4
+
+
+def test_a_value_set_explicitly_does_not_follow():
+    """An inertia the description gives is the user's: it stays when the length changes.
+
+    Main passed this too (it kept every value); a guard that following never overrides the user.
+    """
+    robot = default_robot().replace(**{"arms.inertia": 2.5})
+    assert robot.replace(**{"arms.length": 2.0}).arms.inertia == 2.5
+    assert robot.replace(**{"arms.length": 2.0, "arms.inertia": None}).arms.inertia == 10.0 * 2.0**2 / 12.0
+
+
+def test_derived_3d_keys_follow_the_planar_ones(tmp_path):
+    """A file with a 3-D section: the 3-D arms it leaves out are derived again from the planar ones.
+
+    Main: ``replace(**{"arms.mass": 12.0})`` kept the 3-D arm at a third of the old 10 kg.
+    """
+    path = tmp_path / "robot.toml"
+    path.write_text('base = "default"\n[tool]\nmass = 5.0\n')
+    robot = load_robot(path)
+    assert robot.body3d is not None and robot.body3d.tool.mass == 5.0
+    heavier = robot.replace(**{"arms.mass": 12.0})
+    assert heavier.body3d.arms.mass == pytest.approx(12.0 / 3.0) and heavier.body3d.tool.mass == 5.0
+
+
+def test_round_trips_stay_equal_and_a_complete_file_reads_back(tmp_path):
+    """``to_dict`` and ``to_toml`` (what ``siro params --toml`` prints) stay complete and read back equal."""
+    from siro.description import robot_from_dict
+
+    robot = default_robot().replace(**{"arms.length": 2.0})
+    assert robot_from_dict(robot.to_dict()) == robot
+    path = tmp_path / "complete.toml"
+    path.write_text(robot.to_toml())
+    back = load_robot(path)
+    # every key is written, so none is derived again when the written file is edited
+    assert back == robot and not back.omitted & {"arms.inertia", "platform.cm_depth"}
+    assert pickle.loads(pickle.dumps(robot)).omitted == robot.omitted >= {"arms.inertia", "platform.cm_depth"}
+
+
+def test_a_file_based_on_the_default_lists_only_what_differs(tmp_path):
+    """Main: ``robot.toml: base = "default": unknown key (expected gravity, [cable], ...)``."""
+    path = tmp_path / "robot.toml"
+    path.write_text('base = "default"\n[arms]\nlength = 2.0\n')
+    robot = load_robot(path)
+    assert robot == default_robot().replace(**{"arms.length": 2.0})
+    assert robot.arms.inertia == 10.0 * 2.0**2 / 12.0  # derived again, not the default's 1.875
+
+
+def test_a_base_file_is_relative_to_the_file_that_names_it(tmp_path, monkeypatch):
+    """Bases chain; each derived default follows what any file of the chain changes. Main: "unknown key"."""
+    (tmp_path / "robots").mkdir()
+    (tmp_path / "robots" / "long.toml").write_text('base = "default"\n[arms]\nlength = 2.0\n')
+    (tmp_path / "robots" / "short_cable.toml").write_text(
+        'base = "long.toml"\n[cable]\nlength = 3.0\n[platform]\nhinge_depth = 0.4\n')
+    monkeypatch.chdir(tmp_path)  # the base is found beside the file, not in the working directory
+    robot = load_robot("robots/short_cable.toml")
+    expected = default_robot().replace(**{"arms.length": 2.0, "cable.length": 3.0, "platform.hinge_depth": 0.4})
+    assert robot == expected
+    assert (robot.arms.inertia, robot.platform.cm_depth) == (10.0 * 2.0**2 / 12.0, 0.4)
+
+
+@pytest.mark.parametrize(("files", "message"), [
+    ({"a.toml": 'base = "a.toml"\n'}, 'a.toml: base = "a.toml": a cycle of bases (a.toml -> a.toml)'),
+    ({"a.toml": 'base = "b.toml"\n', "b.toml": 'base = "a.toml"\n'},
+     'a.toml: base = "b.toml": b.toml: base = "a.toml": a cycle of bases (a.toml -> b.toml -> a.toml)'),
+    ({"a.toml": 'base = "gone.toml"\n'},
+     'a.toml: base = "gone.toml": gone.toml: cannot read robot description: No such file or directory'),
+    ({"a.toml": "base = 3\n"},
+     'a.toml: base = 3: must be "default" or the path of a robot file (TOML), relative to this file'),
+    ({"a.toml": 'base = "b.toml"\n', "b.toml": 'base = "default"\n[arms]\nmass = -1.0\n'},
+     'a.toml: base = "b.toml": b.toml: arms.mass = -1.0: must be a positive finite number'),
+    ({"a.toml": 'base = "default"\n[arms]\nrelease_angle = 120.0\n'},
+     "a.toml: arms.release_angle = 120.0 deg: angles must satisfy fold_angle <= release_angle < stop_angle"),
+])
+def test_a_bad_base_is_one_line(tmp_path, monkeypatch, files, message):
+    """Every way a base can fail names the file, the ``base`` key and, behind it, the base's own line."""
+    monkeypatch.chdir(tmp_path)
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    with pytest.raises(DescriptionError) as caught:
+        load_robot("a.toml")
+    assert _one_line(caught.value).startswith(message)

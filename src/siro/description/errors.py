@@ -71,7 +71,8 @@ def kind(value: Any) -> str:
         return "a table"
     if isinstance(value, list | tuple):
         return "an array"
-    return f"a {type(value).__name__}"
+    name = type(value).__name__
+    return f"{'an' if name[0] in 'aeiou' else 'a'} {name}"
 
 
 def line(key: str, shown: str, rule: str) -> str:

@@ -11,6 +11,18 @@ optional section::
     [damping]                 # pivot, hook, arms (N m s/rad)
     [operation]               # optional: ball screws, pads, winches, payload, cleaning jet
 
+A file that starts with ``base = "default"`` (the built-in robot) or ``base =
+"other.toml"`` (a robot file, its path relative to this one) lists only what differs
+from its base: each section it gives is laid key by key over the base's. A file
+without ``base`` is complete.
+
+A key left out takes its default, and a derived default follows its inputs: the arm
+inertia ``mass * length**2 / 12`` when ``arms.mass`` or ``arms.length`` changes,
+``platform.cm_depth`` with ``hinge_depth``, the 3-D keys with the planar ones. That
+holds through ``base`` and :meth:`Robot.replace` too, because a robot records which
+keys its description left out (:attr:`Robot.omitted`); a key given explicitly keeps
+its value.
+
 Everything is SI except angles, which the file gives in degrees and the
 dataclasses hold in radians. Every key is declared once, as a field of its
 section's dataclass with its rule, unit and default (:func:`siro.description.keys.key`);
@@ -36,8 +48,9 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import pathlib
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache, lru_cache
 from importlib.resources import files
 from importlib.resources.abc import Traversable
@@ -54,13 +67,15 @@ from siro.description.rules import (
     POSITIVE,
     UNIT_INTERVAL,
     Failure,
+    Field,
     check_names,
     validate_section,
     validate_table,
 )
-from siro.description.toml_files import load_description, toml_value
+from siro.description.toml_files import load_description, read_description, toml_value
 
 __all__ = [
+    "BASE_DEFAULT",
     "CONTACT_MODELS",
     "DEFAULT_ROBOT_PATH",
     "SECTIONS_3D",
@@ -78,6 +93,9 @@ __all__ = [
 
 #: The built-in default robot, shipped as package data.
 DEFAULT_ROBOT_PATH: Final[Traversable] = files("siro") / "data" / "default_robot.toml"
+
+#: ``base = "default"`` in a robot file: the file lists what differs from the built-in robot.
+BASE_DEFAULT: Final = "default"
 
 #: Contact models understood by the simulation.
 CONTACT_MODELS: Final[tuple[str, ...]] = ("rigid", "compliant")
@@ -289,6 +307,11 @@ class Robot:
         The 3-D sections (:data:`SECTIONS_3D`, :mod:`siro.description.robot3d`) when
         the file has any, else ``None`` (the 3-D model then derives its default from
         the planar description: :func:`siro.description.body3d.body3d_of`).
+    omitted : frozenset of str
+        The dotted keys the description left out, each resolved by its default; a
+        derived one (``arms.inertia``) is derived again when :meth:`replace` or a file
+        naming this robot as its ``base`` changes what it is derived from. Not part of
+        equality: two robots with the same values are equal.
     """
 
     # Order matters twice: a default may read only keys declared before it, and
@@ -301,6 +324,7 @@ class Robot:
     damping: Damping = section(Damping)
     operation: Operation = section(Operation, optional=True)
     body3d: Body3D | None = None
+    omitted: frozenset[str] = field(default=frozenset(), compare=False, repr=False)
 
     def to_dict(self) -> dict[str, Any]:
         """Return the description as a TOML-shaped nested dict.
@@ -342,6 +366,25 @@ class Robot:
             lines += [f"{name} = {toml_value(value)}" for name, value in data[part].items()]
         return "\n".join(lines) + "\n"
 
+    def given(self) -> dict[str, Any]:
+        """The description as it was given: :meth:`to_dict` without the :attr:`omitted` keys.
+
+        Read back by :func:`robot_from_dict`, it is this robot again, with its derived
+        keys derived again; what :meth:`replace` and a file's ``base`` build on.
+
+        Returns
+        -------
+        dict
+            TOML-shaped, as :meth:`to_dict`; a section whose every key was left out is
+            an empty table.
+        """
+        data = self.to_dict()
+        for dotted in self.omitted:
+            table, _, name = dotted.rpartition(".")
+            part = data.get(table, {}) if table else data
+            part.pop(name, None)
+        return data
+
     def replace(self, **changes: Any) -> Robot:
         """Return a copy with some values changed, re-validated.
 
@@ -352,7 +395,8 @@ class Robot:
             e.g. ``robot.replace(**{"cable.length": 3.0, "arms.release_angle": 5.0})``.
             A value of ``None`` removes the key, so an optional key falls back to
             its default (``platform.cm_depth`` to ``hinge_depth``,
-            ``arms.inertia`` to the thin rod, ...).
+            ``arms.inertia`` to the thin rod, ...). A value given sets the key
+            explicitly: it keeps its value through later changes.
 
         Returns
         -------
@@ -366,11 +410,12 @@ class Robot:
 
         Notes
         -----
-        Defaults are resolved when a robot is built, so changing ``arms.length``
-        keeps the old ``arms.inertia`` unless it is changed (or set to ``None``)
-        too.
+        A key the description left out (:attr:`omitted`) is resolved again, so
+        changing ``arms.length`` changes a derived ``arms.inertia`` with it; an
+        inertia the description gives stays as it is unless it is changed (or set to
+        ``None``) too.
         """
-        data = self.to_dict()
+        data = self.given()
         for dotted, value in changes.items():
             section, _, key = dotted.rpartition(".")
             # An unknown section becomes a table here so that robot_from_dict
@@ -427,7 +472,8 @@ def _section_defaults(section: str) -> dict[str, Any]:
     return validate_table("<defaults>", f"{section}.", {}, tables_of(Robot)[section])
 
 
-def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot:
+def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>",
+                    directory: str | os.PathLike[str] | None = None) -> Robot:
     """Validate a TOML-shaped mapping and build a :class:`Robot`.
 
     Parameters
@@ -436,9 +482,13 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
         As parsed from the TOML file: ``gravity`` and the sections ``cable``,
         ``platform``, ``arms``, ``contact``, ``damping`` and optionally
         ``operation``; SI units, angles in degrees. Integers are accepted
-        wherever a float is.
+        wherever a float is. With ``base = "default"`` or ``base = "FILE.toml"``
+        only what differs from that robot (section by section, key by key).
     source : str, optional
         Where ``data`` came from, put at the start of error messages.
+    directory : str or os.PathLike, optional
+        What a relative ``base`` path is relative to (the file's folder); the
+        working directory when not given.
 
     Returns
     -------
@@ -458,8 +508,17 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
         outside [0, 180) degrees, angles not ordered
         ``fold_angle <= release_angle < stop_angle``, or an operation value
         that is not positive (``payload`` and ``load_transfer_time`` may be 0;
-        ``jet_spread`` lies in (0, 180) degrees).
+        ``jet_spread`` lies in (0, 180) degrees); a ``base`` that is not
+        ``"default"`` or a readable, valid robot file, or a cycle of bases.
     """
+    return _robot_from_dict(data, source, directory, ())
+
+
+def _robot_from_dict(data: Any, source: str, directory: str | os.PathLike[str] | None,
+                     chain: tuple[pathlib.Path, ...]) -> Robot:
+    """:func:`robot_from_dict`, ``chain`` the files already read on the way to this one (their bases)."""
+    if isinstance(data, Mapping) and "base" in data:
+        data = _over_base(data, source, directory, chain)
     tables = tables_of(Robot)
     sections = {name: fields for name, fields in tables.items() if name}
     check_names(source, data, tables[""], {**sections, **dict.fromkeys(SECTIONS_3D)}, what="robot")
@@ -479,7 +538,54 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Robot
     robot = build(Robot, values)
     if any(name in data for name in SECTIONS_3D):
         robot = dataclasses.replace(robot, body3d=body3d_from_dict(data, robot, source=source))
-    return robot
+        tables = {**tables, **tables_of(Body3D, "platforms")}
+    return dataclasses.replace(robot, omitted=_omitted(data, tables))
+
+
+def _omitted(data: Mapping[str, Any], tables: Mapping[str, Mapping[str, Field]]) -> frozenset[str]:
+    """The dotted keys of ``tables`` that ``data`` leaves out (a valid description: each has a default)."""
+    left_out = set()
+    for table, fields in tables.items():
+        given = data.get(table) if table else data
+        names = given if isinstance(given, Mapping) else {}
+        left_out.update(f"{table}.{name}" if table else name for name in fields if name not in names)
+    return frozenset(left_out)
+
+
+_BASE_RULE: Final = f'must be "{BASE_DEFAULT}" or the path of a robot file (TOML), relative to this file'
+
+
+def _over_base(data: Mapping[str, Any], source: str, directory: str | os.PathLike[str] | None,
+               chain: tuple[pathlib.Path, ...]) -> dict[str, Any]:
+    """``data`` laid over what its ``base`` gives (:meth:`Robot.given`), section by section, key by key.
+
+    The base's derived keys stay left out, so that they follow what ``data`` changes.
+    """
+    value, shown = data["base"], format_value(data["base"])
+    if not isinstance(value, str) or not value.strip():
+        raise fail(source, "base", shown, _BASE_RULE)
+    if value == BASE_DEFAULT:
+        base = default_robot()
+    else:
+        path = pathlib.Path(value)
+        if not path.is_absolute():
+            path = pathlib.Path(directory if directory is not None else ".") / path
+        resolved = path.resolve()
+        if resolved in chain:
+            cycle = " -> ".join(p.name for p in (*chain[chain.index(resolved):], resolved))
+            raise fail(source, "base", shown, f"a cycle of bases ({cycle})")
+        try:
+            base_data, base_source = read_description(path, "robot")
+            base = _robot_from_dict(base_data, base_source, path.parent, (*chain, resolved))
+        except DescriptionError as error:  # the base's own line, behind the key that named it
+            raise DescriptionError(f"{source}: base = {shown}: {error}", key="base", source=source) from None
+    merged = base.given()
+    for name, part in data.items():
+        if name == "base":
+            continue
+        below = merged.get(name)
+        merged[name] = {**below, **part} if isinstance(part, Mapping) and isinstance(below, Mapping) else part
+    return merged
 
 
 # ----------------------------------------------------------------------------
@@ -515,7 +621,13 @@ def load_robot(path: str | os.PathLike[str] | Traversable | None = None) -> Robo
     Raises
     ------
     DescriptionError
-        If the file cannot be read, is not TOML, or breaks a rule; the message
-        starts with the path.
+        If the file cannot be read, is not TOML, or breaks a rule (its ``base``'s
+        too); the message starts with the path.
     """
-    return default_robot() if path is None else load_description(path, "robot", robot_from_dict)
+    if path is None:
+        return default_robot()
+    data, source = read_description(path, "robot")
+    if isinstance(path, str | os.PathLike):  # a relative base is relative to the file
+        here = pathlib.Path(path)
+        return _robot_from_dict(data, source, here.parent, (here.resolve(),))
+    return _robot_from_dict(data, source, None, ())
