@@ -56,6 +56,7 @@ from importlib.resources import files
 from importlib.resources.abc import Traversable
 from typing import Any, Final
 
+from siro.description.bases import BASE_DEFAULT, omitted_keys, over_base
 from siro.description.body3d import SECTIONS_3D, Body3D, body3d_from_dict
 from siro.description.errors import DescriptionError, fail, format_value
 from siro.description.keys import build, key, section, sections_of, tables_of, to_tables
@@ -67,7 +68,6 @@ from siro.description.rules import (
     POSITIVE,
     UNIT_INTERVAL,
     Failure,
-    Field,
     check_names,
     validate_section,
     validate_table,
@@ -93,9 +93,6 @@ __all__ = [
 
 #: The built-in default robot, shipped as package data.
 DEFAULT_ROBOT_PATH: Final[Traversable] = files("siro") / "data" / "default_robot.toml"
-
-#: ``base = "default"`` in a robot file: the file lists what differs from the built-in robot.
-BASE_DEFAULT: Final = "default"
 
 #: Contact models understood by the simulation.
 CONTACT_MODELS: Final[tuple[str, ...]] = ("rigid", "compliant")
@@ -518,7 +515,7 @@ def _robot_from_dict(data: Any, source: str, directory: str | os.PathLike[str] |
                      chain: tuple[pathlib.Path, ...]) -> Robot:
     """:func:`robot_from_dict`, ``chain`` the files already read on the way to this one (their bases)."""
     if isinstance(data, Mapping) and "base" in data:
-        data = _over_base(data, source, directory, chain)
+        data = over_base(data, source, directory, chain, build=_robot_from_dict, default=default_robot)
     tables = tables_of(Robot)
     sections = {name: fields for name, fields in tables.items() if name}
     check_names(source, data, tables[""], {**sections, **dict.fromkeys(SECTIONS_3D)}, what="robot")
@@ -539,53 +536,7 @@ def _robot_from_dict(data: Any, source: str, directory: str | os.PathLike[str] |
     if any(name in data for name in SECTIONS_3D):
         robot = dataclasses.replace(robot, body3d=body3d_from_dict(data, robot, source=source))
         tables = {**tables, **tables_of(Body3D, "platforms")}
-    return dataclasses.replace(robot, omitted=_omitted(data, tables))
-
-
-def _omitted(data: Mapping[str, Any], tables: Mapping[str, Mapping[str, Field]]) -> frozenset[str]:
-    """The dotted keys of ``tables`` that ``data`` leaves out (a valid description: each has a default)."""
-    left_out = set()
-    for table, fields in tables.items():
-        given = data.get(table) if table else data
-        names = given if isinstance(given, Mapping) else {}
-        left_out.update(f"{table}.{name}" if table else name for name in fields if name not in names)
-    return frozenset(left_out)
-
-
-_BASE_RULE: Final = f'must be "{BASE_DEFAULT}" or the path of a robot file (TOML), relative to this file'
-
-
-def _over_base(data: Mapping[str, Any], source: str, directory: str | os.PathLike[str] | None,
-               chain: tuple[pathlib.Path, ...]) -> dict[str, Any]:
-    """``data`` laid over what its ``base`` gives (:meth:`Robot.given`), section by section, key by key.
-
-    The base's derived keys stay left out, so that they follow what ``data`` changes.
-    """
-    value, shown = data["base"], format_value(data["base"])
-    if not isinstance(value, str) or not value.strip():
-        raise fail(source, "base", shown, _BASE_RULE)
-    if value == BASE_DEFAULT:
-        base = default_robot()
-    else:
-        path = pathlib.Path(value)
-        if not path.is_absolute():
-            path = pathlib.Path(directory if directory is not None else ".") / path
-        resolved = path.resolve()
-        if resolved in chain:
-            cycle = " -> ".join(p.name for p in (*chain[chain.index(resolved):], resolved))
-            raise fail(source, "base", shown, f"a cycle of bases ({cycle})")
-        try:
-            base_data, base_source = read_description(path, "robot")
-            base = _robot_from_dict(base_data, base_source, path.parent, (*chain, resolved))
-        except DescriptionError as error:  # the base's own line, behind the key that named it
-            raise DescriptionError(f"{source}: base = {shown}: {error}", key="base", source=source) from None
-    merged = base.given()
-    for name, part in data.items():
-        if name == "base":
-            continue
-        below = merged.get(name)
-        merged[name] = {**below, **part} if isinstance(part, Mapping) and isinstance(below, Mapping) else part
-    return merged
+    return dataclasses.replace(robot, omitted=omitted_keys(data, tables))
 
 
 # ----------------------------------------------------------------------------
