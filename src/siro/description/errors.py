@@ -60,7 +60,9 @@ def format_value(value: Any) -> str:
 
 
 def kind(value: Any) -> str:
-    """Name a parsed TOML value's type for wrong-type messages: ``"a boolean"``, ``"a table"``, ..."""
+    """Name a value's type for wrong-type messages: ``"a boolean"``, ``"a table"``, ``"None"``, ..."""
+    if value is None:  # a Python argument; TOML has no null
+        return "None"
     if isinstance(value, bool):
         return "a boolean"
     if isinstance(value, str):
@@ -69,7 +71,8 @@ def kind(value: Any) -> str:
         return "a table"
     if isinstance(value, list | tuple):
         return "an array"
-    return f"a {type(value).__name__}"
+    name = type(value).__name__
+    return f"{'an' if name[0] in 'aeiou' else 'a'} {name}"
 
 
 def line(key: str, shown: str, rule: str) -> str:
