@@ -15,7 +15,18 @@ import tempfile
 import numpy as np
 from PIL import Image
 
-__all__ = ["GifWriter", "Mp4Writer", "VideoWriter", "ffmpeg_executable", "video_writer"]
+__all__ = ["GifWriter", "Mp4Writer", "VideoUnavailable", "VideoWriter", "check_video", "ffmpeg_executable", "video_writer"]
+
+class VideoUnavailable(RuntimeError):
+    """The optional video encoder (the ``video`` extra) is not installed."""
+
+
+#: Highest frame rate of each container, 1/s: a GIF stores delays in whole hundredths
+#: of a second; 240 is beyond any display an MP4 plays on.
+MAX_FPS = {"gif": 100.0, "mp4": 240.0}
+#: Most frames of each container: a GIF is assembled in memory (about 0.5 MB a frame at
+#: 960 x 540), an MP4 is streamed to ffmpeg.
+MAX_FRAMES = {"gif": 3000, "mp4": 200_000}
 
 
 class GifWriter:
@@ -100,16 +111,32 @@ class Mp4Writer:
 
 
 def ffmpeg_executable() -> str:
-    """The ffmpeg of the ``imageio-ffmpeg`` package; RuntimeError with the fix when it is missing."""
+    """The ffmpeg of the ``imageio-ffmpeg`` package; :class:`VideoUnavailable` with the fix when it is missing."""
     try:
         import imageio_ffmpeg
     except ImportError:
-        raise RuntimeError('writing .mp4 needs ffmpeg: pip install "siro[video]" (imageio-ffmpeg), '
-                           "or write a .gif") from None
+        raise VideoUnavailable('writing .mp4 needs ffmpeg: pip install -e ".[video]" in a clone of siro '
+                               '(pip install "siro[video]" otherwise), or write a .gif') from None
     return imageio_ffmpeg.get_ffmpeg_exe()
 
 
 VideoWriter = GifWriter | Mp4Writer
+
+
+def check_video(fps: float, *, container: str, frames: int = 0) -> None:
+    """Refuse, before any frame is drawn, a frame rate or a frame count the container cannot take.
+
+    Raises
+    ------
+    ValueError
+        ``fps = ...: must lie in (0, 100] for a GIF`` or ``frames = ...: ...``, one line.
+    """
+    name = container.upper()
+    if not (fps > 0 and fps <= MAX_FPS[container]):  # NaN fails both
+        raise ValueError(f"fps = {fps!r}: must lie in (0, {MAX_FPS[container]:g}] for {name} output")
+    if frames > MAX_FRAMES[container]:
+        raise ValueError(f"frames = {frames}: at most {MAX_FRAMES[container]:,} for {name} output; lower the "
+                         "frame rate, raise the playback speed or show a shorter run")
 
 
 def video_writer(path: pathlib.Path, fps: float, size: tuple[int, int], *, container: str,

@@ -67,8 +67,9 @@ def test_the_old_order_with_two_files_is_one_line_saying_what_to_use(run, tmp_pa
 def test_a_silo_file_where_the_robot_goes_is_one_line_saying_what_to_use(run, tmp_path, error_line) -> None:
     result = run("plan", DEFAULT_SILO_PATH, "--out", tmp_path / "plan")
     assert result.exit_code == 2
-    assert error_line(result) == (f"error: {DEFAULT_SILO_PATH} is a silo description: give the robot first "
-                                  f"(or none) and the silo as --silo {DEFAULT_SILO_PATH}")
+    assert error_line(result) == (f"error: {DEFAULT_SILO_PATH} is a silo description, given where the robot goes: "
+                                  f"give the robot file (or none, for the built-in robot) and the silo as "
+                                  f"--silo {DEFAULT_SILO_PATH}")
     assert not (tmp_path / "plan").exists()
 
 

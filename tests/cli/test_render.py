@@ -39,5 +39,5 @@ def test_the_renderers_own_checks_are_one_line_and_write_nothing(run, mujoco_sta
     bad = run("render", mujoco_state, "--out", tmp_path / "x.gif")
     assert bad.exit_code == 2 and "x.gif" in error_line(bad) and not (tmp_path / "x.gif").exists()
     slow = run("render", mujoco_state, "--out", tmp_path / "x.mp4", "--fps", "0.0")
-    assert slow.exit_code == 2 and "fps = 0.0: must lie in (0, 240] Hz" in error_line(slow)
+    assert slow.exit_code == 2 and "fps = 0.0: must lie in (0, 240] for MP4 output" in error_line(slow)
     assert list(tmp_path.iterdir()) == []

@@ -90,7 +90,7 @@ def test_an_option_the_engine_refuses_is_its_own_one_line(run, tmp_path, error_l
     # the range of alpha0 is checked once, by siro.simulation, not again by the CLI; it quotes the
     # degrees the user typed and the stops of the default robot (0 and 100 deg)
     line = error_line(run("simulate", "--theta0", "1", "--psi0", "0", "--alpha0", "150", "--out", tmp_path / "r.csv"))
-    assert line.startswith("error: alpha0 = ") and "(150 deg)" in line
+    assert line.startswith("error: alpha0 = 150 deg (")
     assert line.endswith("must lie in [fold_angle, stop_angle] = [0, 100] deg")
 
 

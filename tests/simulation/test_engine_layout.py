@@ -11,7 +11,14 @@ import pytest
 from siro.analysis.metrics import SwingMetrics, swing_metrics
 from siro.description import default_robot
 from siro.simulation import SolverSettings, batch, hybrid, metric_layout, simulate
-from siro.simulation.engine.records import ContactLaw, EngineSettings, EventLog, System
+from siro.simulation.engine.records import (
+    OK,
+    STOP_HIT,
+    ContactLaw,
+    EngineSettings,
+    EventLog,
+    System,
+)
 from siro.simulation.simulate import engine_inputs
 
 DEG = math.pi / 180
@@ -71,6 +78,6 @@ def test_the_engine_returns_named_event_records():
     alpha = robot.arms.release_angle
     y0 = np.array([2.5 * DEG, 0.0, alpha, alpha, 0.0, 0.0, 0.0, 0.0])
     _, _, events, n_events, status, _ = hybrid.integrate(y0, np.linspace(0.0, 2.0, 11), 2.0, *inputs)
-    assert status == hybrid.OK and n_events > 0
+    assert status == OK and n_events > 0
     assert isinstance(events, EventLog)
-    assert events.kind[0] == hybrid.STOP_HIT and events.before.shape[1] == 8
+    assert events.kind[0] == STOP_HIT and events.before.shape[1] == 8

@@ -23,7 +23,7 @@ import typer
 
 if TYPE_CHECKING:
     from siro.description import Robot
-    from siro.description.robot3d import Body3D
+    from siro.description.body3d import Body3D
     from siro.description.silo import Silo
 
 #: Exit code of a command stopped by Ctrl-C (128 + SIGINT, as a shell reports it).
@@ -173,7 +173,8 @@ def _robot_or_fail(loader: Callable[[Any], Any], path: pathlib.Path | None) -> A
     # a silo file where the robot goes is the old order of siro plan: say what to use
     with contextlib.suppress(DescriptionError):
         if path is not None and read_silo(path):
-            fail(f"{path} is a silo description: give the robot first (or none) and the silo as --silo {path}")
+            fail(f"{path} is a silo description, given where the robot goes: give the robot file (or none, "
+                 f"for the built-in robot) and the silo as --silo {path}")
     fail(problem)
 
 

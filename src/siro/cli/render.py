@@ -24,13 +24,15 @@ def command(
     """Render the 3-D motion offscreen with MuJoCo, the silo wall cut away."""
     # before importing mujoco and rendering, which takes a minute for a long run
     claim_files(out, inputs=[result3d])
+    from siro._video import VideoUnavailable
+
     try:
         # imported here: importing mujoco picks the OpenGL backend (siro.engines.mujoco sets MUJOCO_GL)
         from siro.engines.mujoco.render import render as draw
 
         # the renderer checks the extension, size and fps before it reads or writes anything
         frames = draw(result3d, out, fps=fps, width=width, height=height, time=time)
-    except ValueError as error:
+    except (ValueError, VideoUnavailable) as error:
         fail(str(error))
     except Exception as error:  # an OpenGL context that cannot be created is reported, not dumped
         if "gl" not in type(error).__name__.lower() and "GL" not in str(error):

@@ -301,7 +301,7 @@ class Robot:
     operation : Operation
         Resolved: every key at its default when the file has no ``[operation]``.
     body3d : Body3D or None
-        The 3-D sections (:data:`SECTIONS_3D`, :mod:`siro.description.robot3d`) when
+        The 3-D sections (:data:`SECTIONS_3D`, :mod:`siro.description.body3d`) when
         the file has any, else ``None`` (the 3-D model then derives its default from
         the planar description: :func:`siro.description.body3d.body3d_of`).
     omitted : frozenset of str

@@ -3,7 +3,7 @@
 The order of :data:`PARAMETER_NAMES` is the contract between the sympy derivation
 (which generates code reading ``p[i]``) and the simulation (which builds ``p`` from a
 :class:`~siro.description.Robot`). Changing it makes the generated code stale, which
-``tests/model/test_generated.py`` detects.
+``tests/model/test_derivation.py`` detects.
 """
 
 from __future__ import annotations

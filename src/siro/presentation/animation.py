@@ -30,7 +30,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
 from siro._files import atomic_path
-from siro._video import ffmpeg_executable, video_writer
+from siro._video import check_video, ffmpeg_executable, video_writer
 from siro.description import Robot
 from siro.model.kinematics import robot_points
 from siro.presentation.timeplot import mark_impacts
@@ -404,9 +404,12 @@ def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter:
     # Refuse before any work, so that a mistyped name costs nothing and writes nothing.
     if suffix not in EXTENSIONS:
         raise ValueError(f"path = {str(path)!r}: the extension must be one of {', '.join(EXTENSIONS)}")
+    container = suffix[1:]
+    check_video(fps, container=container)
     if suffix == ".mp4":
         ffmpeg_executable()
     times = frame_times(result, fps, speed, max_frames)
+    check_video(fps, container=container, frames=len(times))
     states = _interpolate(result, times)
     note = "" if speed == 1 else f", played at {speed:g}x"
     scene = _Scene(result, silo_diameter, trace_seconds, animated=True, title_note=note)
@@ -418,7 +421,7 @@ def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter:
     canvas.draw()
     background = canvas.copy_from_bbox(scene.figure.bbox)
     with atomic_path(path) as temporary:
-        sink = video_writer(temporary, fps, canvas.get_width_height(), container=suffix[1:])
+        sink = video_writer(temporary, fps, canvas.get_width_height(), container=container)
         try:
             for time, state in zip(times, states):
                 canvas.restore_region(background)

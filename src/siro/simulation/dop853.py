@@ -5,8 +5,8 @@ The coefficients are the published DOP853 tableau (Hairer, Norsett & Wanner,
 from SciPy's copy by ``python -m siro.simulation.regenerate_tableau`` into the generated module
 :mod:`siro.simulation.dop853_tableau` (exact float literals), so that a simulation does
 not pay for importing ``scipy.integrate``; a test checks the two are identical. The
-functions here do not evaluate the right-hand side: the hybrid engine
-(:mod:`siro.simulation.hybrid`) owns the stage loop so that numba can inline its
+functions here do not evaluate the right-hand side: the engine's loop
+(:mod:`siro.simulation.engine.loop`) owns the stage loop so that numba can inline its
 right-hand side. Step-size control follows the rules of the reference Fortran code:
 order-7 exponent, safety factor 0.9, growth bounded to [0.2, 10].
 """

@@ -11,9 +11,9 @@ The engine itself lives in :mod:`siro.simulation.engine`, split by concern:
 * ``reduction``: the swing metrics folded on the fly (the batch engine);
 * ``loop``: the integration loop behind :func:`integrate` and ``integrate_reduced``.
 
-This module calls the loop on the records of
-:func:`siro.simulation.simulate.engine_inputs` and gives the flags and status messages
-the rest of siro reads.
+This module is the Python side of a compiled call: it runs the loop on the records of
+:func:`siro.simulation.simulate.engine_inputs`, watched. The flags and status messages
+are in :mod:`siro.simulation.engine.records`.
 
 The compiled call runs in a worker thread (it releases the GIL) while the calling
 thread waits in short slices (:func:`watched`): a Ctrl-C there writes INTERRUPTED into
@@ -33,42 +33,18 @@ import numpy as np
 
 from siro.simulation.engine.loop import integrate as _integrate
 from siro.simulation.engine.records import (
-    BODY,
-    BOTH_ARMS,
-    COMPRESSION,
     CONTROL_SIZE,
     CURRENT,
-    FREE,
     INTERRUPTED,
-    LOCK,
-    LOCKED_BODY,
-    LOCKED_SHOULDER,
     OK,
-    OUT,
     REQUEST,
-    RESTING,
-    RESTITUTION,
-    SHOULDER,
-    STATUS_MESSAGES,
-    STEP_TOO_SMALL,
-    STOP_HIT,
     TARGET,
     TIME_BUDGET,
-    TOO_MANY_EVENTS,
-    TOO_MANY_STEPS,
-    UNLOCK,
-    ContactLaw,
     EngineSettings,
-    EventLog,
     System,
 )
 
-__all__ = [
-    "BODY", "BOTH_ARMS", "COMPRESSION", "FREE", "INTERRUPTED", "LOCK", "LOCKED_BODY", "LOCKED_SHOULDER", "OK", "OUT",
-    "RESTING", "RESTITUTION", "SHOULDER", "STATUS_MESSAGES", "STEP_TOO_SMALL", "STOP_HIT", "TIME_BUDGET",
-    "TOO_MANY_EVENTS", "TOO_MANY_STEPS", "UNLOCK", "ContactLaw", "EngineSettings", "EventLog", "System", "integrate",
-    "watched",
-]
+__all__ = ["integrate", "watched"]
 
 #: How often the waiting thread looks at the clock, s (a Ctrl-C wakes it at once).
 _SLICE = 0.05

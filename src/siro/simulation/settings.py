@@ -89,10 +89,10 @@ def check_between_stops(name: str, alpha: float, fold: float, stop: float) -> No
     Raises
     ------
     DescriptionError
-        (a ``ValueError``) ``<name> = <alpha> rad (<deg> deg): must lie in [fold_angle, stop_angle] = [...] deg``.
+        (a ``ValueError``) ``<name> = <deg> deg (<alpha> rad): must lie in [fold_angle, stop_angle] = [...] deg``.
     """
     if not (math.isfinite(alpha) and fold <= alpha <= stop):
         # quoted in degrees too: at the command line the user gave degrees
-        shown = f"{alpha!r} rad ({math.degrees(alpha):g} deg)"
+        shown = f"{math.degrees(alpha):g} deg ({alpha!r} rad)"
         rule = f"must lie in [fold_angle, stop_angle] = [{math.degrees(fold):g}, {math.degrees(stop):g}] deg"
         raise DescriptionError(line(name, shown, rule), key=name)

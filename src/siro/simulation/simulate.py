@@ -16,6 +16,7 @@ from siro.model.parameters import parameter_vector
 from siro.simulation import hybrid
 from siro.simulation.diagnosis import stop_message
 from siro.simulation.engine.records import (
+    OK,
     ContactLaw,
     EngineSettings,
     System,
@@ -256,7 +257,7 @@ def simulate(
         sample_rate=sample_rate,
         duration=duration,
     )
-    if status != hybrid.OK:
+    if status != OK:
         last = states[-1] if written else y0
         raise SimulationError(stop_message(int(status), float(result.time[-1]) if written else 0.0, inputs.system,
                                            last, wall_time), result)

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from siro._files import atomic_path
-from siro._video import video_writer
+from siro._video import check_video, ffmpeg_executable, video_writer
 from siro.engines.mujoco.files import read_state3d, rebuild_description
 from siro.engines.mujoco.model import HIDDEN_GROUP, build_spec
 
@@ -70,8 +70,9 @@ def render(result3d: str | os.PathLike, out: str | os.PathLike, *, fps: float = 
         raise ValueError(f"out = {str(out)!r}: the extension must be .mp4 or .png")
     if not (16 <= width <= 1280 and 16 <= height <= 960):
         raise ValueError(f"size = {width}x{height}: width must lie in [16, 1280] and height in [16, 960] pixels")
-    if not (0 < fps <= 240):
-        raise ValueError(f"fps = {fps!r}: must lie in (0, 240] Hz")
+    if suffix == ".mp4":
+        check_video(fps, container="mp4")
+        ffmpeg_executable()  # before the frames are rendered, not after
     state = read_state3d(result3d)
     robot, body, silo = rebuild_description(state)
     spec, _ = build_spec(robot, body, state.settings, silo)
@@ -83,6 +84,7 @@ def render(result3d: str | os.PathLike, out: str | os.PathLike, *, fps: float = 
             raise ValueError(f"time = {at!r}: must lie in the run, [{state.time[0]}, {state.time[-1]}] s")
         indices = [int(np.argmin(np.abs(state.time - at)))]
     else:
+        check_video(fps, container="mp4", frames=int((state.time[-1] - state.time[0]) * fps) + 1)
         frame_times = np.arange(state.time[0], state.time[-1] + 1e-9, 1.0 / fps)
         indices = [int(i) for i in np.searchsorted(state.time, frame_times).clip(0, len(state.time) - 1)]
     options = mujoco.MjvOption()
