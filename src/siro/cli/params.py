@@ -10,8 +10,17 @@ import typer
 from siro.cli.common import RobotArgument, fail, load_robot
 
 
-def command(robot: RobotArgument = None, step: Annotated[float, typer.Option(
-        help="Opening-angle step of the table, deg.")] = 10.0) -> None:
+#: Most rows of the mass-properties table: a step finer than the opening / MAX_ROWS is refused.
+MAX_ROWS = 1000
+
+
+def command(
+    robot: RobotArgument = None,
+    *,
+    step: Annotated[float, typer.Option(help="Opening-angle step of the table, deg.")] = 10.0,
+    toml: Annotated[bool, typer.Option(
+        "--toml", help="Print only the complete robot file (TOML), e.g. siro params --toml > my_robot.toml.")] = False,
+) -> None:
     """Print the resolved robot description and its mass properties against the opening angle."""
     import numpy as np
     from rich.console import Console
@@ -20,8 +29,16 @@ def command(robot: RobotArgument = None, step: Annotated[float, typer.Option(
     from siro.description import mass_properties as mp
 
     description = load_robot(robot)
+    if toml:
+        # plain text, not rich: a console would wrap long lines and the file must read back
+        typer.echo(description.to_toml(), nl=False)
+        return
+    opening = math.degrees(description.arms.stop_angle - description.arms.fold_angle)
     if not (math.isfinite(step) and step > 0):
         fail(f"step = {step!r}: must be a positive number of degrees")
+    if opening / step > MAX_ROWS:
+        fail(f"step = {step!r} deg: must give at most {MAX_ROWS} rows over the {opening:g} deg opening "
+             f"(step >= {opening / MAX_ROWS:g} deg)")
     console = Console()
     console.print(description.to_toml(), markup=False, highlight=False)
     arms = description.arms
