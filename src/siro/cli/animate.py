@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import pathlib
 from typing import Annotated
@@ -17,6 +18,7 @@ from siro.cli.common import (
     fail,
     load_silo,
     out_option,
+    progress_bars,
 )
 
 EXTENSIONS = (".gif", ".mp4")
@@ -42,7 +44,9 @@ def command(
             fail(f"{name} = {value!r}: must be positive")
     try:
         result = read_result(result_path)
-        draw(result, out, silo_diameter=silo_diameter, fps=fps, speed=speed)
+        with progress_bars() as progress:
+            draw(result, out, silo_diameter=silo_diameter, fps=fps, speed=speed,
+                 progress=functools.partial(progress, "frames"))
     except (ValueError, RuntimeError) as error:
         fail(str(error))
     typer.echo(f"wrote {out}")

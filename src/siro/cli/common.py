@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import contextlib
 import functools
-import warnings
 import pathlib
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn, TypeVar
 

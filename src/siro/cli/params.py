@@ -9,7 +9,6 @@ import typer
 
 from siro.cli.common import RobotArgument, fail, load_robot
 
-
 #: Most rows of the mass-properties table: a step finer than the opening / MAX_ROWS is refused.
 MAX_ROWS = 1000
 

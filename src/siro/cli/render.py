@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import functools
 import os
 import pathlib
 from typing import Annotated
 
 import typer
 
-from siro.cli.common import FpsOption, claim_files, fail, out_option
+from siro.cli.common import FpsOption, claim_files, fail, out_option, progress_bars
 
 
 def command(
@@ -31,7 +32,9 @@ def command(
         from siro.engines.mujoco.render import render as draw
 
         # the renderer checks the extension, size and fps before it reads or writes anything
-        frames = draw(result3d, out, fps=fps, width=width, height=height, time=time)
+        with progress_bars() as progress:
+            frames = draw(result3d, out, fps=fps, width=width, height=height, time=time,
+                          progress=functools.partial(progress, "frames"))
     except (ValueError, VideoUnavailable) as error:
         fail(str(error))
     except Exception as error:  # an OpenGL context that cannot be created is reported, not dumped

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import os
 import pathlib
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -359,7 +360,8 @@ class _Scene:
 
 def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter: float = 4.0,
             fps: float = 25.0, speed: float = 1.0, max_frames: int | None = None,
-            trace_seconds: float | None = None) -> pathlib.Path:
+            trace_seconds: float | None = None,
+            progress: Callable[[int, int], None] | None = None) -> pathlib.Path:
     """Write an animation of the robot swinging in its silo, beside its time histories.
 
     Parameters
@@ -385,6 +387,8 @@ def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter:
     trace_seconds : float, optional
         Draw the paths of the hook and the arm tips over this many past simulated
         seconds, s.
+    progress : callable, optional
+        ``progress(frames_done, frames)``, called after each frame.
 
     Returns
     -------
@@ -423,11 +427,13 @@ def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter:
     with atomic_path(path) as temporary:
         sink = video_writer(temporary, fps, canvas.get_width_height(), container=container)
         try:
-            for time, state in zip(times, states):
+            for done, (time, state) in enumerate(zip(times, states), start=1):
                 canvas.restore_region(background)
                 for artist in scene.update(float(time), state):
                     scene.figure.draw_artist(artist)
                 sink.add(np.asarray(canvas.buffer_rgba()))
+                if progress is not None:
+                    progress(done, len(times))
             sink.close()
         except BaseException:
             sink.abort()

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import pathlib
+from collections.abc import Callable
 
 import mujoco
 import numpy as np
@@ -38,7 +39,8 @@ def _camera(model: mujoco.MjModel, data: mujoco.MjData) -> mujoco.MjvCamera:
 
 
 def render(result3d: str | os.PathLike, out: str | os.PathLike, *, fps: float = 30.0, width: int = 640,
-           height: int = 480, time: float | None = None) -> int:
+           height: int = 480, time: float | None = None,
+           progress: Callable[[int, int], None] | None = None) -> int:
     """Render a 3-D state file (``FILE.3d.nc``) to ``out``.
 
     Parameters
@@ -53,6 +55,8 @@ def render(result3d: str | os.PathLike, out: str | os.PathLike, *, fps: float = 
         Pixels.
     time : float, optional
         The instant of a PNG still, s (default: the end of the run).
+    progress : callable, optional
+        ``progress(frames_done, frames)``, called after each rendered frame.
 
     Returns
     -------
@@ -96,6 +100,8 @@ def render(result3d: str | os.PathLike, out: str | os.PathLike, *, fps: float = 
             mujoco.mj_forward(model, data)
             renderer.update_scene(data, camera=_camera(model, data), scene_option=options)
             frames.append(renderer.render().copy())
+            if progress is not None:
+                progress(len(frames), len(indices))
     if suffix == ".png":
         from PIL import Image
 
