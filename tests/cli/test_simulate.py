@@ -111,7 +111,8 @@ def test_bad_output_extension(run, tmp_path):
 def test_a_silo_file_as_the_robot_says_to_use_silo(run, tmp_path, error_line):
     result = run("simulate", DEFAULT_SILO_PATH, "--theta0", "1", "--psi0", "0", "--out", tmp_path / "r.csv")
     assert result.exit_code == 2
-    assert f"give the robot first (or none) and the silo as --silo {DEFAULT_SILO_PATH}" in error_line(result)
+    assert f"give the robot file (or none, for the built-in robot) and the silo as --silo {DEFAULT_SILO_PATH}" in (
+        error_line(result))
     assert list(tmp_path.iterdir()) == []
 
 

@@ -208,7 +208,9 @@ def progress_bars() -> Iterator[Callable[[str, int, int], None]]:
     """A rich display with one bar per stage: yields ``progress(stage, done, total)``.
 
     Each bar shows items done, the rate (items/s) and the ETA. Items already done when
-    a stage is first reported (a resumed sweep) do not count in its rate.
+    a stage is first reported (a resumed sweep) do not count in its rate. The display
+    starts with the first report, so that a command that fails before any work prints
+    its one error line and nothing else.
     """
     from rich.progress import (
         BarColumn,
@@ -222,8 +224,11 @@ def progress_bars() -> Iterator[Callable[[str, int, int], None]]:
     columns = (TextColumn("{task.description:<30}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("{task.fields[rate]:>9}"), TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn())
     tasks: dict[str, tuple[int, int]] = {}
-    with Progress(*columns) as display:
+    display = Progress(*columns)
+    try:
         def progress(stage: str, done: int, total: int) -> None:
+            if not tasks:
+                display.start()
             if stage not in tasks:
                 tasks[stage] = (display.add_task(stage, total=total, completed=done, rate=""), done)
                 return
@@ -234,3 +239,6 @@ def progress_bars() -> Iterator[Callable[[str, int, int], None]]:
                 display.update(task, rate=f"{(done - first) / elapsed:.1f}/s")
 
         yield progress
+    finally:
+        if tasks:
+            display.stop()
