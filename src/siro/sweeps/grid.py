@@ -196,6 +196,39 @@ def _lyapunov_of(robot: Robot, spec: RunSpec, case: BatchCase, settings: Lyapuno
     return estimate.exponent, estimate.spread
 
 
+def _reason(error: BaseException) -> str:
+    return f"{type(error).__name__}: {' '.join(str(error).split())}"
+
+
+def _run_batch_or_each(cases: list[BatchCase], outputs: RunOutputs) -> tuple[Any, dict[int, str]]:
+    """The batch of ``cases``; where one run raises in the compiled engine, each case alone.
+
+    The compiled loop records the failures it foresees (step size, events, step limit) in
+    the batch's errors; one it does not (a mass matrix that is not positive definite)
+    raises out of the whole batch. Each case is then run alone, so that the run that
+    raised fails with its reason and the others keep their numbers, which do not depend
+    on the batch they are in. Returns the batch of the cases that ran and
+    ``{position: reason}`` for those that raised.
+    """
+
+    def run(some: list[BatchCase]) -> Any:
+        return run_batch(some, final_window=outputs.final_window, impacts=outputs.impacts,
+                         keep_samples=outputs.trajectories)
+
+    try:
+        return run(cases), {}
+    except Exception as error:
+        if len(cases) == 1:
+            return run([]), {0: _reason(error)}
+    failed: dict[int, str] = {}
+    for position, case in enumerate(cases):
+        try:
+            run([case])
+        except Exception as error:
+            failed[position] = _reason(error)
+    return run([case for position, case in enumerate(cases) if position not in failed]), failed
+
+
 def run_chunk(base: Robot, outputs: RunOutputs, chunk: tuple[np.ndarray, Sequence[RunSpec]]) -> ChunkResult:
     """Run a chunk of sweep points through the compiled batch engine.
 
@@ -226,12 +259,15 @@ def run_chunk(base: Robot, outputs: RunOutputs, chunk: tuple[np.ndarray, Sequenc
                 robots[spec.changes] = spec.robot(base)
             robot = robots[spec.changes]
             cases[row] = robot, spec.batch_case(robot)
-        except ValueError as error:
-            errors[row] = f"{type(error).__name__}: {error}"
+        except Exception as error:  # a value this run cannot use fails this run only
+            errors[row] = _reason(error)
+    batch, failed = _run_batch_or_each([cases[row][1] for row in sorted(cases)], outputs)
+    for position, row in enumerate(sorted(cases)):
+        if position in failed:
+            errors[row] = failed[position]
+            del cases[row]
     valid = sorted(cases)
     rows = np.array(valid, dtype=np.int64)
-    batch = run_batch([cases[row][1] for row in valid], final_window=outputs.final_window,
-                      impacts=outputs.impacts, keep_samples=outputs.trajectories)
     metrics = np.full((k, batch.metrics.shape[1]), np.nan)
     impact_times = np.full((k, outputs.impacts), np.nan)
     psi_dot_jumps = np.full((k, outputs.impacts), np.nan)
