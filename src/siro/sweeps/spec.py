@@ -29,6 +29,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 import pathlib
 import tomllib
 from collections.abc import Mapping
@@ -50,7 +51,7 @@ from siro.sweeps.grid import (
     RunSpec,
 )
 
-__all__ = ["AXIS_KINDS", "METRIC_CHOICES", "Axis", "SpecError", "SweepSpec", "load_spec", "spec_from_text"]
+__all__ = ["AXIS_KINDS", "MAX_RUNS", "MAX_TABLE_BYTES", "METRIC_CHOICES", "Axis", "SpecError", "SweepSpec", "load_spec", "spec_from_text"]
 
 #: How an axis's values are given.
 AXIS_KINDS = ("grid", "values", "uniform", "normal", "latin_hypercube")
@@ -63,6 +64,11 @@ DEFAULT_METRICS: tuple[str, ...] = (*METRIC_NAMES, "psi_dot_jumps", "rhs_evaluat
 
 #: Initial conditions given in degrees (deg/s for the rates) in a SPEC.
 _DEGREE_UNITS = {"theta0": "deg", "psi0": "deg", "alpha0": "deg", "theta_rate0": "deg/s", "psi_rate0": "deg/s"}
+
+#: The most runs one sweep may have, and the most memory its table of results may take
+#: (the metrics, impacts, errors and flags of every run are held in memory while it runs).
+MAX_RUNS = 10_000_000
+MAX_TABLE_BYTES = 4 * 2**30
 
 _TOP_KEYS = ("robot", "arms", "model", "duration", "sample_rate", "solver", "axes", "random", "metrics", "output")
 
@@ -323,6 +329,8 @@ def _axis(name: str, table: Any, robot: Robot, samples: int) -> Axis:
         start, stop, count = given
         if not (isinstance(count, int) and count >= 1):
             raise _fail(where, given, "the number of points must be an integer >= 1")
+        if count > MAX_RUNS:
+            raise _fail(where, given, f"the number of points must be at most {MAX_RUNS:,} (the most runs of a sweep)")
         if count > 1 and start == stop:
             raise _fail(where, given, "start and stop must differ when there is more than one point")
         values = np.linspace(float(start), float(stop), count)
@@ -389,6 +397,21 @@ def _metrics(table: Mapping[str, Any]) -> tuple[tuple[str, ...], RunOutputs]:
     return tuple(dict.fromkeys(names)), RunOutputs(final_window=final_window, impacts=impacts, lyapunov=lyapunov)
 
 
+def _check_size(grid_axes: list[Axis], samples: int, outputs: RunOutputs) -> None:
+    """Refuse a sweep beyond :data:`MAX_RUNS` runs or :data:`MAX_TABLE_BYTES` of results, before any allocation."""
+    runs = math.prod([axis.values.size for axis in grid_axes] + ([samples] if samples else []))
+    sizes = " x ".join([f"{axis.values.size} {axis.name}" for axis in grid_axes]
+                       + ([f"{samples} samples"] if samples else []))
+    if runs > MAX_RUNS:
+        raise _fail("axes", sizes, f"{runs:.3g} runs: a sweep may have at most {MAX_RUNS:,}; split it into SPECs")
+    # per run: the metrics, two numbers per impact, the Lyapunov pair, the evaluations and flags
+    per_run = 8 * (len(METRIC_NAMES) + 2 * outputs.impacts + 2 + 1) + 8 + 1
+    if runs * per_run > MAX_TABLE_BYTES:
+        raise _fail("metrics.impacts", outputs.impacts, f"{runs:,} runs of {per_run} bytes need "
+                    f"{runs * per_run / 2**30:.1f} GiB of results in memory; at most "
+                    f"{MAX_TABLE_BYTES / 2**30:.0f} GiB: fewer impacts or fewer runs")
+
+
 def spec_from_text(text: str, *, source: str = "<text>", base_dir: pathlib.Path | None = None) -> SweepSpec:
     """Parse and validate a SPEC.
 
@@ -427,6 +450,8 @@ def spec_from_text(text: str, *, source: str = "<text>", base_dir: pathlib.Path 
 
     random = _table(data, "random", "", ("samples", "seed"))
     samples = _integer(random, "samples", "random.", 0, minimum=1) if "samples" in random else 0
+    if samples > MAX_RUNS:
+        raise _fail("random.samples", samples, f"must be at most {MAX_RUNS:,} (the most runs of a sweep)")
     seed = _integer(random, "seed", "random.", 0, minimum=0)
     axes_table = _table(data, "axes", "", None)
     if not axes_table:
@@ -444,6 +469,7 @@ def spec_from_text(text: str, *, source: str = "<text>", base_dir: pathlib.Path 
         raise _fail("output.trajectories", trajectories, "must be true or false")
     outputs = RunOutputs(final_window=outputs.final_window, impacts=outputs.impacts, lyapunov=outputs.lyapunov,
                          trajectories=trajectories)
+    _check_size(fixed, samples, outputs)
     return SweepSpec(
         text=text, source=source, robot=robot, template=template,
         axes=tuple(_to_si(axis) for axis in fixed + drawn), samples=samples, seed=seed, metrics=names,
@@ -461,7 +487,12 @@ def load_spec(path: str | pathlib.Path) -> SweepSpec:
     """
     path = pathlib.Path(path)
     try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as error:
+        data = path.read_bytes()
+    except OSError as error:
         raise SpecError(f"spec = {str(path)!r}: cannot be read ({error.strerror or error})") from None
+    try:
+        text = data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is not part of the TOML
+    except UnicodeDecodeError as error:
+        raise SpecError(f"spec = {str(path)!r}: is not UTF-8 text (byte 0x{data[error.start]:02x} at offset "
+                        f"{error.start}); save it as UTF-8") from None
     return spec_from_text(text, source=str(path), base_dir=path.parent)
