@@ -5,7 +5,9 @@
 (:mod:`siro.sweeps.backends`), places each chunk's results by run index, and writes
 the result (:mod:`siro.sweeps.store`) every ``checkpoint_interval`` seconds
 and at the end. On Ctrl-C or a lost worker it writes what is finished and re-raises,
-so ``resume=True`` completes the file without redoing a finished run. The numbers of a
+so ``resume=True`` completes the file without redoing a finished run. One sweep at a
+time writes a result (:class:`siro.sweeps.store.OutputLock`), and a new sweep leaves the
+old result at ``out`` as it was until it has finished runs of its own to replace it with. The numbers of a
 run depend only on the run, never on the chunking, the backend or the number of
 workers, so a resumed or distributed sweep gives the same file as one uninterrupted
 local run.
@@ -24,7 +26,7 @@ import numpy as np
 from siro.sweeps.backends import Backend, LocalProcesses, Progress
 from siro.sweeps.grid import default_chunk_size, in_chunks, run_chunk
 from siro.sweeps.spec import SweepSpec
-from siro.sweeps.store import SweepStore, SweepTable
+from siro.sweeps.store import OutputLock, SweepStore, SweepTable
 
 __all__ = ["SweepOutcome", "chunk_size", "run_sweep"]
 
@@ -59,7 +61,7 @@ def chunk_size(spec: SweepSpec, runs: int, workers: int) -> int:
 
 
 def run_sweep(spec: SweepSpec, out: os.PathLike | str, *, backend: Backend | None = None, resume: bool = False,
-              progress: Progress | None = None) -> SweepOutcome:
+              force: bool = False, progress: Progress | None = None) -> SweepOutcome:
     """Run every run of ``spec`` not yet in ``out`` and write the result.
 
     Parameters
@@ -72,6 +74,8 @@ def run_sweep(spec: SweepSpec, out: os.PathLike | str, *, backend: Backend | Non
     resume : bool
         Take up a partial (or complete) result of the same SPEC at ``out`` and run only
         what it lacks. Without a file at ``out`` the sweep starts from the beginning.
+    force : bool
+        Replace a file or folder at ``out`` that is not a siro sweep result.
     progress : callable, optional
         ``progress(done, total)`` in runs, after each chunk (and once at the start).
 
@@ -83,13 +87,23 @@ def run_sweep(spec: SweepSpec, out: os.PathLike | str, *, backend: Backend | Non
     ------
     siro.sweeps.store.ResumeError
         If ``resume`` finds a file it cannot take up.
+    siro.sweeps.store.OutputError
+        If another sweep writes ``out``, or ``out`` is not a siro sweep result (without
+        ``force``), or a folder where the result is a file or the reverse.
     KeyboardInterrupt, siro.sweeps.backends.WorkerLost
-        After writing the partial result.
+        After writing the partial result (if any run finished).
     """
-    started = time.perf_counter()
-    backend = backend if backend is not None else LocalProcesses(1)
     store = SweepStore(out, spec)
-    table, complete = store.read() if resume and store.exists() else (SweepTable.empty(spec), False)
+    with OutputLock(store.path):
+        return _run_locked(spec, store, backend if backend is not None else LocalProcesses(1),
+                           resume=resume, force=force, progress=progress)
+
+
+def _run_locked(spec: SweepSpec, store: SweepStore, backend: Backend, *, resume: bool, force: bool,
+                progress: Progress | None) -> SweepOutcome:
+    started = time.perf_counter()
+    ours = store.check_output(force=force)
+    table, complete = store.read() if resume and ours else (SweepTable.empty(spec), False)
     resumed = table.done
     total = spec.n_runs
     if progress is not None:
@@ -114,7 +128,9 @@ def run_sweep(spec: SweepSpec, out: os.PathLike | str, *, backend: Backend | Non
                     store.write(table, complete=False)
                     last_write = time.monotonic()
     except BaseException:
-        store.write(table, complete=False)
+        # the old result stays until this sweep has a run of its own to put in its place
+        if table.done > resumed:
+            store.write(table, complete=False)
         raise
     store.write(table, complete=True)
     return SweepOutcome(path=store.path, total=total, done=table.done, failed=table.failed, resumed=resumed,

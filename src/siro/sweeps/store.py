@@ -14,16 +14,25 @@ target, then a rename), so an interrupted or killed sweep leaves a valid partial
 that :func:`SweepStore.read` takes up again. Trajectories, when asked for, go to one
 atomic part file per chunk in ``RESULT.parts/`` as the chunks finish; the complete
 result streams them, one part at a time, into a ``trajectory`` variable chunked one run
-per chunk, so they are never all in memory.
+per chunk, so they are never all in memory. Each part carries the SPEC's digest; a part of
+another SPEC (or one that cannot be read) is never taken in, and the first checkpoint of
+the new result removes it.
+
+Safety of the output: :class:`OutputLock` lets one sweep at a time write a result
+(``RESULT.nc.lock`` holds the writer's pid); :meth:`SweepStore.check_output` replaces
+only a siro sweep result, never a folder by a file or the reverse; :meth:`SweepStore.read`
+checks every variable of the file against the SPEC before a resume.
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import json
 import os
 import pathlib
 import shutil
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -37,14 +46,101 @@ from siro.simulation.simulate import sample_times
 from siro.sweeps.grid import ChunkResult
 from siro.sweeps.spec import SweepSpec
 
-__all__ = ["FORMATS", "ResumeError", "SweepStore", "SweepTable"]
+__all__ = ["FORMATS", "OutputError", "OutputLock", "ResumeError", "SweepStore", "SweepTable"]
 
 #: Result formats by extension.
 FORMATS = (".nc", ".zarr")
 
+#: The ``title`` attribute that marks a file as a siro sweep result.
+TITLE = "siro sweep"
+
 
 class ResumeError(ValueError):
-    """A file that ``--resume`` cannot take up (unreadable, or from another SPEC)."""
+    """A file that ``--resume`` cannot take up (unreadable, from another SPEC, or lacking a variable)."""
+
+
+class OutputError(ValueError):
+    """An output the sweep may not write: another sweep writes it, siro did not write it, or it cannot be written."""
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # alive, another user's
+        return True
+    return True
+
+
+class OutputLock:
+    """An exclusive lock on a result: ``RESULT.nc.lock``, created with O_EXCL, holding the writer's pid.
+
+    A lock whose pid no longer runs (a sweep killed with SIGKILL, a machine restarted) is
+    stale and taken over. Use it as a context manager; it removes its file on exit.
+
+    Raises
+    ------
+    OutputError
+        If a live process holds the lock, or the lock cannot be created (one line).
+    """
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        self.target = pathlib.Path(path)
+        self.path = self.target.with_name(self.target.name + ".lock")
+        self._held = False
+
+    def acquire(self) -> None:
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise OutputError(f"out = {str(self.target)!r}: cannot be written ({error.strerror})") from None
+        for _ in range(2):  # the second try after taking over a stale lock
+            try:
+                handle = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                holder = self._holder()
+                if holder is not None and holder != os.getpid() and _pid_alive(holder):
+                    raise OutputError(f"another sweep is writing {self.target} (pid {holder})") from None
+                if holder is None and self._age() < 2.0:  # its writer is still writing the pid
+                    raise OutputError(f"another sweep is writing {self.target} (it is starting)") from None
+                with contextlib.suppress(FileNotFoundError):
+                    self.path.unlink()  # stale: its writer is gone
+                continue
+            except OSError as error:
+                raise OutputError(f"out = {str(self.target)!r}: cannot be written ({error.strerror})") from None
+            with os.fdopen(handle, "w") as file:
+                file.write(f"{os.getpid()}\n")
+            self._held = True
+            return
+        raise OutputError(f"another sweep is writing {self.target} (it took the lock as this one started)")
+
+    def _holder(self) -> int | None:
+        try:
+            return int(self.path.read_text().strip())
+        except (OSError, ValueError):
+            return None  # unreadable or half-written: treated as stale
+
+    def _age(self) -> float:
+        import time
+
+        try:
+            return time.time() - self.path.stat().st_mtime
+        except OSError:
+            return float("inf")
+
+    def release(self) -> None:
+        if self._held and self._holder() == os.getpid():
+            with contextlib.suppress(FileNotFoundError):
+                self.path.unlink()
+        self._held = False
+
+    def __enter__(self) -> OutputLock:
+        self.acquire()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
 
 
 @dataclass
@@ -150,7 +246,7 @@ def to_dataset(spec: SweepSpec, table: SweepTable, *, complete: bool):
     dataset = xr.Dataset(_variables(spec, table), coords=_coordinates(spec))
     template = spec.template
     dataset.attrs.update({
-        "title": "siro sweep",
+        "title": TITLE,
         "spec_toml": spec.text,
         "spec_source": spec.source,
         "spec_digest": spec.digest,
@@ -193,11 +289,15 @@ class SweepStore:
             raise ValueError(f"out = {str(self.path)!r}: Zarr output needs zarr: pip install zarr")
         self.spec = spec
         self.parts = self.path.with_name(self.path.name + ".parts")
+        self._discarded = False
 
     # ------------------------------------------------------------------ writing
 
     def write(self, table: SweepTable, *, complete: bool) -> None:
         """Write the result atomically; a complete one takes in the trajectory parts."""
+        if self.spec.outputs.trajectories and not self._discarded:
+            self.discard_stale_parts()  # this result replaces the one they belonged to
+            self._discarded = True
         dataset = to_dataset(self.spec, table, complete=complete)
         with_trajectories = complete and self.spec.outputs.trajectories
         if self.zarr:
@@ -246,9 +346,8 @@ class SweepStore:
         """Copy each completed run's trajectory from the parts, one part in memory at a time."""
         import xarray as xr
 
-        for part in sorted(self.parts.glob("*.nc")):
+        for part, runs in self._own_parts():
             with xr.open_dataset(part, engine="netcdf4") as data:
-                runs = data["run"].values
                 states = data["trajectory"].values
             for run, state in zip(runs, states):
                 if table.completed[run]:
@@ -259,18 +358,48 @@ class SweepStore:
         import xarray as xr
 
         part = xr.Dataset({"trajectory": (("run", "time", "state"), chunk.trajectories)},
-                          coords={"run": chunk.indices})
+                          coords={"run": chunk.indices}, attrs={"spec_digest": self.spec.digest})
         self.parts.mkdir(parents=True, exist_ok=True)
         with atomic_path(self.parts / f"runs-{int(chunk.indices[0]):09d}.nc") as temporary:
             part.to_netcdf(temporary, engine="netcdf4")
 
-    def _runs_in_parts(self) -> np.ndarray:
+    def _parts(self) -> Iterator[tuple[pathlib.Path, np.ndarray | None]]:
+        """Every part file with its runs, or None for a part of another SPEC or one that cannot be read."""
         import xarray as xr
 
+        if not self.parts.is_dir():
+            return
+        for part in sorted(self.parts.glob("*.nc")):
+            try:
+                with xr.open_dataset(part, engine="netcdf4") as data:
+                    ours = data.attrs.get("spec_digest") == self.spec.digest
+                    runs = data["run"].values.astype(np.int64) if ours else None
+                    expected = (_trajectory_times(self.spec).size, len(STATE_NAMES))
+                    if ours and (data["trajectory"].shape[1:] != expected
+                                 or not np.all((runs >= 0) & (runs < self.spec.n_runs))):
+                        runs = None
+            except Exception:  # a damaged part is as good as none: its runs are run again
+                runs = None
+            yield part, runs
+
+    def _own_parts(self) -> Iterator[tuple[pathlib.Path, np.ndarray]]:
+        for part, runs in self._parts():
+            if runs is not None:
+                yield part, runs
+
+    def stale_parts(self) -> list[pathlib.Path]:
+        """The part files in ``RESULT.parts/`` that this SPEC does not take in (another SPEC's, damaged)."""
+        return [part for part, runs in self._parts() if runs is None]
+
+    def discard_stale_parts(self) -> None:
+        """Remove :meth:`stale_parts`: done when this SPEC's result replaces the old one."""
+        for part in self.stale_parts():
+            part.unlink(missing_ok=True)
+
+    def _runs_in_parts(self) -> np.ndarray:
         found = np.zeros(self.spec.n_runs, dtype=bool)
-        for part in self.parts.glob("*.nc"):
-            with xr.open_dataset(part, engine="netcdf4") as data:
-                found[data["run"].values] = True
+        for _, runs in self._own_parts():
+            found[runs] = True
         return found
 
     # ------------------------------------------------------------------ reading
@@ -287,13 +416,16 @@ class SweepStore:
 
         try:
             with xr.open_dataset(self.path, engine="zarr" if self.zarr else "netcdf4") as dataset:
-                dataset = dataset.load()
-        except (OSError, ValueError, KeyError) as error:
-            raise ResumeError(f"resume: {self.path} cannot be read ({error})") from None
+                dataset = dataset.drop_vars(["trajectory"], errors="ignore").load()
+                trajectory = _trajectory_shape_in(self.path, self.zarr)
+        except Exception as error:  # whatever the damage, one line
+            raise ResumeError(f"resume: {self.path} cannot be read ({type(error).__name__}: "
+                              f"{' '.join(str(error).split())})") from None
         digest = dataset.attrs.get("spec_digest")
         if digest != self.spec.digest:
             raise ResumeError(f"resume: {self.path} holds a sweep of another SPEC (spec_digest {digest!r}, "
                               f"this SPEC's is {self.spec.digest!r}); run without --resume to start again")
+        self._check_layout(dataset, trajectory)
         table = SweepTable.empty(self.spec)
         flat = {name: dataset[name].values.reshape(self.spec.n_runs, *dataset[name].shape[len(self.spec.dims):])
                 for name in dataset.data_vars if name != "trajectory"}
@@ -316,5 +448,89 @@ class SweepStore:
             table.completed &= self._runs_in_parts()
         return table, complete
 
+    def _check_layout(self, dataset: Any, trajectory: tuple[int, ...] | None) -> None:
+        """:class:`ResumeError` unless ``dataset`` has every variable and coordinate this SPEC writes, as written."""
+        expected = to_dataset(self.spec, SweepTable.empty(self.spec), complete=False)
+        again = "run without --resume to start again"
+        for name, variable in {**expected.coords, **expected.data_vars}.items():
+            if name not in dataset.variables:
+                raise ResumeError(f"resume: {self.path} lacks the variable {name!r} of this SPEC; {again}")
+            found = dataset[name]
+            if found.dims != variable.dims or found.shape != variable.shape:
+                raise ResumeError(f"resume: {self.path} has {name} of dims {found.dims} and shape {found.shape}, "
+                                  f"this SPEC writes {variable.dims} and {variable.shape}; {again}")
+            if _kind(found.dtype) != _kind(variable.dtype):
+                raise ResumeError(f"resume: {self.path} has {name} as {_kind(found.dtype)}, "
+                                  f"this SPEC writes {_kind(variable.dtype)}; {again}")
+            if name in expected.coords and not np.array_equal(found.values, variable.values):
+                raise ResumeError(f"resume: {self.path} has other values of the coordinate {name}; {again}")
+        complete = bool(dataset.attrs.get("complete", 0))
+        if complete and self.spec.outputs.trajectories and trajectory != self._trajectory_shape():
+            raise ResumeError(f"resume: {self.path} is complete but its trajectory variable is "
+                              f"{'missing' if trajectory is None else f'of shape {trajectory}'}; {again}")
+
+    def check_output(self, *, force: bool = False) -> bool:
+        """Whether ``out`` holds a siro sweep result that may be replaced or resumed (False: nothing there).
+
+        Parameters
+        ----------
+        force : bool
+            Replace an output siro did not write (never a folder by a file or the reverse).
+
+        Raises
+        ------
+        OutputError
+            If ``out`` is a folder where the result is a file (``.nc``) or the reverse
+            (``.zarr``), or exists and is not a siro sweep result and ``force`` is not given.
+        """
+        if not os.path.lexists(self.path):
+            return False
+        name = str(self.path)
+        if self.zarr and not self.path.is_dir():
+            raise OutputError(f"out = {name!r}: is a file and a .zarr result is a folder; choose another name")
+        if not self.zarr and (self.path.is_dir() or not self.path.is_file()):
+            raise OutputError(f"out = {name!r}: is a folder and a .nc result is a file; choose another name")
+        if _is_sweep_result(self.path, self.zarr):
+            return True
+        if force or (self.zarr and not any(self.path.iterdir())):
+            return False
+        raise OutputError(f"out = {name!r}: exists and is not a siro sweep result; choose another name "
+                          "or replace it with --force")
+
     def exists(self) -> bool:
         return self.path.exists()
+
+
+def _kind(dtype: np.dtype) -> str:
+    """A variable's kind as the formats keep it: text is object or fixed-width, integers of any width."""
+    return {"f": "float", "i": "integer", "u": "integer", "b": "bool", "U": "text", "S": "text",
+            "O": "text",
+            "T": "text"}.get(dtype.kind, dtype.kind)
+
+
+def _is_sweep_result(path: pathlib.Path, zarr: bool) -> bool:
+    """Whether ``path`` was written by a sweep: its ``title`` and a ``spec_digest``, read from the header only."""
+    try:
+        if zarr:
+            attributes = json.loads((path / ".zattrs").read_text())
+        else:
+            import netCDF4
+
+            with netCDF4.Dataset(path, "r") as handle:
+                attributes = {name: handle.getncattr(name) for name in handle.ncattrs()}
+    except Exception:  # unreadable, not netCDF, not Zarr: not ours
+        return False
+    return attributes.get("title") == TITLE and "spec_digest" in attributes
+
+
+def _trajectory_shape_in(path: pathlib.Path, zarr: bool) -> tuple[int, ...] | None:
+    """The shape of the ``trajectory`` variable in a result, None without one (its values are not read)."""
+    if zarr:
+        try:
+            return tuple(json.loads((path / "trajectory" / ".zarray").read_text())["shape"])
+        except FileNotFoundError:
+            return None
+    import netCDF4
+
+    with netCDF4.Dataset(path, "r") as handle:
+        return tuple(handle.variables["trajectory"].shape) if "trajectory" in handle.variables else None
