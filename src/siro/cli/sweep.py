@@ -1,16 +1,22 @@
 """``siro sweep SPEC.toml --out RESULT.nc``: many runs, with progress, resume and Dask.
 
-Exit codes: 0 done; 2 bad input (a SPEC that breaks a rule, an output it cannot take
-up, a missing optional dependency), with one line naming the key, the value and the
-rule, and no output file written; 130 interrupted (Ctrl-C), 1 a worker lost: in both
-the finished runs are in a valid partial file that ``--resume`` completes.
+Exit codes: 0 done; 2 bad input (a SPEC that breaks a rule or is too large, an output
+it may not replace or cannot take up, another sweep writing it, a scheduler that does
+not answer, a missing optional dependency), with one line naming the key, the value and
+the rule, and no output file written; 130 interrupted (Ctrl-C), 143 terminated
+(SIGTERM), 1 a worker lost: in these the finished runs are in a valid partial file that
+``--resume`` completes, the workers are gone, and an old result is kept when no run had
+finished yet.
 """
 
 from __future__ import annotations
 
 import contextlib
 import functools
+import os
 import pathlib
+import signal
+from collections.abc import Iterator
 from typing import Annotated
 
 import typer
@@ -24,6 +30,51 @@ from siro.cli.common import (
     workers_or_all,
 )
 
+#: Exit code of a sweep stopped by SIGTERM (128 + SIGTERM, as a shell reports it).
+TERMINATED = 143
+
+# cli/common.py will hold the shared spelling; the same option, defined here until then
+ForceOption = Annotated[bool, typer.Option("--force", help="replace an output siro did not write")]
+
+
+class _Terminated(Exception):
+    """SIGTERM, raised in the main thread so that the sweep unwinds as on Ctrl-C."""
+
+
+@contextlib.contextmanager
+def _sigterm_unwinds() -> Iterator[None]:
+    def terminate(number: int, frame: object) -> None:
+        raise _Terminated
+
+    previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _identity(path: pathlib.Path) -> tuple[int, int] | None:
+    """What changes when a result is written (an atomic write renames a new file in)."""
+    try:
+        status = os.stat(path)
+    except OSError:
+        return None
+    return status.st_ino, status.st_mtime_ns
+
+
+def _workers(count: int, runs: int, scheduler: str | None) -> int:
+    """``--workers`` capped at the runs; a warning above the cores (the number is the user's to choose)."""
+    from siro.sweeps.backends import default_workers
+
+    if scheduler is not None and scheduler != "local":
+        return count
+    used = min(count, max(1, runs))
+    cores = default_workers()
+    if used > cores:
+        typer.echo(f"warning: --workers {count} > {cores} cores: using {used} processes on {cores} cores "
+                   "slows the sweep", err=True)
+    return used
+
 
 def command(
     spec_path: Annotated[pathlib.Path, typer.Argument(metavar="SPEC.toml", help="The sweep specification.")],
@@ -33,12 +84,13 @@ def command(
         help="Dask scheduler address (tcp://host:8786), or 'local' for a LocalCluster of --workers processes.",
         show_default=False)] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Complete a partial RESULT of the same SPEC.")] = False,
+    force: ForceOption = False,
 ) -> None:
     """Run a sweep of initial conditions and robot keys; write the metrics of every run."""
-    from siro.sweeps.backends import MissingDependency, WorkerLost, make_backend
+    from siro.sweeps.backends import MissingDependency, SchedulerError, WorkerLost, make_backend
     from siro.sweeps.runner import run_sweep
     from siro.sweeps.spec import SpecError, load_spec
-    from siro.sweeps.store import ResumeError, SweepStore
+    from siro.sweeps.store import OutputError, ResumeError, SweepStore
 
     count = workers_or_all(workers)
     try:
@@ -46,27 +98,41 @@ def command(
     except SpecError as error:
         fail(f"{spec_path}: {error}" if not str(error).startswith(str(spec_path)) else str(error))
     try:
-        SweepStore(out, spec)  # the output's extension and format
+        store = SweepStore(out, spec)  # the output's extension and format
+        store.check_output(force=force)  # before any work: what is there may be replaced
     except ValueError as error:
         fail(str(error))
+    count = _workers(count, spec.n_runs, scheduler)
     try:
         backend = make_backend(count, scheduler)
-    except MissingDependency as error:
+    except (MissingDependency, SchedulerError) as error:
         fail(str(error))
     except OSError as error:
         fail(f"scheduler = {scheduler!r}: cannot connect ({error})")
     typer.echo(f"{spec.n_runs} runs over {' x '.join(spec.dims)} {spec.shape} on {backend.describe()}")
-    on_interrupt(f"the finished runs are in {out}; complete it with --resume")
+    if stale := store.stale_parts():
+        typer.echo(f"{store.parts} holds {len(stale)} trajectory part(s) of another SPEC or damaged: "
+                   "they are not used, and are removed when this sweep writes its result")
+    before = _identity(out)
+    left = f"the finished runs are in {out}; complete it with --resume"
     try:
         with contextlib.ExitStack() as stack:
+            stack.enter_context(_sigterm_unwinds())
             if hasattr(backend, "close"):
                 stack.callback(backend.close)
             progress = functools.partial(stack.enter_context(progress_bars()), "sweep")
-            outcome = run_sweep(spec, out, backend=backend, resume=resume, progress=progress)
-    except ResumeError as error:
+            outcome = run_sweep(spec, out, backend=backend, resume=resume, force=force, progress=progress)
+    except (ResumeError, OutputError) as error:
         fail(str(error))
     except WorkerLost as error:
         fail(f"{error}: the finished runs are in {out}; complete it with --resume", code=1)
+    except (KeyboardInterrupt, _Terminated) as error:
+        if _identity(out) == before:
+            left = f"no run had finished: {out} is as it was" if before else f"no run had finished: {out} not written"
+        if isinstance(error, _Terminated):
+            fail(f"terminated: {left}", code=TERMINATED)
+        on_interrupt(left)
+        raise
     failed = f", {outcome.failed} failed (see the error variable)" if outcome.failed else ""
     taken = f" ({outcome.resumed} of them already in the file)" if outcome.resumed else ""
     typer.echo(f"wrote {outcome.path}: {outcome.done} runs{failed}{taken} in {outcome.elapsed:.1f} s")
