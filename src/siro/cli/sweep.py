@@ -12,7 +12,6 @@ finished yet.
 from __future__ import annotations
 
 import contextlib
-import functools
 import os
 import pathlib
 import signal
@@ -109,10 +108,21 @@ def command(
         fail(str(error))
     except OSError as error:
         fail(f"scheduler = {scheduler!r}: cannot connect ({error})")
-    typer.echo(f"{spec.n_runs} runs over {' x '.join(spec.dims)} {spec.shape} on {backend.describe()}")
-    if stale := store.stale_parts():
-        typer.echo(f"{store.parts} holds {len(stale)} trajectory part(s) of another SPEC or damaged: "
-                   "they are not used, and are removed when this sweep writes its result")
+    said: list[str] = []
+
+    def start() -> None:
+        """Say what runs, once the output is locked and what it holds taken up (a refusal comes alone)."""
+        said.append(f"{spec.n_runs} runs over {' x '.join(spec.dims)} {spec.shape} on {backend.describe()}")
+        typer.echo(said[-1])
+        if stale := store.stale_parts():
+            typer.echo(f"{store.parts} holds {len(stale)} trajectory part(s) of another SPEC or damaged: "
+                       "they are not used, and are removed when this sweep writes its result")
+
+    def progress(done: int, total: int) -> None:
+        if not said:
+            start()
+        bars("sweep", done, total)
+
     before = _identity(out)
     left = f"the finished runs are in {out}; complete it with --resume"
     try:
@@ -120,13 +130,16 @@ def command(
             stack.enter_context(_sigterm_unwinds())
             if hasattr(backend, "close"):
                 stack.callback(backend.close)
-            progress = functools.partial(stack.enter_context(progress_bars()), "sweep")
+            bars = stack.enter_context(progress_bars())
             outcome = run_sweep(spec, out, backend=backend, resume=resume, force=force, progress=progress)
     except (ResumeError, OutputError) as error:
         fail(str(error))
     except WorkerLost as error:
         fail(f"{error}: the finished runs are in {out}; complete it with --resume", code=1)
     except (KeyboardInterrupt, _Terminated) as error:
+        # the workers are gone and the partial result written: a second Ctrl-C from here on would
+        # only turn the exit into a death by signal
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if _identity(out) == before:
             left = f"no run had finished: {out} is as it was" if before else f"no run had finished: {out} not written"
         if isinstance(error, _Terminated):
