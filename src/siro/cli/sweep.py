@@ -86,7 +86,12 @@ def command(
     force: ForceOption = False,
 ) -> None:
     """Run a sweep of initial conditions and robot keys; write the metrics of every run."""
-    from siro.sweeps.backends import MissingDependency, SchedulerError, WorkerLost, make_backend
+    from siro.sweeps.backends import (
+        MissingDependency,
+        SchedulerError,
+        WorkerLost,
+        make_backend,
+    )
     from siro.sweeps.runner import run_sweep
     from siro.sweeps.spec import SpecError, load_spec
     from siro.sweeps.store import OutputError, ResumeError, SweepStore

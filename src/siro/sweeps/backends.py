@@ -242,8 +242,8 @@ def _connect(distributed: Any, address: str) -> Any:
     where = f"scheduler = {address!r}"
     try:
         # the address parses before any connection: "nonsense", "tcp://host:notaport"
-        host, port = distributed.comm.get_address_host_port(distributed.comm.resolve_address(address))
-    except Exception as error:
+        _, port = distributed.comm.get_address_host_port(distributed.comm.resolve_address(address))
+    except Exception as error:  # noqa: BLE001 - distributed raises ValueError, TypeError or its own for a bad address
         raise SchedulerError(f"{where}: not a scheduler address ({' '.join(str(error).split())}); "
                              "give tcp://host:port or local") from None
     if not port:
@@ -252,7 +252,7 @@ def _connect(distributed: Any, address: str) -> Any:
         # Client's own timeout covers the connection, not a server that accepts and stays silent
         asyncio.run(asyncio.wait_for(_identity(distributed, address), CONNECT_TIMEOUT))
         return distributed.Client(address, timeout=CONNECT_TIMEOUT)
-    except Exception as error:  # refused, timed out, not a Dask scheduler at the other end
+    except Exception as error:  # noqa: BLE001 - refused, timed out, not a Dask scheduler at the other end
         reason = " ".join(str(error).split()) or type(error).__name__
         raise SchedulerError(f"{where}: no Dask scheduler answered within {CONNECT_TIMEOUT:g} s "
                              f"({reason[:200]})") from None

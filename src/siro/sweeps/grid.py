@@ -217,14 +217,14 @@ def _run_batch_or_each(cases: list[BatchCase], outputs: RunOutputs) -> tuple[Any
 
     try:
         return run(cases), {}
-    except Exception as error:
+    except Exception as error:  # noqa: BLE001 - what the compiled engine raises for one run
         if len(cases) == 1:
             return run([]), {0: _reason(error)}
     failed: dict[int, str] = {}
     for position, case in enumerate(cases):
         try:
             run([case])
-        except Exception as error:
+        except Exception as error:  # noqa: BLE001 - the run that raised
             failed[position] = _reason(error)
     return run([case for position, case in enumerate(cases) if position not in failed]), failed
 
@@ -259,7 +259,7 @@ def run_chunk(base: Robot, outputs: RunOutputs, chunk: tuple[np.ndarray, Sequenc
                 robots[spec.changes] = spec.robot(base)
             robot = robots[spec.changes]
             cases[row] = robot, spec.batch_case(robot)
-        except Exception as error:  # a value this run cannot use fails this run only
+        except Exception as error:  # noqa: BLE001 - a value this run cannot use fails this run only
             errors[row] = _reason(error)
     batch, failed = _run_batch_or_each([cases[row][1] for row in sorted(cases)], outputs)
     for position, row in enumerate(sorted(cases)):

@@ -51,7 +51,8 @@ from siro.sweeps.grid import (
     RunSpec,
 )
 
-__all__ = ["AXIS_KINDS", "MAX_RUNS", "MAX_TABLE_BYTES", "METRIC_CHOICES", "Axis", "SpecError", "SweepSpec", "load_spec", "spec_from_text"]
+__all__ = ["AXIS_KINDS", "MAX_RUNS", "MAX_TABLE_BYTES", "METRIC_CHOICES", "Axis", "SpecError", "SweepSpec", "load_spec",
+           "spec_from_text"]
 
 #: How an axis's values are given.
 AXIS_KINDS = ("grid", "values", "uniform", "normal", "latin_hypercube")

@@ -34,7 +34,7 @@ import pathlib
 import shutil
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 
@@ -135,7 +135,7 @@ class OutputLock:
                 self.path.unlink()
         self._held = False
 
-    def __enter__(self) -> OutputLock:
+    def __enter__(self) -> Self:
         self.acquire()
         return self
 
@@ -378,7 +378,7 @@ class SweepStore:
                     if ours and (data["trajectory"].shape[1:] != expected
                                  or not np.all((runs >= 0) & (runs < self.spec.n_runs))):
                         runs = None
-            except Exception:  # a damaged part is as good as none: its runs are run again
+            except Exception:  # noqa: BLE001 - a damaged part is as good as none: its runs are run again
                 runs = None
             yield part, runs
 
@@ -418,7 +418,7 @@ class SweepStore:
             with xr.open_dataset(self.path, engine="zarr" if self.zarr else "netcdf4") as dataset:
                 dataset = dataset.drop_vars(["trajectory"], errors="ignore").load()
                 trajectory = _trajectory_shape_in(self.path, self.zarr)
-        except Exception as error:  # whatever the damage, one line
+        except Exception as error:  # noqa: BLE001 - whatever the damage, one line
             raise ResumeError(f"resume: {self.path} cannot be read ({type(error).__name__}: "
                               f"{' '.join(str(error).split())})") from None
         digest = dataset.attrs.get("spec_digest")
@@ -518,7 +518,7 @@ def _is_sweep_result(path: pathlib.Path, zarr: bool) -> bool:
 
             with netCDF4.Dataset(path, "r") as handle:
                 attributes = {name: handle.getncattr(name) for name in handle.ncattrs()}
-    except Exception:  # unreadable, not netCDF, not Zarr: not ours
+    except Exception:  # noqa: BLE001 - unreadable, not netCDF, not Zarr: not ours
         return False
     return attributes.get("title") == TITLE and "spec_digest" in attributes
 
