@@ -25,7 +25,8 @@ LONG_COMMANDS = [
     (["paper", "--quick", "--out", "{tmp}/paper"], "siro.studies.paper.study.run_study", None),
     (["plan", "--out", "{tmp}/plan"], "siro.studies.operation.plan.make_plan", None),
     (["sweep", "{tmp}/s.toml", "--out", "{tmp}/s.nc"], "siro.sweeps.runner.run_sweep",
-     "the finished runs are in {tmp}/s.nc; complete it with --resume"),
+     # interrupted before any run finished: nothing was written, and the line says so
+     "no run had finished: {tmp}/s.nc not written"),
     (["animate", "{result}", "--out", "{tmp}/a.gif"], "siro.presentation.animation.animate", None),
     (["render", "{state}", "--out", "{tmp}/a.png"], "siro.engines.mujoco.render.render", None),
 ]

@@ -142,9 +142,6 @@ def command(
     except WorkerLost as error:
         fail(f"{error}: the finished runs are in {out}; complete it with --resume", code=1)
     except (KeyboardInterrupt, _Terminated) as error:
-        # the workers are gone and the partial result written: a second Ctrl-C from here on would
-        # only turn the exit into a death by signal
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if _identity(out) == before:
             left = f"no run had finished: {out} is as it was" if before else f"no run had finished: {out} not written"
         if isinstance(error, _Terminated):

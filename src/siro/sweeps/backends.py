@@ -104,7 +104,8 @@ def _kill_workers(pool: ProcessPoolExecutor) -> None:
                 if process.is_alive():
                     process.kill()
                     process.join(_REAP_TIMEOUT)
-        pool.shutdown(wait=False, cancel_futures=True)
+        # its manager thread sees the workers gone and ends; joined here, it cannot hold up the exit
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 @contextlib.contextmanager
