@@ -11,10 +11,13 @@ finished yet.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import os
 import pathlib
 import signal
+import threading
+import time
 from collections.abc import Iterator
 from typing import Annotated
 
@@ -50,6 +53,36 @@ def _sigterm_unwinds() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+#: Seconds after a Ctrl-C or SIGTERM during which a further Ctrl-C is absorbed: the workers are
+#: gone and the partial result written, so one landing while Python exits would only turn exit
+#: code 130 into a death by SIGINT.
+EXIT_WINDOW = 2.0
+_absorbing_at_exit: list[bool] = []
+
+
+def _absorb_interrupts(seconds: float) -> None:
+    """Ignore Ctrl-C for ``seconds``, then let it raise again, and ignore it while Python exits.
+
+    A Python handler until the exit (not inherited by the processes a test starts after an
+    interrupted sweep run in-process); at the exit, once the atexit handlers run, SIG_IGN,
+    because Python resets its own handlers to the default while it tears its modules down
+    (half a second with numba and netCDF loaded), where a Ctrl-C would kill it.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return
+    if not _absorbing_at_exit:
+        atexit.register(signal.signal, signal.SIGINT, signal.SIG_IGN)
+        _absorbing_at_exit.append(True)
+    until = time.monotonic() + seconds
+
+    def absorb(number: int, frame: object) -> None:
+        if time.monotonic() > until:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, absorb)
 
 
 def _identity(path: pathlib.Path) -> tuple[int, int] | None:
@@ -92,9 +125,10 @@ def command(
         WorkerLost,
         make_backend,
     )
+    from siro.sweeps.output import OutputError
     from siro.sweeps.runner import run_sweep
     from siro.sweeps.spec import SpecError, load_spec
-    from siro.sweeps.store import OutputError, ResumeError, SweepStore
+    from siro.sweeps.store import ResumeError, SweepStore
 
     count = workers_or_all(workers)
     try:
@@ -142,6 +176,7 @@ def command(
     except WorkerLost as error:
         fail(f"{error}: the finished runs are in {out}; complete it with --resume", code=1)
     except (KeyboardInterrupt, _Terminated) as error:
+        _absorb_interrupts(EXIT_WINDOW)
         if _identity(out) == before:
             left = f"no run had finished: {out} is as it was" if before else f"no run had finished: {out} not written"
         if isinstance(error, _Terminated):

@@ -25,8 +25,9 @@ import numpy as np
 
 from siro.sweeps.backends import Backend, LocalProcesses, Progress
 from siro.sweeps.grid import default_chunk_size, in_chunks, run_chunk
+from siro.sweeps.output import OutputLock
 from siro.sweeps.spec import SweepSpec
-from siro.sweeps.store import OutputLock, SweepStore, SweepTable
+from siro.sweeps.store import SweepStore, SweepTable
 
 __all__ = ["SweepOutcome", "chunk_size", "run_sweep"]
 

@@ -18,15 +18,12 @@ per chunk, so they are never all in memory. Each part carries the SPEC's digest;
 another SPEC (or one that cannot be read) is never taken in, and the first checkpoint of
 the new result removes it.
 
-Safety of the output: :class:`OutputLock` lets one sweep at a time write a result
-(``RESULT.nc.lock`` holds the writer's pid); :meth:`SweepStore.check_output` replaces
-only a siro sweep result, never a folder by a file or the reverse; :meth:`SweepStore.read`
-checks every variable of the file against the SPEC before a resume.
+Before a resume, :meth:`SweepStore.read` checks every variable of the file against the
+SPEC. What may be replaced, and the lock, are :mod:`siro.sweeps.output`'s.
 """
 
 from __future__ import annotations
 
-import contextlib
 import importlib.util
 import json
 import os
@@ -34,7 +31,7 @@ import pathlib
 import shutil
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass
-from typing import Any, Self
+from typing import Any
 
 import numpy as np
 
@@ -44,103 +41,16 @@ from siro.simulation.batch import METRIC_NAMES
 from siro.simulation.result import STATE_NAMES, UNITS
 from siro.simulation.simulate import sample_times
 from siro.sweeps.grid import ChunkResult
+from siro.sweeps.output import TITLE, check_output, trajectory_shape
 from siro.sweeps.spec import SweepSpec
 
-__all__ = ["FORMATS", "OutputError", "OutputLock", "ResumeError", "SweepStore", "SweepTable"]
+__all__ = ["FORMATS", "ResumeError", "SweepStore", "SweepTable"]
 
 #: Result formats by extension.
 FORMATS = (".nc", ".zarr")
 
-#: The ``title`` attribute that marks a file as a siro sweep result.
-TITLE = "siro sweep"
-
-
 class ResumeError(ValueError):
     """A file that ``--resume`` cannot take up (unreadable, from another SPEC, or lacking a variable)."""
-
-
-class OutputError(ValueError):
-    """An output the sweep may not write: another sweep writes it, siro did not write it, or it cannot be written."""
-
-
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # alive, another user's
-        return True
-    return True
-
-
-class OutputLock:
-    """An exclusive lock on a result: ``RESULT.nc.lock``, created with O_EXCL, holding the writer's pid.
-
-    A lock whose pid no longer runs (a sweep killed with SIGKILL, a machine restarted) is
-    stale and taken over. Use it as a context manager; it removes its file on exit.
-
-    Raises
-    ------
-    OutputError
-        If a live process holds the lock, or the lock cannot be created (one line).
-    """
-
-    def __init__(self, path: str | os.PathLike) -> None:
-        self.target = pathlib.Path(path)
-        self.path = self.target.with_name(self.target.name + ".lock")
-        self._held = False
-
-    def acquire(self) -> None:
-        try:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as error:
-            raise OutputError(f"out = {str(self.target)!r}: cannot be written ({error.strerror})") from None
-        for _ in range(2):  # the second try after taking over a stale lock
-            try:
-                handle = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                holder = self._holder()
-                if holder is not None and holder != os.getpid() and _pid_alive(holder):
-                    raise OutputError(f"another sweep is writing {self.target} (pid {holder})") from None
-                if holder is None and self._age() < 2.0:  # its writer is still writing the pid
-                    raise OutputError(f"another sweep is writing {self.target} (it is starting)") from None
-                with contextlib.suppress(FileNotFoundError):
-                    self.path.unlink()  # stale: its writer is gone
-                continue
-            except OSError as error:
-                raise OutputError(f"out = {str(self.target)!r}: cannot be written ({error.strerror})") from None
-            with os.fdopen(handle, "w") as file:
-                file.write(f"{os.getpid()}\n")
-            self._held = True
-            return
-        raise OutputError(f"another sweep is writing {self.target} (it took the lock as this one started)")
-
-    def _holder(self) -> int | None:
-        try:
-            return int(self.path.read_text().strip())
-        except (OSError, ValueError):
-            return None  # unreadable or half-written: treated as stale
-
-    def _age(self) -> float:
-        import time
-
-        try:
-            return time.time() - self.path.stat().st_mtime
-        except OSError:
-            return float("inf")
-
-    def release(self) -> None:
-        if self._held and self._holder() == os.getpid():
-            with contextlib.suppress(FileNotFoundError):
-                self.path.unlink()
-        self._held = False
-
-    def __enter__(self) -> Self:
-        self.acquire()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
 
 
 @dataclass
@@ -417,7 +327,7 @@ class SweepStore:
         try:
             with xr.open_dataset(self.path, engine="zarr" if self.zarr else "netcdf4") as dataset:
                 dataset = dataset.drop_vars(["trajectory"], errors="ignore").load()
-                trajectory = _trajectory_shape_in(self.path, self.zarr)
+                trajectory = trajectory_shape(self.path, zarr=self.zarr)
         except Exception as error:  # noqa: BLE001 - whatever the damage, one line
             raise ResumeError(f"resume: {self.path} cannot be read ({type(error).__name__}: "
                               f"{' '.join(str(error).split())})") from None
@@ -470,32 +380,8 @@ class SweepStore:
                               f"{'missing' if trajectory is None else f'of shape {trajectory}'}; {again}")
 
     def check_output(self, *, force: bool = False) -> bool:
-        """Whether ``out`` holds a siro sweep result that may be replaced or resumed (False: nothing there).
-
-        Parameters
-        ----------
-        force : bool
-            Replace an output siro did not write (never a folder by a file or the reverse).
-
-        Raises
-        ------
-        OutputError
-            If ``out`` is a folder where the result is a file (``.nc``) or the reverse
-            (``.zarr``), or exists and is not a siro sweep result and ``force`` is not given.
-        """
-        if not os.path.lexists(self.path):
-            return False
-        name = str(self.path)
-        if self.zarr and not self.path.is_dir():
-            raise OutputError(f"out = {name!r}: is a file and a .zarr result is a folder; choose another name")
-        if not self.zarr and (self.path.is_dir() or not self.path.is_file()):
-            raise OutputError(f"out = {name!r}: is a folder and a .nc result is a file; choose another name")
-        if _is_sweep_result(self.path, self.zarr):
-            return True
-        if force or (self.zarr and not any(self.path.iterdir())):
-            return False
-        raise OutputError(f"out = {name!r}: exists and is not a siro sweep result; choose another name "
-                          "or replace it with --force")
+        """Whether ``out`` holds a siro sweep result that may be replaced or resumed: :func:`check_output`."""
+        return check_output(self.path, zarr=self.zarr, force=force)
 
     def exists(self) -> bool:
         return self.path.exists()
@@ -506,31 +392,3 @@ def _kind(dtype: np.dtype) -> str:
     return {"f": "float", "i": "integer", "u": "integer", "b": "bool", "U": "text", "S": "text",
             "O": "text",
             "T": "text"}.get(dtype.kind, dtype.kind)
-
-
-def _is_sweep_result(path: pathlib.Path, zarr: bool) -> bool:
-    """Whether ``path`` was written by a sweep: its ``title`` and a ``spec_digest``, read from the header only."""
-    try:
-        if zarr:
-            attributes = json.loads((path / ".zattrs").read_text())
-        else:
-            import netCDF4
-
-            with netCDF4.Dataset(path, "r") as handle:
-                attributes = {name: handle.getncattr(name) for name in handle.ncattrs()}
-    except Exception:  # noqa: BLE001 - unreadable, not netCDF, not Zarr: not ours
-        return False
-    return attributes.get("title") == TITLE and "spec_digest" in attributes
-
-
-def _trajectory_shape_in(path: pathlib.Path, zarr: bool) -> tuple[int, ...] | None:
-    """The shape of the ``trajectory`` variable in a result, None without one (its values are not read)."""
-    if zarr:
-        try:
-            return tuple(json.loads((path / "trajectory" / ".zarray").read_text())["shape"])
-        except FileNotFoundError:
-            return None
-    import netCDF4
-
-    with netCDF4.Dataset(path, "r") as handle:
-        return tuple(handle.variables["trajectory"].shape) if "trajectory" in handle.variables else None
