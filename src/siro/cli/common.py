@@ -62,7 +62,8 @@ def out_option(help: str) -> Any:
 ReportFolder = Annotated[pathlib.Path, out_option(
     "Report folder: created, or replaced when siro wrote it or it is empty (else see --force).")]
 ForceOption = Annotated[bool, typer.Option(
-    "--force", help="Replace a non-empty folder siro did not write (never the working directory or an input's).")]
+    "--force", help="Replace an output siro did not write (never a file by a folder or the reverse, the working "
+                    "directory or an input's folder).")]
 
 
 def fail(message: str, code: int = 2) -> NoReturn:

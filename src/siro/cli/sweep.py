@@ -24,6 +24,7 @@ from typing import Annotated
 import typer
 
 from siro.cli.common import (
+    ForceOption,
     WorkersOption,
     fail,
     on_interrupt,
@@ -34,9 +35,6 @@ from siro.cli.common import (
 
 #: Exit code of a sweep stopped by SIGTERM (128 + SIGTERM, as a shell reports it).
 TERMINATED = 143
-
-# cli/common.py will hold the shared spelling; the same option, defined here until then
-ForceOption = Annotated[bool, typer.Option("--force", help="replace an output siro did not write")]
 
 
 class _Terminated(Exception):
