@@ -7,49 +7,19 @@ The Ctrl-C tests run siro in a child process and send it SIGINT, as a terminal d
 from __future__ import annotations
 
 import math
-import os
 import pathlib
 import pickle
-import signal
 import subprocess
-import sys
-import textwrap
 import time
 
 import numpy as np
 import pytest
+from child_processes import PROMPT, interrupt, python_child, siro_child
 
-import siro
 from siro.description import default_robot
 from siro.simulation import SimulationError, simulate
 from siro.simulation.batch import batch_case, run_batch
 from siro.simulation.simulate import MAX_SAMPLES, PenetrationWarning
-
-#: How long after SIGINT a run must be over, s (the issue's acceptance).
-PROMPT = 2.0
-_SOURCE = str(pathlib.Path(siro.__file__).parents[1])
-
-
-def _child(code: str, *args: str) -> subprocess.Popen[str]:
-    """``python -c CODE ARGS...`` with this tree's siro, its output piped."""
-    env = {**os.environ, "PYTHONPATH": _SOURCE}
-    return subprocess.Popen([sys.executable, "-c", textwrap.dedent(code), *args], env=env, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-
-
-def _interrupt(child: subprocess.Popen[str], after: float) -> tuple[int, float, str, str]:
-    """SIGINT ``after`` s from now; ``(exit code, seconds from SIGINT to exit, stdout, stderr)``."""
-    time.sleep(after)
-    assert child.poll() is None, "the run ended before it was interrupted"
-    child.send_signal(signal.SIGINT)
-    sent = time.monotonic()
-    try:
-        out, err = child.communicate(timeout=PROMPT + 3.0)
-    except subprocess.TimeoutExpired:
-        child.kill()
-        child.communicate()
-        pytest.fail(f"still running {PROMPT + 3.0} s after Ctrl-C")
-    return child.returncode, time.monotonic() - sent, out, err
 
 
 def _wait_for(child: subprocess.Popen[str], word: str) -> None:
@@ -82,9 +52,9 @@ def test_ctrl_c_stops_simulate_within_two_seconds() -> None:
     On main the compiled loop ran to its end (minutes here) before Python saw the
     signal, and then the process could segfault.
     """
-    child = _child(_LONG_SIMULATE)
+    child = python_child(_LONG_SIMULATE)
     _wait_for(child, "running")
-    code, seconds, out, err = _interrupt(child, 1.0)
+    code, seconds, out, err = interrupt(child, 1.0)
     assert (code, out.strip()) == (3, "interrupted"), err
     assert seconds < PROMPT
 
@@ -96,9 +66,9 @@ def test_ctrl_c_stops_siro_simulate_with_exit_130_and_no_file(tmp_path: pathlib.
     segfault (exit -11).
     """
     out = tmp_path / "long.csv"
-    child = _child("from siro.cli.app import app; app()", "simulate", "--theta0", "3", "--psi0", "2",
+    child = siro_child("simulate", "--theta0", "3", "--psi0", "2",
                    "--duration", "30000", "--sample-rate", "10", "--out", str(out))
-    code, seconds, _, err = _interrupt(child, 1.5)
+    code, seconds, _, err = interrupt(child, 1.5)
     assert code == 130, err
     assert seconds < PROMPT
     assert err.strip().splitlines() == ["error: interrupted"]
@@ -110,7 +80,7 @@ def test_ctrl_c_stops_run_batch() -> None:
 
     On main the compiled batch ran every case to its end first.
     """
-    child = _child("""
+    child = python_child("""
         import sys
         import siro
         from siro.simulation.batch import batch_case, run_batch
@@ -125,7 +95,7 @@ def test_ctrl_c_stops_run_batch() -> None:
             sys.exit(3)
     """)
     _wait_for(child, "running")
-    code, seconds, out, err = _interrupt(child, 1.0)
+    code, seconds, out, err = interrupt(child, 1.0)
     assert (code, out.strip()) == (3, "interrupted"), err
     assert seconds < PROMPT
 
@@ -137,9 +107,9 @@ def test_ctrl_c_stops_a_mujoco_run_with_exit_130_and_no_file(tmp_path: pathlib.P
     """
     pytest.importorskip("mujoco")
     out = tmp_path / "long.csv"
-    child = _child("from siro.cli.app import app; app()", "simulate", "--engine", "mujoco-planar", "--theta0", "3",
+    child = siro_child("simulate", "--engine", "mujoco-planar", "--theta0", "3",
                    "--psi0", "2", "--duration", "600", "--out", str(out))
-    code, seconds, _, err = _interrupt(child, 1.5)
+    code, seconds, _, err = interrupt(child, 1.5)
     assert code == 130, err
     assert seconds < PROMPT
     assert err.strip().splitlines() == ["error: interrupted"]

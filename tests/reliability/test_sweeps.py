@@ -20,6 +20,7 @@ import numpy as np
 import psutil
 import pytest
 import xarray as xr
+from child_processes import gone, siro_child
 from typer.testing import CliRunner
 
 from siro.cli.app import app
@@ -27,8 +28,6 @@ from siro.sweeps.grid import ChunkResult
 from siro.sweeps.runner import run_sweep
 from siro.sweeps.spec import spec_from_text
 from siro.sweeps.store import SweepStore
-
-CLI = "from siro.cli.app import app\napp()\n"
 
 
 @pytest.fixture(scope="module")
@@ -216,16 +215,8 @@ def _slow_spec(tmp_path: pathlib.Path, sweep_spec_text) -> pathlib.Path:
     return path
 
 
-def _gone(process: psutil.Process) -> bool:
-    try:
-        return process.status() == psutil.STATUS_ZOMBIE
-    except psutil.NoSuchProcess:
-        return True
-
-
 def _start_busy_sweep(spec: pathlib.Path, out: pathlib.Path) -> tuple[subprocess.Popen, list[psutil.Process]]:
-    process = subprocess.Popen([sys.executable, "-c", CLI, "sweep", str(spec), "--out", str(out), "--workers", "2"],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process = siro_child("sweep", spec, "--out", out, "--workers", "2")
     deadline = time.monotonic() + 12
     children: list[psutil.Process] = []
     while time.monotonic() < deadline and process.poll() is None:
@@ -257,9 +248,9 @@ def test_signals_reap_the_workers_promptly(sweep_spec_text, tmp_path, signals, c
         assert process.returncode == code, stderr
         assert "Traceback" not in stderr and len(stderr.strip().splitlines()) == 1, stderr
         deadline = time.monotonic() + 2.0
-        while not all(_gone(child) for child in children) and time.monotonic() < deadline:
+        while not all(gone(child) for child in children) and time.monotonic() < deadline:
             time.sleep(0.05)
-        assert all(_gone(child) for child in children), [child.pid for child in children if not _gone(child)]
+        assert all(gone(child) for child in children), [child.pid for child in children if not gone(child)]
     finally:
         for child in [process, *children]:
             try:

@@ -15,6 +15,8 @@ from __future__ import annotations
 import contextlib
 import functools
 import pathlib
+import signal
+import threading
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn, TypeVar
@@ -86,6 +88,24 @@ def _show_warning(message: Warning | str, category: type[Warning], *_: Any, **__
     typer.echo(f"warning: {message}", err=True)
 
 
+# Set by Ctrl-C. The KeyboardInterrupt it raises can land in a finaliser or a weakref
+# callback (matplotlib's transforms), where Python prints "Exception ignored" and goes
+# on: the flag keeps the request, and the next progress report or the command's end
+# honours it.
+_signalled = threading.Event()
+
+
+def _on_sigint(signum: int, frame: Any) -> None:
+    _signalled.set()
+    raise KeyboardInterrupt
+
+
+def interrupted() -> None:
+    """Raise KeyboardInterrupt if Ctrl-C was pressed, even if its first KeyboardInterrupt was swallowed."""
+    if _signalled.is_set():
+        raise KeyboardInterrupt
+
+
 def interruptible(command: Command) -> Command:
     """Wrap a command so that Ctrl-C prints one line and exits with :data:`INTERRUPTED`.
 
@@ -97,12 +117,19 @@ def interruptible(command: Command) -> Command:
     @functools.wraps(command)
     def run(*args: Any, **kwargs: Any) -> Any:
         _interrupt_note.clear()
+        _signalled.clear()
+        previous = signal.signal(signal.SIGINT, _on_sigint)
         try:
             with warnings.catch_warnings():
                 warnings.showwarning = _show_warning
-                return command(*args, **kwargs)
+                value = command(*args, **kwargs)
+            if _signalled.is_set():  # a Ctrl-C that Python swallowed on the way (see _on_sigint)
+                raise KeyboardInterrupt
+            return value
         except KeyboardInterrupt:
             fail(": ".join(["interrupted", *_interrupt_note]), code=INTERRUPTED)
+        finally:
+            signal.signal(signal.SIGINT, previous)
 
     return run  # type: ignore[return-value]
 
@@ -228,6 +255,7 @@ def progress_bars() -> Iterator[Callable[[str, int, int], None]]:
     display = Progress(*columns)
     try:
         def progress(stage: str, done: int, total: int) -> None:
+            interrupted()
             if not tasks:
                 display.start()
             if stage not in tasks:
