@@ -56,3 +56,16 @@ def test_ctrl_c_stops_siro_animate(tmp_path: pathlib.Path) -> None:
     assert code == 130 and took < PROMPT, (code, took, err)
     assert err.strip().splitlines()[-1] == "error: interrupted"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]
+
+
+def test_ctrl_c_stops_siro_render(tmp_path: pathlib.Path) -> None:
+    """main: ``siro render`` printed a traceback on Ctrl-C (no handler)."""
+    made = siro_child("simulate", "--engine", "mujoco-planar", "--theta0", "2.5", "--psi0", "0", "--duration", "30",
+                      "--sample-rate", "50", "--out", "mj.csv", cwd=tmp_path)
+    assert made.wait(timeout=120) == 0, made.stderr.read()
+    before = sorted(p.name for p in tmp_path.iterdir())
+    code, took, err, _ = _interrupted(siro_child("render", "mj.3d.nc", "--out", "mj.mp4", "--width", "320",
+                                                 "--height", "240", cwd=tmp_path), 4.0)
+    assert code == 130 and took < PROMPT, (code, took, err)
+    assert err.strip().splitlines()[-1] == "error: interrupted"
+    assert sorted(p.name for p in tmp_path.iterdir()) == before

@@ -284,3 +284,23 @@ def test_a_live_runs_staging_folder_is_left_alone(in_tmp) -> None:
     finally:
         running.kill()
         running.wait()
+
+
+def test_a_disk_that_fills_up_while_writing_is_one_line_and_leaves_nothing(tmp_path, monkeypatch):
+    """main: a full disk at write time (after the computation) printed a traceback."""
+    import errno
+
+    from typer.testing import CliRunner
+
+    from siro.cli.app import app
+    from siro.simulation import io
+
+    def full(*_: object, **__: object) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "run.csv"))
+
+    monkeypatch.setattr(io, "write_result", full)
+    done = CliRunner().invoke(app, ["simulate", "--theta0", "1", "--psi0", "0", "--duration", "0.2",
+                                    "--out", str(tmp_path / "run.csv")])
+    assert done.exit_code == 1
+    assert done.output.strip() == f"error: {tmp_path / 'run.csv'}: cannot write or read: No space left on device"
+    assert list(tmp_path.iterdir()) == []

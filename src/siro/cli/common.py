@@ -109,7 +109,8 @@ def interrupted() -> None:
 def interruptible(command: Command) -> Command:
     """Wrap a command so that Ctrl-C prints one line and exits with :data:`INTERRUPTED`.
 
-    Warnings (a compliant stop too soft, say) are shown as one line ``warning: ...``.
+    Warnings (a compliant stop too soft, say) are shown as one line ``warning: ...``; an
+    operating-system error the checks could not foresee (a full disk) is one line, exit 1.
     Without it Python prints a traceback; typer reads the wrapped signature through
     ``functools.wraps``, so the options are those of ``command``.
     """
@@ -128,6 +129,11 @@ def interruptible(command: Command) -> Command:
             return value
         except KeyboardInterrupt:
             fail(": ".join(["interrupted", *_interrupt_note]), code=INTERRUPTED)
+        except OSError as error:
+            # a disk that fills up while writing cannot be foreseen; the writes are atomic,
+            # so nothing half-written stays behind, and the user gets one line, not a traceback
+            where = f"{error.filename}: " if error.filename else ""
+            fail(f"{where}cannot write or read: {error.strerror or error}", code=1)
         finally:
             signal.signal(signal.SIGINT, previous)
 
