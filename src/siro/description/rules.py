@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Final
 
@@ -37,6 +37,7 @@ __all__ = [
     "check_names",
     "is_number",
     "one_of",
+    "unknown_key",
     "validate_field",
     "validate_section",
     "validate_table",
@@ -91,6 +92,11 @@ ANGLE = Rule(
 OPEN_ANGLE = Rule(
     lambda v: math.isfinite(v) and 0.0 < v < 180.0, "must be a finite angle in (0, 180) deg"
 )
+
+
+def unknown_key(known: Iterable[str]) -> str:
+    """The rule a key breaks when no table declares it: ``unknown key (expected one of a, b)``."""
+    return f"unknown key (expected one of {', '.join(known)})"
 
 
 def one_of(choices: tuple[str, ...]) -> Rule:
@@ -386,6 +392,6 @@ def validate_section(
                 source,
                 f"{section}.{key}",
                 format_value(value),
-                f"unknown key (expected one of {', '.join(fields)})",
+                unknown_key(fields),
             )
     return validate_table(source, f"{section}.", table, fields, context)

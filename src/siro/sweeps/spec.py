@@ -40,7 +40,7 @@ import numpy as np
 
 from siro.description import DescriptionError, Robot, default_robot, load_robot
 from siro.description.errors import line
-from siro.description.rules import FINITE, POSITIVE, Rule
+from siro.description.rules import FINITE, POSITIVE, Rule, unknown_key
 from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6
 from siro.simulation import SolverSettings
 from siro.simulation.batch import METRIC_NAMES
@@ -247,7 +247,7 @@ def _table(data: Mapping[str, Any], key: str, prefix: str, known: tuple[str, ...
     if known is not None:
         for name in value:
             if name not in known:
-                raise _fail(f"{prefix}{key}.{name}", value[name], f"unknown key; known keys: {', '.join(known)}")
+                raise _fail(f"{prefix}{key}.{name}", value[name], unknown_key(known))
     return value
 
 
@@ -271,7 +271,7 @@ def _solver(table: Mapping[str, Any]) -> SolverSettings:
     integers = {f.name: f.type == "int" for f in dataclasses.fields(SolverSettings)}
     for name, value in table.items():
         if name not in integers:
-            raise _fail(f"solver.{name}", value, f"unknown key; known keys: {', '.join(integers)}")
+            raise _fail(f"solver.{name}", value, unknown_key(integers))
         integer = integers[name]
         if isinstance(value, bool) or not (isinstance(value, int) if integer else _is_number(value)):
             raise _fail(f"solver.{name}", value, "must be an integer" if integer else "must be a number")
@@ -436,7 +436,7 @@ def spec_from_text(text: str, *, source: str = "<text>", base_dir: pathlib.Path 
         raise SpecError(f"{source}: not valid TOML ({error})") from None
     for key in data:
         if key not in _TOP_KEYS:
-            raise _fail(key, data[key], f"unknown key; known keys: {', '.join(_TOP_KEYS)}")
+            raise _fail(key, data[key], unknown_key(_TOP_KEYS))
     robot = _robot(data, base_dir)
     arms, model = data.get("arms", "independent"), data.get("model", "rigid-body")
     if arms not in ARM_MODES:
