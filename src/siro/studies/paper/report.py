@@ -134,7 +134,8 @@ def _map_table(study: PaperStudy) -> Table:
             unsafe = data.theta0.where(peak >= limit)
             first_unsafe = float(unsafe.min()) if bool(np.isfinite(unsafe).any()) else math.inf
             largest_safe = float(safe.where(safe < first_unsafe).max()) if bool(np.isfinite(safe).any()) else math.nan
-            rows.append((f"{label} = {value:.3g} {unit}", _deg(largest_safe, 2),
+            shown = f"{value:.3g}" if unit == "1" else f"{value:.3g} {unit}"  # a ratio has no unit to print
+            rows.append((f"{label} = {shown}", _deg(largest_safe, 2),
                          "none in range" if math.isinf(first_unsafe) else _deg(first_unsafe, 2)))
     return Table(("design", "largest safe theta0 (deg)", "first unsafe theta0 (deg)"), tuple(rows),
                  f"Initial cable angles for which the tilt after opening stays below {limit / DEG:g} deg.")
