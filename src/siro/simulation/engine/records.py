@@ -238,14 +238,22 @@ def new_event_log(capacity: int) -> EventLog:
 
 
 @numba.njit(cache=True)
+def _append(log: EventLog, count: int, t: float, kind: int, arm: int, stop: int) -> bool:
+    """Write an event's time, kind, arm and stop at ``count``; whether there was room for it."""
+    if count >= log.time.shape[0]:
+        return False
+    log.time[count] = t
+    log.kind[count] = kind
+    log.arm[count] = arm
+    log.stop[count] = stop
+    return True
+
+
+@numba.njit(cache=True)
 def record_impact(log: EventLog, count: int, t: float, arm: int, stop: int, before: np.ndarray,
                   after: np.ndarray, lost: float) -> int:
     """Append a ``stop_hit``; returns the new count (past the capacity: counted, not kept)."""
-    if count < log.time.shape[0]:
-        log.time[count] = t
-        log.kind[count] = STOP_HIT
-        log.arm[count] = arm
-        log.stop[count] = stop
+    if _append(log, count, t, STOP_HIT, arm, stop):
         log.before[count] = before
         log.after[count] = after
         log.energy_lost[count] = lost
@@ -256,11 +264,7 @@ def record_impact(log: EventLog, count: int, t: float, arm: int, stop: int, befo
 def record_transition(log: EventLog, count: int, t: float, kind: int, arm: int, stop: int,
                       y: np.ndarray) -> int:
     """Append an event of ``kind`` that leaves the state ``y`` as it is (no loss)."""
-    if count < log.time.shape[0]:
-        log.time[count] = t
-        log.kind[count] = kind
-        log.arm[count] = arm
-        log.stop[count] = stop
+    if _append(log, count, t, kind, arm, stop):
         log.before[count] = y
         log.after[count] = y
         log.energy_lost[count] = 0.0
