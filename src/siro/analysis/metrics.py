@@ -4,7 +4,8 @@ The metrics are declared once, in :mod:`siro.simulation.metric_layout` (names, u
 meanings and column order); :class:`SwingMetrics` has one field per metric, in that
 order, and is checked against the declaration when this module is imported.
 
-All angles in rad, rates in rad/s, times in s, energies in J.
+All angles in rad, rates in rad/s, times in s, energies in J; the wall's
+clearance in m, speeds in m/s, forces in N.
 """
 
 from __future__ import annotations
@@ -39,6 +40,11 @@ class SwingMetrics:
     energy_lost: float
     final_psi_amplitude: float
     impacts: int
+    min_wall_clearance: float
+    first_wall_contact: float
+    peak_wall_impact_speed: float
+    peak_wall_force: float
+    wall_contacts: int
 
     def as_dict(self) -> dict[str, float]:
         """Plain mapping, for tables and datasets."""

@@ -7,7 +7,9 @@ A silo is a TOML document with three sections and two optional ones::
     [roof]          # optional: angle (deg) of a conical roof, 0 = flat (the default)
     [hole]          # the inspection hole on the roof: shape, diameter or width and
                     # length (m), offset (m) of its centre from the silo axis
-    [lifting_arm]   # the support unit's arm: reach, depth (m)
+    [lifting_arm]   # the support unit's arm: reach, depth, pivot_offset (m)
+    [wall]          # optional: how the robot's points meet the wall (restitution,
+                    # Hunt-Crossley stiffness, exponent, damping)
 
 Everything is SI except angles, which the file gives in degrees and the dataclasses
 hold in radians. Each key is declared once, as a field of its section's dataclass
@@ -18,7 +20,9 @@ the robot (``source: key = value: rule``), read by the same validation code
 Geometry: ``z`` is height above the bottom of the cylindrical wall (the top of the
 hopper, or the floor when there is none); the roof meets the wall at ``z = height``
 and rises towards the axis by its angle; the hopper narrows from the cylinder's
-diameter at ``z = 0`` to its outlet below.
+diameter at ``z = 0`` to its outlet below. In the swing plane the planar engine sees
+the cylinder as two vertical lines, ``radius - pivot_offset`` to the right of the cable
+pivot and ``radius + pivot_offset`` to its left (:meth:`Silo.wall_distances`).
 """
 
 from __future__ import annotations
@@ -45,8 +49,11 @@ from siro.description.keys import (
     to_tables,
 )
 from siro.description.rules import (
+    AT_LEAST_ONE,
+    FINITE,
     NON_NEGATIVE,
     POSITIVE,
+    UNIT_INTERVAL,
     Failure,
     Field,
     Rule,
@@ -65,6 +72,7 @@ __all__ = [
     "LiftingArm",
     "Roof",
     "Silo",
+    "Wall",
     "default_silo",
     "load_silo",
     "silo_from_dict",
@@ -164,10 +172,43 @@ class LiftingArm:
     depth : float
         Depth of the arm's tip (the suspension cable's pivot) below the roof when it
         holds the robot on the axis, m.
+    pivot_offset : float
+        Where the arm holds the cable's pivot during the swing, from the silo axis
+        along the swing plane's ``x`` (towards the wall on the right), m; 0, the
+        default, is on the axis, where the lifting arm puts it.
     """
 
     reach: float = key(NON_NEGATIVE, unit="m")
     depth: float = key(NON_NEGATIVE, unit="m")
+    pivot_offset: float = key(FINITE, unit="m", default=0.0)
+
+
+@dataclass(frozen=True)
+class Wall:
+    """How the robot's points meet the silo wall (the same two laws as the arm stops).
+
+    The robot's ``contact.model`` chooses the law: ``"rigid"`` takes Newton's
+    restitution and Coulomb friction (``cylinder.wall_friction``) at each impact,
+    then holds a point that comes to rest on the wall, sticking or sliding;
+    ``"compliant"`` takes the Hunt-Crossley normal force ``k d^n + c d^n d'`` on a
+    penetration ``d`` and regularised Coulomb friction.
+
+    Attributes
+    ----------
+    restitution : float
+        Rigid: Newton's coefficient of the normal speed, in [0, 1].
+    stiffness : float
+        Compliant: ``k``, N / m^exponent.
+    exponent : float
+        Compliant: ``n`` (>= 1).
+    damping : float
+        Compliant: Hunt-Crossley ``c``, N s / m^(exponent + 1).
+    """
+
+    restitution: float = key(UNIT_INTERVAL, default=0.3)
+    stiffness: float = key(POSITIVE, unit="N / m^exponent", default=1.0e7)
+    exponent: float = key(AT_LEAST_ONE, default=1.5)
+    damping: float = key(NON_NEGATIVE, unit="N s / m^(exponent + 1)", default=2.0e7)
 
 
 @dataclass(frozen=True)
@@ -184,6 +225,7 @@ class Silo:
     roof : Roof
     hole : Hole
     lifting_arm : LiftingArm
+    wall : Wall
     """
 
     cylinder: Cylinder = section(Cylinder)
@@ -191,6 +233,7 @@ class Silo:
     roof: Roof = section(Roof, optional=True)  # absent: every key at its default
     hole: Hole = section(Hole)
     lifting_arm: LiftingArm = section(LiftingArm)
+    wall: Wall = section(Wall, optional=True)  # absent: every key at its default
 
     @property
     def radius(self) -> float:
@@ -203,6 +246,11 @@ class Silo:
         if self.hopper is None:
             return 0.0
         return (self.radius - self.hopper.outlet_diameter / 2.0) * math.tan(self.hopper.angle)
+
+    def wall_distances(self) -> tuple[float, float]:
+        """``(right, left)``: how far the wall lies from the cable pivot along ``+x`` and ``-x``, m."""
+        offset = self.lifting_arm.pivot_offset
+        return self.radius - offset, self.radius + offset
 
     def wall_radius(self, z: np.ndarray) -> np.ndarray:
         """Distance of the wall from the axis at heights ``z``, m.
@@ -283,6 +331,15 @@ def _check_hole_in_roof(silo: Silo) -> Failure | None:
             f"beyond the silo radius {silo.radius:.6g} m")
 
 
+def _check_pivot_inside(silo: Silo) -> Failure | None:
+    """The cable's pivot hangs inside the cylinder."""
+    offset = silo.lifting_arm.pivot_offset
+    if abs(offset) < silo.radius:
+        return None
+    return ("lifting_arm.pivot_offset", f"{format_value(offset)} m",
+            f"the pivot must lie inside the silo: |offset| below the radius {silo.radius:.6g} m")
+
+
 def _check_outlet(silo: Silo) -> Failure | None:
     """A hopper narrows: its outlet is smaller than the cylinder."""
     if silo.hopper is None or silo.hopper.outlet_diameter < silo.cylinder.diameter:
@@ -291,7 +348,7 @@ def _check_outlet(silo: Silo) -> Failure | None:
             f"must be smaller than the cylinder's diameter {silo.cylinder.diameter:.6g} m")
 
 
-_CROSS_CHECKS: Final = (_check_hole_in_roof, _check_outlet)
+_CROSS_CHECKS: Final = (_check_hole_in_roof, _check_pivot_inside, _check_outlet)
 
 _SECTIONS: Final[dict[str, dict[str, Field]]] = tables_of(Silo)
 #: Sections a file may leave out: no hopper means a flat floor, no roof a flat roof.
@@ -356,8 +413,9 @@ def silo_from_dict(data: Mapping[str, Any], *, source: str = "<dict>") -> Silo:
         a negative offset, reach or depth, a hopper angle outside (0, 90) degrees or
         a roof angle outside [0, 90), a hole of unknown shape or with the size keys
         of the other shape (``diameter`` for a circle, ``width`` and ``length`` for
-        a rectangle), a hole that does not lie on the roof, or a hopper outlet as
-        wide as the cylinder.
+        a rectangle), a hole that does not lie on the roof, a cable pivot outside
+        the cylinder, a wall restitution outside [0, 1], or a hopper outlet as wide
+        as the cylinder.
     """
     check_names(source, data, {}, _SECTIONS, what="silo")
     values: dict[str, dict[str, Any] | None] = {}

@@ -36,6 +36,7 @@ from siro.simulation.engine.records import (
     ContactLaw,
     EngineSettings,
     System,
+    WallLaw,
     new_system,
 )
 from siro.simulation.engine.reduction import finish_metrics
@@ -129,8 +130,9 @@ class BatchResult:
 class _Cases(NamedTuple):
     """Every case of a batch, field by field (the compiled loop reads case ``i`` as row ``i``).
 
-    ``contact`` and ``settings`` are a :class:`ContactLaw` and an
-    :class:`EngineSettings` whose fields are arrays with a row per case; the sample
+    ``contact``, ``wall`` and ``settings`` are a :class:`ContactLaw`, a
+    :class:`WallLaw` and an :class:`EngineSettings` whose fields are arrays with a
+    row per case; the sample
     times of case ``i`` are ``times[offsets[i]:offsets[i + 1]]``.
     """
 
@@ -143,6 +145,7 @@ class _Cases(NamedTuple):
     p: np.ndarray
     stops: np.ndarray
     contact: ContactLaw
+    wall: WallLaw
     settings: EngineSettings
 
 
@@ -169,7 +172,10 @@ def _case(cases: _Cases, i: int) -> tuple[System, EngineSettings]:
     c, s = cases.contact, cases.settings
     contact = ContactLaw(c.compliant[i], c.restitution[i], c.stiffness[i], c.exponent[i], c.damping[i],
                          c.lock_velocity[i])
-    system = new_system(cases.model[i], cases.arm_mode[i], cases.p[i], cases.stops[i], contact)
+    w = cases.wall
+    wall = WallLaw(w.enabled[i], w.right[i], w.left[i], w.friction[i], w.restitution[i], w.stiffness[i],
+                   w.exponent[i], w.damping[i], w.rest_speed[i], w.slip_speed[i])
+    system = new_system(cases.model[i], cases.arm_mode[i], cases.p[i], cases.stops[i], contact, wall)
     settings = EngineSettings(s.rtol[i], s.atol[i], s.first_step[i], s.max_step[i], s.max_steps[i],
                               s.event_capacity[i])
     return system, settings
@@ -208,7 +214,7 @@ def _run_cases(cases: _Cases, final_window: float, out: _Outputs, control: np.nd
         if keep:
             samples[written:] = np.nan
         if status == OK:
-            finish_metrics(reduction, log, n_events, out.impact_times[case], out.jumps[case])
+            finish_metrics(reduction, log, n_events, out.impact_times[case], out.jumps[case], system)
             out.metrics[case] = reduction.row
         case += 1
 
@@ -265,6 +271,7 @@ def run_batch(cases: Sequence[BatchCase], *, final_window: float = FINAL_WINDOW,
             arm_mode=np.array([system.arm_mode for system in systems], dtype=np.int64),
             p=np.array([system.p for system in systems]), stops=np.array([system.stops for system in systems]),
             contact=_stack([system.contact for system in systems], ContactLaw),
+            wall=_stack([system.wall for system in systems], WallLaw),
             settings=_stack([case.inputs.settings for case in cases], EngineSettings))
         hybrid.watched(_run_cases, (table, float(final_window), out), wall_time)
     errors = tuple(

@@ -34,6 +34,7 @@ from siro.simulation.engine.records import (
     TIME_BUDGET,
     TOO_MANY_STEPS,
     System,
+    new_mode,
 )
 
 __all__ = ["STIFF_STATUSES", "likely_cause", "stop_message"]
@@ -51,14 +52,14 @@ _ARM = {name: PARAMETER_NAMES.index(f"arm_{name}") for name in ("mass", "length"
 
 def _time_scale(system: System, y: np.ndarray) -> float:
     """Shortest time scale of the motion linearised at ``y``, s (0 if it is not finite)."""
-    active = np.ones(system.basis.shape[1], dtype=np.bool_)
-    rate = derivative(y, system, active)
+    mode = new_mode(np.ones(system.basis.shape[1], dtype=np.bool_), np.zeros(2, dtype=np.int64))
+    rate = derivative(y, system, mode)
     jacobian = np.empty((8, 8))
     for column in range(8):
         shift = 1e-7 * max(1.0, abs(y[column]))
         moved = y.copy()
         moved[column] += shift
-        jacobian[:, column] = (derivative(moved, system, active) - rate) / shift
+        jacobian[:, column] = (derivative(moved, system, mode) - rate) / shift
     if not np.all(np.isfinite(jacobian)):
         return 0.0
     fastest = float(np.max(np.abs(np.linalg.eigvals(jacobian))))

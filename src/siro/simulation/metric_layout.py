@@ -8,7 +8,7 @@ returns it (:attr:`siro.simulation.batch.BatchResult.metrics`), ``SwingMetrics``
 :func:`metric_values` is the plain-Python computation from a result that the compiled
 reduction reproduces bit for bit.
 
-Units: rad, rad/s, s and J.
+Units: rad, rad/s, s and J; m, m/s and N for the wall.
 """
 
 from __future__ import annotations
@@ -53,6 +53,13 @@ METRICS: tuple[Metric, ...] = (
     Metric("energy_lost", "J", "Initial minus final energy (impacts and damping)."),
     Metric("final_psi_amplitude", "rad", "Largest |psi| over the samples of the last final_window seconds."),
     Metric("impacts", "1", "Number of stop_hit events."),
+    Metric("min_wall_clearance", "m", "Smallest gap between a point of the robot (hook, hinges, arm tips) and the "
+           "silo wall, over the samples and the wall events (negative: inside it; NaN in free space)."),
+    Metric("first_wall_contact", "s", "Time of the first wall_hit (NaN if the robot never touches the wall)."),
+    Metric("peak_wall_impact_speed", "m/s", "Largest speed of a point into the wall at a wall_hit (0 without one)."),
+    Metric("peak_wall_force", "N", "Largest normal force of the wall on a point resting or pressed on it "
+           "(0 without one; a rigid impact's impulse is not a force)."),
+    Metric("wall_contacts", "1", "Number of wall_hit events."),
 )
 METRIC_NAMES: tuple[str, ...] = tuple(metric.name for metric in METRICS)
 METRIC_UNITS: dict[str, str] = {metric.name: metric.unit for metric in METRICS}
@@ -71,6 +78,11 @@ LARGEST_PSI_DOT_JUMP = METRIC_NAMES.index("largest_psi_dot_jump")
 ENERGY_LOST = METRIC_NAMES.index("energy_lost")
 FINAL_PSI_AMPLITUDE = METRIC_NAMES.index("final_psi_amplitude")
 IMPACTS = METRIC_NAMES.index("impacts")
+MIN_WALL_CLEARANCE = METRIC_NAMES.index("min_wall_clearance")
+FIRST_WALL_CONTACT = METRIC_NAMES.index("first_wall_contact")
+PEAK_WALL_IMPACT_SPEED = METRIC_NAMES.index("peak_wall_impact_speed")
+PEAK_WALL_FORCE = METRIC_NAMES.index("peak_wall_force")
+WALL_CONTACTS = METRIC_NAMES.index("wall_contacts")
 
 #: Length of the closing window of ``final_psi_amplitude`` unless told, s.
 FINAL_WINDOW = 2.0
@@ -104,6 +116,7 @@ def metric_values(result: Any, *, final_window: float = FINAL_WINDOW) -> dict[st
     shoulder = [e for e in hits if e.stop == "shoulder"]
     jumps = [abs(e.state_after["psi_dot"] - e.state_before["psi_dot"]) for e in hits]
     closing = time >= time[-1] - final_window
+    wall_hits = [e for e in result.events if e.kind == "wall_hit"]
     return {
         "opening_time_arm1": _nan_if_none(openings[1]),
         "opening_time_arm2": _nan_if_none(openings[2]),
@@ -117,4 +130,24 @@ def metric_values(result: Any, *, final_window: float = FINAL_WINDOW) -> dict[st
         "energy_lost": float(result.energy[0] - result.energy[-1]),
         "final_psi_amplitude": float(np.abs(psi[closing]).max()),
         "impacts": len(hits),
+        "min_wall_clearance": _min_clearance(result),
+        "first_wall_contact": wall_hits[0].time if wall_hits else math.nan,
+        "peak_wall_impact_speed": max((e.normal_speed for e in wall_hits), default=0.0),
+        "peak_wall_force": max((e.peak_force for e in wall_hits), default=0.0),
+        "wall_contacts": len(wall_hits),
     }
+
+
+def _min_clearance(result: Any) -> float:
+    """``min_wall_clearance`` of a result: the compiled gaps of its samples and wall events."""
+    if result.silo is None:
+        return math.nan
+    # local: the compiled engine imports this module for its constants
+    from siro.model.parameters import parameter_vector
+    from siro.simulation.engine.wall import smallest_gaps
+
+    right, left = result.silo.wall_distances()
+    p = parameter_vector(result.robot)
+    events = np.array([list(e.state_before.values()) for e in result.events if e.point is not None]).reshape(-1, 8)
+    return float(min(smallest_gaps(result.states, p, right, left).min(initial=math.inf),
+                     smallest_gaps(events, p, right, left).min(initial=math.inf)))

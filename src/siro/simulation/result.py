@@ -19,6 +19,8 @@ import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.description import Robot, robot_from_dict
+from siro.description.silo import Silo, silo_from_dict
+from siro.model.contact_points import POINT_NAMES
 from siro.model.equations import total_energy
 from siro.simulation import io
 
@@ -104,6 +106,10 @@ class InitialConditions:
                          self.alpha1_rate, self.alpha2_rate])
 
 
+#: How the engine's arm numbers beyond the two arms read in an event.
+_ARM_NAMES: dict[int, str] = {2: "both", 3: "body"}
+
+
 @dataclass(frozen=True)
 class Event:
     """One discrete event of the hybrid motion.
@@ -112,15 +118,28 @@ class Event:
     ----------
     time : float
         s.
-    kind : {"stop_hit", "lock", "unlock"}
+    kind : {"stop_hit", "lock", "unlock", "wall_hit", "wall_leave", "wall_stick", "wall_slip"}
     arm : int or str
-        1, 2, or ``"both"`` (symmetric arms, or two arms hitting at once).
-    stop : {"shoulder", "body"}
+        1, 2, ``"both"`` (symmetric arms, or two arms hitting at once) or ``"body"``
+        (a wall event of the hook or a hinge).
+    stop : {"shoulder", "body", "right_wall", "left_wall"}
+        What the event is at.
     state_before, state_after : dict
         The eight states (rad, rad/s) just before and just after; for a compliant
-        ``stop_hit`` "after" is the end of its rebound.
+        ``stop_hit`` or ``wall_hit`` "after" is the end of its rebound.
     energy_lost : float
-        J; the impact's loss for ``stop_hit``, zero otherwise.
+        J; the impact's loss for ``stop_hit`` and ``wall_hit``, zero otherwise.
+    point : str or None
+        Wall events: the point on the wall (``"hook"``, ``"hinge1"``, ``"hinge2"``,
+        ``"tip1"`` or ``"tip2"``).
+    normal_speed : float or None
+        ``wall_hit``: the point's speed into the wall, m/s.
+    impulse : float or None
+        Rigid ``wall_hit``: the wall's normal impulse, N s.
+    peak_force : float or None
+        ``wall_hit``: the largest normal force while the point stayed on the wall, N
+        (rigid: the resting contact after the impact, 0 for a bounce; compliant: the
+        whole episode).
     """
 
     time: float
@@ -130,20 +149,32 @@ class Event:
     state_before: dict[str, float]
     state_after: dict[str, float]
     energy_lost: float
+    point: str | None = None
+    normal_speed: float | None = None
+    impulse: float | None = None
+    peak_force: float | None = None
 
     @staticmethod
     def from_records(records: tuple, count: int) -> tuple[Event, ...]:
         """Events from the compiled engine's record arrays."""
-        times, kinds, arms, stops, befores, afters, losses = records
+        times, kinds, arms, stops, befores, afters, losses, points, speeds, impulses, peaks = records
+
+        def number(value: float) -> float | None:
+            return None if math.isnan(value) else float(value)
+
         return tuple(
             Event(
                 time=float(times[i]),
                 kind=EVENT_KINDS[kinds[i]],
-                arm="both" if arms[i] == 2 else int(arms[i]) + 1,
+                arm=_ARM_NAMES.get(int(arms[i]), int(arms[i]) + 1),
                 stop=STOP_NAMES[stops[i]],
                 state_before=dict(zip(STATE_NAMES, map(float, befores[i]))),
                 state_after=dict(zip(STATE_NAMES, map(float, afters[i]))),
                 energy_lost=float(losses[i]),
+                point=POINT_NAMES[points[i]] if points[i] >= 0 else None,
+                normal_speed=number(speeds[i]),
+                impulse=number(impulses[i]),
+                peak_force=number(peaks[i]),
             )
             for i in range(count)
         )
@@ -175,6 +206,8 @@ class SimulationResult:
         Accepted and rejected steps, right-hand-side evaluations.
     sample_rate, duration : float
         Hz and s.
+    silo : Silo or None
+        The silo whose wall the robot met; ``None``: free space.
     """
 
     time: np.ndarray
@@ -189,6 +222,7 @@ class SimulationResult:
     statistics: dict[str, int] = field(default_factory=dict)
     sample_rate: float = 1000.0
     duration: float = 0.0
+    silo: Silo | None = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         """A column by name (see :data:`COLUMNS`)."""
@@ -262,6 +296,7 @@ class SimulationResult:
             "statistics": self.statistics,
             "sample_rate": self.sample_rate,
             "duration": self.duration,
+            "silo": None if self.silo is None else self.silo.to_dict(),
         }
 
     def document(self) -> dict[str, Any]:
@@ -289,6 +324,7 @@ class SimulationResult:
             initial=InitialConditions(**document["initial"]), arms=document["arms"], model=document["model"],
             solver=solver, statistics=document["statistics"],
             sample_rate=document["sample_rate"], duration=document["duration"],
+            silo=None if document.get("silo") is None else silo_from_dict(document["silo"], source=source),
         )
 
     def to_dataframe(self) -> pandas.DataFrame:

@@ -25,7 +25,8 @@ __all__ = ["COLUMNS", "EVENT_KINDS", "FORMAT_VERSION", "STATE_NAMES", "STOP_NAME
            "check_version", "field_error", "stamp", "writer"]
 
 #: The layout of the result files this siro writes; raised when the layout changes.
-FORMAT_VERSION = 1
+#: 2: the silo (``silo``, null for free space) and the wall events' fields.
+FORMAT_VERSION = 2
 
 #: The eight states of the planar model, in the order of every state vector.
 STATE_NAMES: tuple[str, ...] = (
@@ -40,8 +41,8 @@ UNITS: dict[str, str] = {
     "energy": "J",
 }
 #: What an event is (its ``kind``) and which stop it is at, as the files name them.
-EVENT_KINDS: tuple[str, ...] = ("stop_hit", "lock", "unlock")
-STOP_NAMES: tuple[str, ...] = ("shoulder", "body")
+EVENT_KINDS: tuple[str, ...] = ("stop_hit", "lock", "unlock", "wall_hit", "wall_leave", "wall_stick", "wall_slip")
+STOP_NAMES: tuple[str, ...] = ("shoulder", "body", "right_wall", "left_wall")
 
 # The record of the layout and of the writer: a side file's keys and a netCDF file's attributes.
 FORMAT_KEY, WRITER_KEY = "format_version", "written_by"
@@ -110,6 +111,10 @@ _DOCUMENT: tuple[tuple[str, Any, str], ...] = (
     ("sample_rate", lambda v: is_number(v) and math.isfinite(v) and v > 0, "must be a positive finite number"),
     ("duration", lambda v: is_number(v) and math.isfinite(v) and v >= 0, "must be a finite number >= 0"),
 )
+#: Fields a document of format 1 does not have, with what their absence means (free space).
+_LATER_DOCUMENT: tuple[tuple[str, Any, str], ...] = (
+    ("silo", lambda v: v is None or isinstance(v, dict), "must be a table (the silo description) or null"),
+)
 
 
 def _is_state(value: Any) -> bool:
@@ -120,11 +125,19 @@ def _is_state(value: Any) -> bool:
 _EVENT: tuple[tuple[str, Any, str], ...] = (
     ("time", is_number, "must be a number"),
     ("kind", lambda v: v in EVENT_KINDS, f"must be one of {', '.join(EVENT_KINDS)}"),
-    ("arm", lambda v: v in (1, 2, "both") and not isinstance(v, bool), 'must be 1, 2 or "both"'),
+    ("arm", lambda v: v in (1, 2, "both", "body") and not isinstance(v, bool), 'must be 1, 2, "both" or "body"'),
     ("stop", lambda v: v in STOP_NAMES, f"must be one of {', '.join(STOP_NAMES)}"),
     ("state_before", _is_state, f"must be a table of the eight states ({', '.join(STATE_NAMES)})"),
     ("state_after", _is_state, f"must be a table of the eight states ({', '.join(STATE_NAMES)})"),
     ("energy_lost", is_number, "must be a number"),
+)
+_OPTIONAL_NUMBER = (lambda v: v is None or is_number(v), "must be a number or null")
+#: The wall events' fields, which the stops' events (and format 1) leave out or null.
+_WALL_EVENT: tuple[tuple[str, Any, str], ...] = (
+    ("point", lambda v: v is None or isinstance(v, str), "must be a point's name or null"),
+    ("normal_speed", *_OPTIONAL_NUMBER),
+    ("impulse", *_OPTIONAL_NUMBER),
+    ("peak_force", *_OPTIONAL_NUMBER),
 )
 
 
@@ -153,6 +166,9 @@ def check_document(document: Any, name: str) -> None:
             raise ValueError(f"{name}: {field}: missing (not a siro result document, or damaged)")
         if not test(document[field]):
             raise field_error(name, field, document[field], rule)
+    for field, test, rule in _LATER_DOCUMENT:
+        if field in document and not test(document[field]):
+            raise field_error(name, field, document[field], rule)
     for index, event in enumerate(document["events"]):
         where = f"events[{index}]"
         if not isinstance(event, dict):
@@ -162,6 +178,9 @@ def check_document(document: Any, name: str) -> None:
                 raise ValueError(f"{name}: {where}.{field}: missing")
             if not test(event[field]):
                 raise field_error(name, f"{where}.{field}", event[field], rule)
-        unknown = sorted(set(event) - {field for field, _, _ in _EVENT})
+        for field, test, rule in _WALL_EVENT:
+            if field in event and not test(event[field]):
+                raise field_error(name, f"{where}.{field}", event[field], rule)
+        unknown = sorted(set(event) - {field for field, _, _ in (*_EVENT, *_WALL_EVENT)})
         if unknown:
             raise field_error(name, f"{where}.{unknown[0]}", event[unknown[0]], "unknown key")

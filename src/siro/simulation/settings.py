@@ -33,6 +33,12 @@ class SolverSettings:
         locks on the stop, ending a Zeno sequence of bounces.
     event_capacity : int
         Most events recorded in one run.
+    rest_speed : float
+        Rigid contact with the silo wall: a rebound slower than this (m/s) is made
+        plastic and the point stays on the wall, ending a Zeno sequence of bounces.
+    slip_speed : float
+        Compliant contact with the silo wall: the sliding speed (m/s) over which the
+        regularised friction reaches its Coulomb value.
 
     Raises
     ------
@@ -48,6 +54,8 @@ class SolverSettings:
     max_steps: int = setting(10_000_000, POSITIVE_INTEGER)
     lock_velocity: float = setting(1e-3, POSITIVE, unit="rad/s")
     event_capacity: int = setting(10_000, POSITIVE_INTEGER)
+    rest_speed: float = setting(1e-3, POSITIVE, unit="m/s")
+    slip_speed: float = setting(1e-3, POSITIVE, unit="m/s")
 
     def __post_init__(self) -> None:
         validate_settings(self, "solver.")

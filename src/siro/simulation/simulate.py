@@ -11,6 +11,8 @@ import numpy as np
 
 from siro.description import Robot
 from siro.description.errors import DescriptionError, line, require
+from siro.description.silo import Silo, default_silo
+from siro.model.contact_points import POINT_NAMES, contact_positions
 from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6, SYMMETRIC
 from siro.model.parameters import parameter_vector
 from siro.simulation import hybrid
@@ -20,7 +22,9 @@ from siro.simulation.engine.records import (
     ContactLaw,
     EngineSettings,
     System,
+    WallLaw,
     new_system,
+    no_wall,
 )
 from siro.simulation.result import Event, InitialConditions, SimulationResult, energies
 from siro.simulation.settings import SolverSettings, check_between_stops, check_initial
@@ -92,17 +96,31 @@ def sample_times(duration: float, sample_rate: float) -> np.ndarray:
     return np.arange(count) / sample_rate
 
 
-def engine_inputs(robot: Robot, *, arms: str, model: str, solver: SolverSettings) -> EngineInputs:
+def wall_law(silo: Silo | None, solver: SolverSettings) -> WallLaw:
+    """The engine's record of the silo wall in the swing plane; ``None``: free space."""
+    if silo is None:
+        return no_wall()
+    right, left = silo.wall_distances()
+    wall = silo.wall
+    return WallLaw(True, float(right), float(left), float(silo.cylinder.wall_friction), float(wall.restitution),
+                   float(wall.stiffness), float(wall.exponent), float(wall.damping), float(solver.rest_speed),
+                   float(solver.slip_speed))
+
+
+def engine_inputs(robot: Robot, *, arms: str, model: str, solver: SolverSettings,
+                  silo: Silo | None = None) -> EngineInputs:
     """The compiled engine's records of a run: the system and the integrator settings.
 
     One place packs a description into the engine's records, for :func:`simulate`, the
-    batch engine and anything else that drives the engine directly.
+    batch engine and anything else that drives the engine directly; ``silo`` is the
+    silo whose wall the robot meets, ``None`` for free space.
     """
     contact = robot.contact
     law = ContactLaw(contact.model == "compliant", float(contact.restitution), float(contact.stiffness),
                      float(contact.exponent), float(contact.damping), float(solver.lock_velocity))
     stops = np.array([robot.arms.stop_angle, robot.arms.fold_angle], dtype=np.float64)
-    system = new_system(MODEL_IDS[model], ARM_MODES[arms], parameter_vector(robot), stops, law)
+    system = new_system(MODEL_IDS[model], ARM_MODES[arms], parameter_vector(robot), stops, law,
+                        wall_law(silo, solver))
     settings = EngineSettings(float(solver.rtol), float(solver.atol), float(solver.first_step),
                               float(solver.max_step), int(solver.max_steps), int(solver.event_capacity))
     return EngineInputs(system, settings)
@@ -136,6 +154,10 @@ def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray,
     theta0, psi0, theta_rate0, psi_rate0 = run["theta0"], run["psi0"], run["theta_rate0"], run["psi_rate0"]
     alpha0, state0, arms, model = run["alpha0"], run["state0"], run["arms"], run["model"]
     duration, sample_rate, solver, wall_time = run["duration"], run["sample_rate"], run["solver"], run["wall_time"]
+    require(isinstance(run["wall"], bool), "wall", run["wall"], "must be true or false")
+    require(run["silo"] is None or isinstance(run["silo"], Silo), "silo", run["silo"],
+            "must be a Silo (siro.load_silo) or None for the default silo")
+    silo = (run["silo"] or default_silo()) if run["wall"] else None
     require(arms in ARM_MODES, "arms", arms, f"must be one of {sorted(ARM_MODES)}")
     require(model in MODEL_IDS, "model", model, f"must be one of {sorted(MODEL_IDS)}")
     require(not (MODEL_IDS[model] == PAPER_EQ6 and ARM_MODES[arms] == INDEPENDENT), "arms", arms,
@@ -161,7 +183,27 @@ def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray,
             check_between_stops(name, float(value), fold, stop)
         symmetric_ok = ARM_MODES[arms] != SYMMETRIC or (y0[2] == y0[3] and y0[6] == y0[7])
         require(bool(symmetric_ok), "state0", state0, "symmetric arms need equal angles and rates")
-    return y0, sample_times(duration, sample_rate), engine_inputs(robot, arms=arms, model=model, solver=solver)
+    inputs = engine_inputs(robot, arms=arms, model=model, solver=solver, silo=silo)
+    if silo is not None:
+        check_inside(y0, inputs.system)
+    return y0, sample_times(duration, sample_rate), inputs
+
+
+def check_inside(y0: np.ndarray, system: System) -> None:
+    """Require every contact point of the initial state inside the silo.
+
+    Raises
+    ------
+    DescriptionError
+        (a ``ValueError``) ``initial state: tip1 at x = 2.1 m: must lie between the
+        walls at x = -2 and 2 m (a wider silo, or a smaller swing)``.
+    """
+    wall = system.wall
+    for name, (x, _) in zip(POINT_NAMES, contact_positions(y0[:4], system.p)):
+        if not -wall.left <= x <= wall.right:
+            raise DescriptionError(line(f"initial state: {name}", f"x = {x:.6g} m",
+                                        f"must lie between the walls at x = {-wall.left:g} and {wall.right:g} m "
+                                        "(a wider silo, or a smaller initial swing)"), key="theta0")
 
 
 def simulate(
@@ -179,6 +221,8 @@ def simulate(
     sample_rate: float = 1000.0,
     solver: SolverSettings = SolverSettings(),
     wall_time: float | None = WALL_TIME,
+    silo: Silo | None = None,
+    wall: bool = True,
 ) -> SimulationResult:
     """Simulate the unfolding robot from rest of the arms.
 
@@ -213,6 +257,14 @@ def simulate(
         Wall-clock seconds the integration may take (:data:`WALL_TIME` by default);
         ``None``: no limit. A robot too stiff to integrate stops there, with a
         message that names the key most likely at fault.
+    silo : Silo, optional
+        The silo the robot hangs in; ``None``: the built-in default silo. Its wall
+        is the two lines of the swing plane at ``radius -+ lifting_arm.pivot_offset``
+        from the cable pivot, met by the hook, the hinges and the arm tips with the
+        robot's ``contact.model`` (the silo's ``[wall]`` section gives the law).
+    wall : bool
+        ``False``: free space, no wall at all (the motion of a robot in an
+        unbounded silo).
 
     Returns
     -------
@@ -237,7 +289,7 @@ def simulate(
     y0, times, inputs = prepare_run(
         robot, theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0, alpha0=alpha0,
         state0=state0, arms=arms, model=model, duration=duration, sample_rate=sample_rate, solver=solver,
-        wall_time=wall_time)
+        wall_time=wall_time, silo=silo, wall=wall)
     initial = InitialConditions.from_state(y0)
     samples, written, records, n_events, status, statistics = hybrid.integrate(
         y0, times, float(duration), *inputs, wall_time=wall_time)
@@ -256,6 +308,7 @@ def simulate(
                     "rhs_evaluations": int(statistics[2])},
         sample_rate=sample_rate,
         duration=duration,
+        silo=(silo or default_silo()) if wall else None,
     )
     if status != OK:
         last = states[-1] if written else y0

@@ -1,8 +1,10 @@
-"""The continuous part of the hybrid system: the right-hand side and its stop torques.
+"""The continuous part of the hybrid system: the right-hand side and its contact forces.
 
 With rigid contact a locked arm's coordinate is removed from the free ones (``active``)
 and its stop force comes out of the constrained solve as a residual; with compliant
-contact every arm is free and a Hunt-Crossley torque acts past a stop.
+contact every arm is free and a Hunt-Crossley torque acts past a stop. The silo wall
+acts as :mod:`siro.simulation.engine.wall` says: a force with compliant contact, a
+constraint on each point resting on it with rigid contact.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ from siro.model.equations import (
     constrained_accelerations,
     mass_and_forcing,
 )
-from siro.simulation.engine.records import BODY, FREE, SHOULDER, ContactLaw, System
+from siro.simulation.engine.records import BODY, FREE, SHOULDER, ContactLaw, Mode, System
+from siro.simulation.engine.wall import add_compliant_forces, held_accelerations, in_contact
 
 
 @numba.njit(cache=True)
@@ -48,25 +51,36 @@ def active_columns(arm_mode: int, phase: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def accelerations(y: np.ndarray, system: System, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(qdd, residual)`` at state ``y = (q, qd)``; see ``constrained_accelerations``."""
+def accelerations(y: np.ndarray, system: System, active: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
+    """``(qdd, forces)`` at state ``y = (q, qd)``, the arms free where ``active`` and the
+    points on the wall as ``mode`` says.
+
+    ``forces`` is the residual of ``constrained_accelerations`` (the stop torques of the
+    locked arms), followed from WALL_FORCES by the wall's forces on each point while a
+    point rests on it with rigid contact.
+    """
     q = y[:4]
     qd = y[4:]
     mass, forcing = mass_and_forcing(system.model, q, qd, system.p)
     if system.contact.compliant and system.arm_mode != FIXED:
         for arm in range(2):
             forcing[2 + arm] += contact_torque(q[2 + arm], qd[2 + arm], system.stops, system.contact)
+    if system.wall.enabled:
+        if system.contact.compliant:
+            add_compliant_forces(q, qd, system, forcing)
+        elif in_contact(mode):
+            return held_accelerations(mass, forcing, q, qd, system, active, mode)
     return constrained_accelerations(mass, forcing, system.basis, active, np.zeros(system.basis.shape[1]))
 
 
 @numba.njit(cache=True)
-def derivative_and_forces(y: np.ndarray, system: System, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(derivative, residual)``: the state's rate and the stop forces of locked arms.
+def derivative_and_forces(y: np.ndarray, system: System, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
+    """``(derivative, forces)``: the state's rate and the contact forces (:func:`accelerations`).
 
     One solve gives both; the engine uses the forces for the event functions at the
     points where it needs the derivative anyway.
     """
-    qdd, residual = accelerations(y, system, active)
+    qdd, residual = accelerations(y, system, mode.active, mode)
     out = np.empty(8)
     out[:4] = y[4:]
     out[4:] = qdd
@@ -74,6 +88,6 @@ def derivative_and_forces(y: np.ndarray, system: System, active: np.ndarray) -> 
 
 
 @numba.njit(cache=True)
-def derivative(y: np.ndarray, system: System, active: np.ndarray) -> np.ndarray:
+def derivative(y: np.ndarray, system: System, mode: Mode) -> np.ndarray:
     """Time derivative of the state ``y = (q, qd)``, shape (8,)."""
-    return derivative_and_forces(y, system, active)[0]
+    return derivative_and_forces(y, system, mode)[0]

@@ -10,6 +10,9 @@ depends on the arm's mode:
 * compliant: the penetration and its rate, per episode phase (onset, maximum
   compression, separation or coming to rest).
 
+Each contact point has two more (from WALL_SLOTS), for the silo wall
+(:func:`siro.simulation.engine.wall.wall_slot_values`).
+
 All event functions are written to trigger when they rise through zero; a root is
 located on the step's 7th-order interpolant by the Illinois method to about 1e-13 s.
 """
@@ -32,10 +35,13 @@ from siro.simulation.engine.records import (
     OUT,
     RESTITUTION,
     SHOULDER,
+    N_FORCES,
+    WALL_SLOTS,
     Mode,
     Step,
     System,
 )
+from siro.simulation.engine.wall import in_contact, state_only, wall_slot_values
 
 NEVER = -1.0  # value of an unused event slot: never rises through zero
 SCAN_POINTS = 8  # interior samples of a step's interpolant for state-only event slots
@@ -51,8 +57,10 @@ def interpolate_state(step: Step, x: float) -> np.ndarray:
 
 @numba.njit(cache=True)
 def slot_values(y: np.ndarray, residual: np.ndarray, system: System, mode: Mode) -> np.ndarray:
-    """The event functions at ``y`` given the stop forces ``residual`` (see :func:`event_values`)."""
+    """The event functions at ``y`` given the contact forces ``residual`` (see :func:`event_values`)."""
     values = np.full(N_SLOTS, NEVER)
+    if system.wall.enabled:
+        wall_slot_values(y, residual, system, mode, values)
     if system.arm_mode == FIXED:
         return values
     stops = system.stops
@@ -89,12 +97,22 @@ def slot_values(y: np.ndarray, residual: np.ndarray, system: System, mode: Mode)
 
 @numba.njit(cache=True)
 def _values(y: np.ndarray, system: System, mode: Mode, with_forces: bool) -> np.ndarray:
-    """:func:`event_values`; without ``with_forces`` the stop-force slots of locked arms are
-    left unused, which spares the solve for the accelerations."""
-    residual = np.zeros(4)  # one stop force per generalised coordinate, zero where free
-    if with_forces and not system.contact.compliant and (mode.phase[0] != FREE or mode.phase[1] != FREE):
-        _, residual = accelerations(y, system, mode.active)
+    """:func:`event_values`; without ``with_forces`` the force slots (of locked arms, of
+    points resting on the wall) are left unused, which spares the solve for the
+    accelerations."""
+    residual = np.zeros(N_FORCES)  # the forces' layout, zero where free
+    if with_forces and not system.contact.compliant and (mode.phase[0] != FREE or mode.phase[1] != FREE
+                                                         or (system.wall.enabled and in_contact(mode))):
+        _, residual = accelerations(y, system, mode.active, mode)
     return slot_values(y, residual, system, mode)
+
+
+@numba.njit(cache=True)
+def _scanned(slot: int, system: System, mode: Mode) -> bool:
+    """Whether a slot depends on the state alone: then it is sampled inside a step."""
+    if slot >= WALL_SLOTS:
+        return state_only(slot, system, mode)
+    return system.contact.compliant or mode.phase[slot // 2] == FREE
 
 
 @numba.njit(cache=True)
@@ -164,7 +182,7 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
     for slot in range(N_SLOTS):
         if g_old[slot] == NEVER and g_new[slot] == NEVER:
             continue
-        if system.contact.compliant or mode.phase[slot // 2] == FREE:
+        if _scanned(slot, system, mode):
             scanned[slot] = True
         elif g_old[slot] < 0.0 and g_new[slot] >= 0.0:
             x = locate(slot, (0.0, g_old[slot], 1.0, g_new[slot]), step, system, mode)

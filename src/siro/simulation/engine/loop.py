@@ -33,6 +33,7 @@ from siro.simulation.engine.records import (
     CURRENT,
     FREE,
     OK,
+    WALL_SLOTS,
     REQUEST,
     STEP_TOO_SMALL,
     TOO_MANY_EVENTS,
@@ -43,6 +44,7 @@ from siro.simulation.engine.records import (
     Step,
     System,
     new_event_log,
+    new_mode,
 )
 from siro.simulation.engine.reduction import (
     Reduction,
@@ -52,6 +54,14 @@ from siro.simulation.engine.reduction import (
     scan_openings,
 )
 from siro.simulation.engine.rigid import initial_phase, release, rigid_impact
+from siro.simulation.engine.wall import in_contact
+from siro.simulation.engine.wall_events import (
+    close_wall_contacts,
+    compliant_wall_transition,
+    note_peaks,
+    rigid_wall_transition,
+    settle,
+)
 
 # columns of the statistics counters
 ACCEPTED = 0
@@ -75,7 +85,7 @@ class Outputs(NamedTuple):
 
 
 @numba.njit(cache=True)
-def _advance(y: np.ndarray, t: float, h: float, k: np.ndarray, system: System, active: np.ndarray,
+def _advance(y: np.ndarray, t: float, h: float, k: np.ndarray, system: System, mode: Mode,
              settings: EngineSettings, statistics: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float, int]:
     """Try steps from ``(t, y)`` until one meets the tolerances; ``k[0]`` holds the rate at ``y``.
 
@@ -84,9 +94,9 @@ def _advance(y: np.ndarray, t: float, h: float, k: np.ndarray, system: System, a
     """
     while True:
         for s in range(1, dop853.N_STAGES):
-            k[s] = derivative(y + dop853.stage_increment(k, s, h), system, active)
+            k[s] = derivative(y + dop853.stage_increment(k, s, h), system, mode)
         y_new = y + dop853.solution_increment(k, h)
-        k[dop853.N_STAGES], forces = derivative_and_forces(y_new, system, active)
+        k[dop853.N_STAGES], forces = derivative_and_forces(y_new, system, mode)
         statistics[RHS_EVALUATIONS] += dop853.N_STAGES
         norm = dop853.error_norm(k, h, y, y_new, settings.rtol, settings.atol)
         if np.isfinite(norm) and norm <= 1.0:
@@ -101,12 +111,23 @@ def _advance(y: np.ndarray, t: float, h: float, k: np.ndarray, system: System, a
 def _handle_event(y: np.ndarray, which: int, g_old: np.ndarray, system: System, mode: Mode, log: EventLog,
                   count: int, t: float) -> tuple[np.ndarray, int]:
     """The transition of event slot ``which`` at ``(t, y)``; returns ``(state after, event count)``."""
-    arm = which // 2
     side = which % 2
+    if which >= WALL_SLOTS:
+        point = (which - WALL_SLOTS) // 2
+        if system.contact.compliant:
+            return y, compliant_wall_transition(y, point, side, system, mode, log, count, t)
+        y, count = rigid_wall_transition(y, point, side, system, mode, log, count, t)
+        return settle(y, system, mode, log, count, t)
+    arm = which // 2
     if not system.contact.compliant:
         if mode.phase[arm] == FREE:
-            return rigid_impact(y, arm, side, system, mode.phase, log, count, t)
-        return y, release(y, arm, system, mode.phase, log, count, t)
+            y, count = rigid_impact(y, arm, side, system, mode, log, count, t)
+        else:
+            count = release(y, arm, system, mode.phase, log, count, t)
+        if system.wall.enabled and in_contact(mode):
+            mode.active[:] = active_columns(system.arm_mode, mode.phase)
+            y, count = settle(y, system, mode, log, count, t)
+        return y, count
     count = compliant_transition(y, arm, side, system, mode, log, count, t)
     if system.arm_mode != SYMMETRIC:
         # the other arm may cross at the same instant (a symmetric swing): take it now,
@@ -141,16 +162,16 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     count = 0
     statistics = np.zeros(3, dtype=np.int64)
     y = y0.copy()
-    phase = initial_phase(y, system)
+    mode = new_mode(active_columns(system.arm_mode, np.zeros(2, dtype=np.int64)), np.zeros(2, dtype=np.int64))
+    mode.phase[:] = initial_phase(y, system, mode)
     if system.arm_mode == SYMMETRIC:
-        phase[1] = phase[0]
-    mode = Mode(active_columns(system.arm_mode, phase), phase, np.zeros(2, dtype=np.int64),
-                np.zeros(2, dtype=np.int64), np.full(2, -1, dtype=np.int64))
+        mode.phase[1] = mode.phase[0]
+    mode.active[:] = active_columns(system.arm_mode, mode.phase)
     max_step = settings.max_step
     h = min(settings.first_step, max_step)
     t = 0.0
     k = np.empty((dop853.N_STAGES_EXTENDED, 8))
-    k[0], forces = derivative_and_forces(y, system, mode.active)
+    k[0], forces = derivative_and_forces(y, system, mode)
     statistics[RHS_EVALUATIONS] += 1
     g_old = departing(slot_values(y, forces, system, mode))
     next_sample = 0
@@ -170,12 +191,12 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
             status = TOO_MANY_STEPS
             break
         h = min(h, max_step, t_end - t)
-        y_new, forces, norm, h, status = _advance(y, t, h, k, system, mode.active, settings, statistics)
+        y_new, forces, norm, h, status = _advance(y, t, h, k, system, mode, settings, statistics)
         if status != OK:
             break
         statistics[ACCEPTED] += 1
         for s in range(dop853.N_STAGES + 1, dop853.N_STAGES_EXTENDED):
-            k[s] = derivative(y + dop853.stage_increment(k, s, h), system, mode.active)
+            k[s] = derivative(y + dop853.stage_increment(k, s, h), system, mode)
         statistics[RHS_EVALUATIONS] += dop853.N_STAGES_EXTENDED - dop853.N_STAGES - 1
         coefficients = dop853.dense_coefficients(k, h, y, y_new)
         step = Step(coefficients, y, h, t)
@@ -191,6 +212,8 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
                 reduce_sample(reduction, next_sample, sample_times, y_sample, log, count, system)
             next_sample += 1
         if which < 0:
+            if system.wall.enabled and in_contact(mode):
+                note_peaks(y_new, system, mode, forces)
             t = t_next
             y = y_new
             k[0] = k[dop853.N_STAGES]
@@ -203,11 +226,12 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
             status = TOO_MANY_EVENTS
             break
         mode.active[:] = active_columns(system.arm_mode, mode.phase)
-        k[0], forces = derivative_and_forces(y, system, mode.active)
+        k[0], forces = derivative_and_forces(y, system, mode)
         statistics[RHS_EVALUATIONS] += 1
         g_old = departing(slot_values(y, forces, system, mode))
     # episodes still open at the end are closed with the final state
     close_open_episodes(log, mode, y, system)
+    close_wall_contacts(log, mode, y, system)
     return next_sample, log, min(count, settings.event_capacity), status, statistics
 
 

@@ -5,13 +5,14 @@ nothing at run time while every function reads ``system.contact.stiffness`` inst
 ``contact[2]``: the long positional lists of the engine collapse into a few records.
 
 * :class:`System`: what is integrated (model, arm kinematics, parameters, stops,
-  contact law); fixed for a run.
+  contact law, silo wall); fixed for a run.
 * :class:`EngineSettings`: step control and capacities (integers as integers).
-* :class:`Mode`: each arm's discrete state, mutated in place by the transitions.
+* :class:`Mode`: each arm's and each contact point's discrete state, mutated in
+  place by the transitions.
 * :class:`Step`: one accepted step's dense output, for event location.
 * :class:`EventLog`: the event record arrays, one named field per column.
 
-Units: rad, rad/s, s, N m and J.
+Units: rad, rad/s, s, N m and J; m, m/s, N and N s for the wall.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
+from siro.model.contact_points import N_POINTS
 from siro.model.equations import structural_basis
 
 # -- flags -------------------------------------------------------------------------
@@ -36,15 +38,30 @@ COMPRESSION = 1
 RESTITUTION = 2
 RESTING = 3
 
-# the two stops of an arm (also the index into System.stops)
+# rigid wall contact: a point's phase (compliant wall contact uses OUT, COMPRESSION
+# and RESTITUTION above)
+AWAY = 0
+STICKING = 1
+SLIDING = 2
+
+# what an event concerns: the two stops of an arm (also the index into
+# System.stops), then the two walls
 SHOULDER = 0
 BODY = 1
+RIGHT_WALL = 2
+LEFT_WALL = 3
 
-# event kinds, and the arm of an event that concerns both arms
+# event kinds, and the arm of an event that concerns both arms or neither (a point
+# of the body on the wall)
 STOP_HIT = 0
 LOCK = 1
 UNLOCK = 2
+WALL_HIT = 3
+WALL_LEAVE = 4
+WALL_STICK = 5
+WALL_SLIP = 6
 BOTH_ARMS = 2
+NO_ARM = 3
 
 # why a run ended
 OK = 0
@@ -73,8 +90,15 @@ TARGET = 1
 CURRENT = 2
 CONTROL_SIZE = 3
 
-#: Number of event slots: two per arm (see :mod:`siro.simulation.engine.events`).
-N_SLOTS = 4
+#: The event slots (see :mod:`siro.simulation.engine.events`): two per arm, then two
+#: per contact point from WALL_SLOTS on.
+WALL_SLOTS = 4
+N_SLOTS = WALL_SLOTS + 2 * N_POINTS
+#: Where the forces of the engine's force vector start for the wall: the stop torques
+#: take its first four entries, then each point has its normal force and its
+#: tangential (friction) force (see :func:`siro.simulation.engine.dynamics.accelerations`).
+WALL_FORCES = 4
+N_FORCES = WALL_FORCES + 2 * N_POINTS
 
 
 class ContactLaw(NamedTuple):
@@ -101,6 +125,43 @@ class ContactLaw(NamedTuple):
     lock_velocity: float
 
 
+class WallLaw(NamedTuple):
+    """The silo wall of a run, in the swing plane.
+
+    Attributes
+    ----------
+    enabled : bool
+        Whether there is a wall (False: free space, the engine of before the wall).
+    right, left : float
+        Distances of the wall lines ``x = right`` and ``x = -left`` from the cable
+        pivot, m.
+    friction : float
+        Coulomb coefficient between a point and the wall.
+    restitution : float
+        Rigid: Newton's coefficient of the normal speed.
+    stiffness, exponent, damping : float
+        Compliant: the normal force ``k d^n + c d^n d'`` on a penetration ``d`` (m),
+        ``k`` in N/m^n and ``c`` in N s/m^(n+1).
+    rest_speed : float
+        Rigid: a rebound slower than this (m/s) is plastic and the point stays on
+        the wall (sticking or sliding), which ends a Zeno sequence of bounces.
+    slip_speed : float
+        Compliant: the sliding speed (m/s) over which the friction force reaches its
+        Coulomb value ``mu N`` (``mu N v / sqrt(v^2 + slip_speed^2)``).
+    """
+
+    enabled: bool
+    right: float
+    left: float
+    friction: float
+    restitution: float
+    stiffness: float
+    exponent: float
+    damping: float
+    rest_speed: float
+    slip_speed: float
+
+
 class System(NamedTuple):
     """The hybrid system of one run.
 
@@ -115,6 +176,7 @@ class System(NamedTuple):
     stops : ndarray, shape (2,)
         ``(stop_angle, fold_angle)`` in rad, indexed by SHOULDER and BODY.
     contact : ContactLaw
+    wall : WallLaw
     """
 
     model: int
@@ -123,6 +185,7 @@ class System(NamedTuple):
     basis: np.ndarray
     stops: np.ndarray
     contact: ContactLaw
+    wall: WallLaw
 
 
 class EngineSettings(NamedTuple):
@@ -163,6 +226,17 @@ class Mode(NamedTuple):
         Compliant contact: the stop of the current episode.
     open_event : ndarray of int, shape (2,)
         Compliant contact: the record of the episode's ``stop_hit``, -1 if none.
+    wall_phase : ndarray of int, shape (N_POINTS,)
+        Each contact point's phase on the wall: rigid AWAY, STICKING or SLIDING;
+        compliant OUT, COMPRESSION or RESTITUTION.
+    wall_side : ndarray of int, shape (N_POINTS,)
+        The wall of the current contact: RIGHT_WALL or LEFT_WALL.
+    slide : ndarray, shape (N_POINTS,)
+        Rigid, sliding: the sign of the point's vertical velocity.
+    wall_event : ndarray of int, shape (N_POINTS,)
+        The record of the contact's ``wall_hit``, -1 if none is open.
+    peak_force : ndarray, shape (N_POINTS,)
+        The largest normal force of the open contact so far, N.
     """
 
     active: np.ndarray
@@ -170,6 +244,11 @@ class Mode(NamedTuple):
     contact_phase: np.ndarray
     contact_stop: np.ndarray
     open_event: np.ndarray
+    wall_phase: np.ndarray
+    wall_side: np.ndarray
+    slide: np.ndarray
+    wall_event: np.ndarray
+    peak_force: np.ndarray
 
 
 class Step(NamedTuple):
@@ -201,15 +280,26 @@ class EventLog(NamedTuple):
     time : ndarray, shape (capacity,)
         s.
     kind : ndarray of int
-        STOP_HIT, LOCK or UNLOCK.
+        STOP_HIT, LOCK, UNLOCK, WALL_HIT, WALL_LEAVE, WALL_STICK or WALL_SLIP.
     arm : ndarray of int
-        0, 1 or BOTH_ARMS.
+        0, 1, BOTH_ARMS or NO_ARM (a point of the body).
     stop : ndarray of int
-        SHOULDER or BODY.
+        SHOULDER, BODY, RIGHT_WALL or LEFT_WALL.
     before, after : ndarray, shape (capacity, 8)
         States just before and just after.
     energy_lost : ndarray
         J.
+    point : ndarray of int
+        Wall events: the contact point (:data:`siro.model.contact_points.POINT_NAMES`);
+        -1 for the stops' events.
+    normal_speed : ndarray
+        ``wall_hit``: the point's speed into the wall, m/s (NaN otherwise).
+    impulse : ndarray
+        Rigid ``wall_hit``: the normal impulse, N s (NaN otherwise).
+    peak_force : ndarray
+        ``wall_hit``: the largest normal force of the contact it opens (compliant:
+        the whole episode; rigid: while the point stays on the wall, 0 for a bounce),
+        N (NaN otherwise).
     """
 
     time: np.ndarray
@@ -219,12 +309,31 @@ class EventLog(NamedTuple):
     before: np.ndarray
     after: np.ndarray
     energy_lost: np.ndarray
+    point: np.ndarray
+    normal_speed: np.ndarray
+    impulse: np.ndarray
+    peak_force: np.ndarray
 
 
 @numba.njit(cache=True)
-def new_system(model: int, arm_mode: int, p: np.ndarray, stops: np.ndarray, contact: ContactLaw) -> System:
+def new_system(model: int, arm_mode: int, p: np.ndarray, stops: np.ndarray, contact: ContactLaw,
+               wall: WallLaw) -> System:
     """A :class:`System`, with the structural basis of ``arm_mode`` worked out."""
-    return System(model, arm_mode, p, structural_basis(arm_mode), stops, contact)
+    return System(model, arm_mode, p, structural_basis(arm_mode), stops, contact, wall)
+
+
+def no_wall() -> WallLaw:
+    """The :class:`WallLaw` of a run in free space."""
+    return WallLaw(False, np.inf, np.inf, 0.0, 0.0, 1.0, 1.0, 0.0, 1e-3, 1e-3)
+
+
+@numba.njit(cache=True)
+def new_mode(active: np.ndarray, phase: np.ndarray) -> Mode:
+    """A :class:`Mode` with these arm phases, every contact episode closed and no point on the wall."""
+    return Mode(active, phase, np.zeros(2, dtype=np.int64), np.zeros(2, dtype=np.int64),
+                np.full(2, -1, dtype=np.int64), np.zeros(N_POINTS, dtype=np.int64),
+                np.zeros(N_POINTS, dtype=np.int64), np.zeros(N_POINTS), np.full(N_POINTS, -1, dtype=np.int64),
+                np.zeros(N_POINTS))
 
 
 @numba.njit(cache=True)
@@ -233,6 +342,7 @@ def new_event_log(capacity: int) -> EventLog:
     return EventLog(
         np.empty(capacity), np.empty(capacity, dtype=np.int64), np.empty(capacity, dtype=np.int64),
         np.empty(capacity, dtype=np.int64), np.empty((capacity, 8)), np.empty((capacity, 8)),
+        np.empty(capacity), np.empty(capacity, dtype=np.int64), np.empty(capacity), np.empty(capacity),
         np.empty(capacity),
     )
 
@@ -246,6 +356,10 @@ def _append(log: EventLog, count: int, t: float, kind: int, arm: int, stop: int)
     log.kind[count] = kind
     log.arm[count] = arm
     log.stop[count] = stop
+    log.point[count] = -1
+    log.normal_speed[count] = np.nan
+    log.impulse[count] = np.nan
+    log.peak_force[count] = np.nan
     return True
 
 
@@ -268,4 +382,28 @@ def record_transition(log: EventLog, count: int, t: float, kind: int, arm: int, 
         log.before[count] = y
         log.after[count] = y
         log.energy_lost[count] = 0.0
+    return count + 1
+
+
+@numba.njit(cache=True)
+def record_wall_hit(log: EventLog, count: int, t: float, arm: int, wall: int, point: int, before: np.ndarray,
+                    after: np.ndarray, lost: float, normal_speed: float, impulse: float) -> int:
+    """Append a ``wall_hit`` of ``point`` on ``wall``; its peak force starts at 0 (see :class:`EventLog`)."""
+    if count < log.time.shape[0]:
+        record_impact(log, count, t, arm, wall, before, after, lost)
+        log.kind[count] = WALL_HIT
+        log.point[count] = point
+        log.normal_speed[count] = normal_speed
+        log.impulse[count] = impulse
+        log.peak_force[count] = 0.0
+    return count + 1
+
+
+@numba.njit(cache=True)
+def record_wall_change(log: EventLog, count: int, t: float, kind: int, arm: int, wall: int, point: int,
+                       y: np.ndarray) -> int:
+    """Append a ``wall_leave``, ``wall_stick`` or ``wall_slip`` of ``point`` at the state ``y``."""
+    if count < log.time.shape[0]:
+        record_transition(log, count, t, kind, arm, wall, y)
+        log.point[count] = point
     return count + 1

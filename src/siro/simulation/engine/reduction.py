@@ -20,14 +20,18 @@ from siro.simulation.engine.records import (
     BOTH_ARMS,
     SHOULDER,
     STOP_HIT,
+    WALL_HIT,
     EventLog,
     System,
 )
+from siro.simulation.engine.wall import smallest_gap
 from siro.simulation.metric_layout import (
     ENERGY_LOST,
     FINAL_PSI_AMPLITUDE,
+    FIRST_WALL_CONTACT,
     IMPACTS,
     LARGEST_PSI_DOT_JUMP,
+    MIN_WALL_CLEARANCE,
     N_METRICS,
     OPENING_TIME,
     OPENING_TIME_ARM1,
@@ -35,8 +39,11 @@ from siro.simulation.metric_layout import (
     PEAK_PSI_AFTER_OPENING,
     PEAK_PSI_DURING_OPENING,
     PEAK_THETA_AFTER_OPENING,
+    PEAK_WALL_FORCE,
+    PEAK_WALL_IMPACT_SPEED,
     PSI_DOT_AFTER_IMPACT,
     PSI_DOT_BEFORE_IMPACT,
+    WALL_CONTACTS,
 )
 
 
@@ -67,6 +74,7 @@ def new_reduction(sample_times: np.ndarray, final_window: float, arm_mode: int) 
     row = np.full(N_METRICS, np.nan)
     row[PEAK_PSI_DURING_OPENING] = 0.0
     row[FINAL_PSI_AMPLITUDE] = 0.0
+    row[MIN_WALL_CLEARANCE] = np.inf  # NaN at the end in free space
     if arm_mode == FIXED:
         # fixed arms are open from the start
         row[OPENING_TIME] = 0.0
@@ -114,6 +122,9 @@ def reduce_sample(reduction: Reduction, index: int, sample_times: np.ndarray, y:
         row[PEAK_PSI_DURING_OPENING] = psi
     if sample_times[index] >= reduction.closing_from and psi > row[FINAL_PSI_AMPLITUDE]:
         row[FINAL_PSI_AMPLITUDE] = psi
+    if system.wall.enabled:
+        row[MIN_WALL_CLEARANCE] = min(row[MIN_WALL_CLEARANCE],
+                                      smallest_gap(y[:4], system.p, system.wall.right, system.wall.left))
     if index == 0:
         row[ENERGY_LOST] = total_energy(system.model, y[:4], y[4:], system.p)
     if index == sample_times.shape[0] - 1:
@@ -122,12 +133,13 @@ def reduce_sample(reduction: Reduction, index: int, sample_times: np.ndarray, y:
 
 @numba.njit(cache=True)
 def finish_metrics(reduction: Reduction, log: EventLog, count: int, impact_times: np.ndarray,
-           jumps: np.ndarray) -> None:
+                   jumps: np.ndarray, system: System) -> None:
     """Complete the row with the event-based metrics once the run is over.
 
     Also fills ``impact_times`` and ``jumps`` (``psi_dot`` after minus before) with the
     first stop hits, as many as they hold.
     """
+    _finish_wall_metrics(reduction.row, log, count, system)
     row = reduction.row
     row[PSI_DOT_BEFORE_IMPACT] = np.nan
     row[PSI_DOT_AFTER_IMPACT] = np.nan
@@ -147,3 +159,27 @@ def finish_metrics(reduction: Reduction, log: EventLog, count: int, impact_times
         hits += 1
     row[LARGEST_PSI_DOT_JUMP] = largest
     row[IMPACTS] = hits
+
+
+@numba.njit(cache=True)
+def _finish_wall_metrics(row: np.ndarray, log: EventLog, count: int, system: System) -> None:
+    """The wall's metrics from its events (the clearance's samples are folded already)."""
+    row[FIRST_WALL_CONTACT] = np.nan
+    row[PEAK_WALL_IMPACT_SPEED] = 0.0
+    row[PEAK_WALL_FORCE] = 0.0
+    contacts = 0
+    for i in range(count):
+        if log.point[i] < 0:
+            continue
+        row[MIN_WALL_CLEARANCE] = min(row[MIN_WALL_CLEARANCE], smallest_gap(log.before[i, :4], system.p,
+                                                                            system.wall.right, system.wall.left))
+        if log.kind[i] != WALL_HIT:
+            continue
+        if contacts == 0:
+            row[FIRST_WALL_CONTACT] = log.time[i]
+        row[PEAK_WALL_IMPACT_SPEED] = max(row[PEAK_WALL_IMPACT_SPEED], log.normal_speed[i])
+        row[PEAK_WALL_FORCE] = max(row[PEAK_WALL_FORCE], log.peak_force[i])
+        contacts += 1
+    row[WALL_CONTACTS] = contacts
+    if not system.wall.enabled:
+        row[MIN_WALL_CLEARANCE] = np.nan

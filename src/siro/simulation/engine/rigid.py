@@ -39,6 +39,7 @@ from siro.simulation.engine.records import (
     SHOULDER,
     UNLOCK,
     EventLog,
+    Mode,
     System,
     record_impact,
     record_transition,
@@ -87,10 +88,11 @@ def impulse(y: np.ndarray, system: System, columns: np.ndarray, targets: np.ndar
 
 
 @numba.njit(cache=True)
-def holds(y: np.ndarray, system: System, phase: np.ndarray, arm: int) -> bool:
-    """Whether a locked ``arm`` (its ``phase`` already set) is pressed on its stop."""
+def holds(y: np.ndarray, system: System, phase: np.ndarray, arm: int, mode: Mode) -> bool:
+    """Whether a locked ``arm`` (its ``phase`` already set) is pressed on its stop, the
+    points on the wall as ``mode`` says."""
     active = active_columns(system.arm_mode, phase)
-    _, residual = accelerations(y, system, active)
+    _, residual = accelerations(y, system, active, mode)
     force = residual[arm_column(system.arm_mode, arm)]
     return force <= 0.0 if phase[arm] == LOCKED_SHOULDER else force >= 0.0
 
@@ -181,13 +183,14 @@ def _impact_velocities(y: np.ndarray, system: System, phase: np.ndarray,
 
 
 @numba.njit(cache=True)
-def rigid_impact(y: np.ndarray, arm: int, stop_side: int, system: System, phase: np.ndarray,
+def rigid_impact(y: np.ndarray, arm: int, stop_side: int, system: System, mode: Mode,
                  log: EventLog, count: int, t: float) -> tuple[np.ndarray, int]:
-    """Impact of ``arm`` on ``stop_side`` at ``t``; updates ``phase`` in place.
+    """Impact of ``arm`` on ``stop_side`` at ``t``; updates ``mode.phase`` in place.
 
     Records the ``stop_hit`` and any release or lock it causes; returns
     ``(state after, event count)``.
     """
+    phase = mode.phase
     symmetric = system.arm_mode == SYMMETRIC
     n_arms = 1 if symmetric else 2
     hitting, sides = _hitting_arms(y, arm, stop_side, system, phase)
@@ -212,7 +215,7 @@ def rigid_impact(y: np.ndarray, arm: int, stop_side: int, system: System, phase:
             trial[a] = LOCKED_SHOULDER if sides[a] == SHOULDER else LOCKED_BODY
             if symmetric:
                 trial[1] = trial[0]
-            if holds(after, system, trial, a):
+            if holds(after, system, trial, a, mode):
                 phase[:] = trial
                 count = record_transition(log, count, t, LOCK, BOTH_ARMS if symmetric else a, sides[a], after)
     return after, count
@@ -221,7 +224,8 @@ def rigid_impact(y: np.ndarray, arm: int, stop_side: int, system: System, phase:
 @numba.njit(cache=True)
 def release(y: np.ndarray, arm: int, system: System, phase: np.ndarray, log: EventLog, count: int,
             t: float) -> int:
-    """A locked ``arm``'s stop force turned tensile: free it at rest; returns the event count."""
+    """A locked ``arm``'s stop force turned tensile (or the wall pulls it off): free it at
+    rest; returns the event count."""
     stop_side = SHOULDER if phase[arm] == LOCKED_SHOULDER else BODY
     symmetric = system.arm_mode == SYMMETRIC
     count = record_transition(log, count, t, UNLOCK, BOTH_ARMS if symmetric else arm, stop_side, y)
@@ -232,8 +236,8 @@ def release(y: np.ndarray, arm: int, system: System, phase: np.ndarray, log: Eve
 
 
 @numba.njit(cache=True)
-def initial_phase(y: np.ndarray, system: System) -> np.ndarray:
-    """Arms that start on a stop are locked there if the stop presses on them."""
+def initial_phase(y: np.ndarray, system: System, mode: Mode) -> np.ndarray:
+    """Arms that start on a stop are locked there if the stop presses on them (``mode``: the wall's contacts)."""
     phase = np.zeros(2, dtype=np.int64)
     if system.arm_mode == FIXED or system.contact.compliant:
         return phase
@@ -244,6 +248,6 @@ def initial_phase(y: np.ndarray, system: System) -> np.ndarray:
                 trial[arm] = locked
                 if system.arm_mode == SYMMETRIC:
                     trial[1] = locked
-                if holds(y, system, trial, arm):
+                if holds(y, system, trial, arm, mode):
                     phase[:] = trial
     return phase
