@@ -290,3 +290,43 @@ def test_arms_on_opposite_stops_do_not_release_each_other_forever():
     arms = result.robot.arms
     for name in ("alpha1", "alpha2"):
         assert arms.fold_angle - 1e-12 <= result[name].min() and result[name].max() <= arms.stop_angle + 1e-12
+
+
+@pytest.fixture(scope="module")
+def burst_runs():
+    """Issue 11: the restitution map's pixel theta0 = 1.8 deg, e = 0.5625 and its neighbour 1.8001 deg.
+
+    Both arms end a burst of alternating small bounces on their shoulders near t = 2.23 s;
+    at 1.8 deg arm 1's last return to its stop fell inside the first scan interval of a
+    27.8 ms step, before arm 2's rebound that was located there, and arm 1 went through
+    the stop (to 233 deg): 27.3 deg peak tilt and 72 impacts against 17.5 deg and 36.
+    """
+    robot = default_robot().replace(**{"contact.restitution": 0.5625})
+    return [simulate(robot, theta0=theta0 * DEG, duration=20.0, sample_rate=200.0) for theta0 in (1.8, 1.8001)]
+
+
+def test_an_arm_returning_to_its_stop_between_scan_points_still_hits_it(burst_runs):
+    for result in burst_runs:
+        arms = result.robot.arms
+        for name in ("alpha1", "alpha2"):
+            assert arms.fold_angle - 1e-12 <= result[name].min() and result[name].max() <= arms.stop_angle + 1e-12
+        for arm in (1, 2):
+            last = [e for e in result.events if e.involves(arm)][-1]
+            assert last.kind == "lock" and last.stop == "shoulder"
+
+
+def test_the_restitution_map_is_continuous_across_a_burst_of_bounces(burst_runs):
+    # the map's slope there is about -15 deg of tilt per deg of theta0, so 1e-4 deg apart
+    # the peaks agree to about 2e-3 deg; the last bounces of the two arms may come in a
+    # different order, but not dozens more of them
+    near, neighbour = (result.summary() for result in burst_runs)
+    assert near["peak_psi_after_opening"] == pytest.approx(neighbour["peak_psi_after_opening"], abs=0.1 * DEG)
+    assert abs(near["impacts"] - neighbour["impacts"]) <= 5
+
+
+def test_the_bounces_of_a_burst_only_lose_energy(burst_runs):
+    for result in burst_runs:
+        hits = [e for e in result.events if e.kind == "stop_hit"]
+        assert all(e.energy_lost > 0.0 for e in hits)
+        # between samples the energy moves only by the integration error (~1e-12 of it)
+        assert np.diff(result.energy).max() < 1e-10 * abs(result.energy[0])

@@ -117,6 +117,12 @@ def departing(values: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def _location_tolerance(step: Step) -> float:
+    """Width of the final bracket of :func:`locate`, as a fraction of the step (about 1e-13 s)."""
+    return 1e-13 * max(1.0, abs(step.t)) / step.h
+
+
+@numba.njit(cache=True)
 def locate(slot: int, bracket: tuple[float, float, float, float], step: Step, system: System,
            mode: Mode) -> float:
     """Fraction of the step where event ``slot`` rises through zero (Illinois method).
@@ -126,7 +132,7 @@ def locate(slot: int, bracket: tuple[float, float, float, float], step: Step, sy
     crossed.
     """
     low, f_low, high, f_high = bracket
-    tolerance = 1e-13 * max(1.0, abs(step.t)) / step.h
+    tolerance = _location_tolerance(step)
     side = 0
     for _ in range(200):
         if high - low <= tolerance:
@@ -157,7 +163,9 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
     Slots that depend on the state alone (an arm's angle or rate) are also sampled at
     ``SCAN_POINTS`` interior points of the interpolant, so that an excursion away from
     a stop and back (a rebound) shorter than the step is not missed; stop-force slots
-    of locked arms vary slowly and are checked at the step's ends only.
+    of locked arms vary slowly and are checked at the step's ends only. A crossing
+    that the samples step over before the event found is located too
+    (:func:`_hidden_crossing`).
     """
     fraction, which = NO_EVENT, -1
     scanned = np.zeros(N_SLOTS, dtype=np.bool_)
@@ -175,8 +183,6 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
     # one evaluation per interior point serves every scanned slot
     x_low, f_low = 0.0, g_old
     for j in range(1, SCAN_POINTS + 1):
-        if x_low >= fraction:
-            break
         x_high = j / SCAN_POINTS
         if j == SCAN_POINTS:
             f_high = g_new
@@ -189,7 +195,42 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
                 crossed = True
                 if x < fraction:
                     fraction, which = x, slot
-        if crossed:
+        if crossed or x_high >= fraction:
             break
         x_low, f_low = x_high, f_high
+    if which < 0:
+        return fraction, which
+    # x_low is now the start of the sub-interval that holds the event found
+    return _hidden_crossing(fraction, which, x_low, f_low, scanned, step, system, mode)
+
+
+@numba.njit(cache=True)
+def _hidden_crossing(fraction: float, which: int, x_low: float, f_low: np.ndarray, scanned: np.ndarray,
+                     step: Step, system: System, mode: Mode) -> tuple[float, int]:
+    """The earliest crossing of a scanned slot hidden before the event found, else ``(fraction, which)``.
+
+    The scan compares each slot at the ends of its sub-intervals only, so a slot that
+    rises through zero and falls back between two of them goes unseen. With rigid
+    stops that is a free arm reaching its stop soon after a restart: the step is
+    integrated as if the stop were not there, and the arm turns back in the free
+    motion (issue 11: an arm 2.3e-7 rad short of its stop at the start of a 28 ms
+    step). When another event is found later in the same sub-interval, the arm is
+    past its stop there; left so, its slot would start the next step above zero,
+    never rise through it, and the arm would go through the stop. A slot above zero
+    at the lower edge of the event's bracket (``fraction`` less the location
+    tolerance) and below it at ``x_low`` has crossed first: it is located on
+    ``[x_low, edge]``. Slots that cross within the tolerance of the event are one
+    instant and are left to the transition, as before (``SIMULTANEOUS_ANGLE`` in
+    :mod:`siro.simulation.engine.rigid`, the other arm in
+    ``siro.simulation.engine.loop._handle_event``).
+    """
+    edge = fraction - _location_tolerance(step)
+    if edge <= x_low:
+        return fraction, which
+    values = _values(interpolate_state(step, edge), system, mode, False)
+    for slot in range(N_SLOTS):
+        if scanned[slot] and f_low[slot] < 0.0 and values[slot] > 0.0:
+            x = locate(slot, (x_low, f_low[slot], edge, values[slot]), step, system, mode)
+            if x < fraction:
+                fraction, which = x, slot
     return fraction, which
