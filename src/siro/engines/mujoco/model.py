@@ -22,7 +22,8 @@ Bodies and joints (names in :data:`NAMES`):
 * ``bottom``: the bottom platform, free, hung from the top platform's bottom face
   by three crawling cables (spatial tendons with a length limit) between the arms;
   the tool is a point mass welded on its axis.
-* the silo wall: a ring of boxes around the axis that the arms and bodies touch.
+* the silo wall: a ring of boxes around the axis that the arms and bodies touch; each
+  robot geom (named as its body) carries a contact sensor on it (:data:`WALL_SENSOR_FIELDS`).
 """
 
 from __future__ import annotations
@@ -56,6 +57,17 @@ WALL_SEGMENTS = 64
 ROBOT_BITS, WALL_BITS = (1, 0), (0, 1)
 #: Geom groups of the wall: the half toward the renderer's camera (-y) is in a group it does not draw.
 WALL_GROUP, HIDDEN_GROUP = 2, 4
+#: What a robot geom's wall-contact sensor reports of each contact, in MuJoCo's slot order: how many
+#: contacts match, the force in the contact frame (normal first) and the relative velocity at the
+#: contact point in that frame (``mj_contactForce`` and ``cvel``, computed inside MuJoCo's step).
+WALL_SENSOR_FIELDS: tuple[mujoco.mjtConDataField, ...] = (
+    mujoco.mjtConDataField.mjCONDATA_FOUND, mujoco.mjtConDataField.mjCONDATA_FORCE,
+    mujoco.mjtConDataField.mjCONDATA_LINVEL)
+#: Contacts a sensor reports, largest force first: a capsule meets a box in at most two points
+#: and, at a seam, two boxes at once.
+WALL_SENSOR_SLOTS = 4
+#: MuJoCo's contact-sensor reduction that keeps the contacts of largest force.
+_REDUCE_MAXFORCE = 2
 
 
 @dataclass(frozen=True)
@@ -112,6 +124,9 @@ class Names:
         Azimuth of each arm of a platform from the swing plane, rad.
     crawl_cables : tuple of str
         The crawling-cable tendons.
+    wall_sensors : tuple of str
+        The robot geoms that can touch the silo wall, each with a contact sensor of the
+        same name (empty in the planar-equivalent model, which has no wall).
     """
 
     planar: bool
@@ -119,6 +134,7 @@ class Names:
     arms: tuple[tuple[str, ...], ...]
     azimuths: tuple[float, ...]
     crawl_cables: tuple[str, ...]
+    wall_sensors: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -171,7 +187,8 @@ def _inertial(body: mujoco.MjsBody, mass: float, position, diagonal) -> None:
 
 
 def _robot_geom(body: mujoco.MjsBody, rgba, **kwargs) -> None:
-    geom = body.add_geom(contype=ROBOT_BITS[0], conaffinity=ROBOT_BITS[1], rgba=rgba, **kwargs)
+    """The body's one geom, named as the body (a wall contact names what touched)."""
+    geom = body.add_geom(name=body.name, contype=ROBOT_BITS[0], conaffinity=ROBOT_BITS[1], rgba=rgba, **kwargs)
     geom.mass = 0.0
 
 
@@ -219,6 +236,17 @@ def _add_wall(spec: mujoco.MjSpec, radius: float, height: float) -> None:
             pos=centre, quat=(math.cos(angle / 2), 0, 0, math.sin(angle / 2)),
             contype=WALL_BITS[0], conaffinity=WALL_BITS[1], rgba=(0.7, 0.7, 0.65, 1),
             group=HIDDEN_GROUP if math.sin(angle) < 0 else WALL_GROUP)
+
+
+def _add_wall_sensors(spec: mujoco.MjSpec) -> tuple[str, ...]:
+    """A contact sensor on every robot geom; robot geoms touch nothing but the wall, so any contact is one."""
+    geoms = tuple(geom.name for geom in spec.geoms if (geom.contype, geom.conaffinity) == ROBOT_BITS)
+    fields = sum(1 << int(field) for field in WALL_SENSOR_FIELDS)
+    for geom in geoms:
+        sensor = spec.add_sensor(name=geom, type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_GEOM,
+                                 objname=geom)
+        sensor.intprm = (fields, _REDUCE_MAXFORCE, WALL_SENSOR_SLOTS)
+    return geoms
 
 
 def build_spec(robot: Robot, body: Body3D | None, settings: MujocoSettings,
@@ -320,6 +348,7 @@ def build_spec(robot: Robot, body: Body3D | None, settings: MujocoSettings,
     if settings.cable == "inextensible":
         spec.add_sensor(name="cable_tension", type=mujoco.mjtSensor.mjSENS_JOINTLIMITFRC, objname="cable",
                         objtype=mujoco.mjtObj.mjOBJ_JOINT)
+    wall_sensors = () if planar else _add_wall_sensors(spec)
     names = Names(planar=planar, platforms=tuple(platforms), arms=tuple(arms), azimuths=tuple(azimuths),
-                  crawl_cables=tuple(crawl))
+                  crawl_cables=tuple(crawl), wall_sensors=wall_sensors)
     return spec, names

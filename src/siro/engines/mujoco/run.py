@@ -170,7 +170,7 @@ class ModelReader:
     def cable_tension(self, settings: MujocoSettings) -> float:
         stretch = self.data.qpos[self.cable_qpos]
         if settings.cable == "inextensible":
-            return float(self.data.sensordata[0])
+            return float(self.data.sensor("cable_tension").data[0])
         rate = self.data.qvel[self.cable_qvel]
         return float(settings.cable_stiffness * stretch + settings.cable_damping * rate)
 
