@@ -10,7 +10,7 @@ import pytest
 import siro
 from siro.description.body3d import body3d_from_dict, default_body3d
 from siro.description.silo import default_silo
-from siro.engines.mujoco import read_state3d, simulate_mujoco, write_run
+from siro.engines.mujoco import first_wall_contact, read_state3d, simulate_mujoco, write_run
 
 DURATION = 2.5
 
@@ -58,6 +58,7 @@ def test_in_the_default_4_m_silo_the_arms_touch_the_wall(robot):
     run = simulate_mujoco(robot, default_body3d(robot), theta0=math.radians(6.0), duration=2.5, sample_rate=100)
     assert run.state3d.wall_contacts.max() > 0
     assert run.state3d.wall_contacts[: int(1.5 * 100)].max() == 0  # not before the arms are out
+    assert run.state3d.wall.episodes and first_wall_contact(run.state3d.wall) > 1.5
 
 
 def test_run_files_read_back(full_run, tmp_path):

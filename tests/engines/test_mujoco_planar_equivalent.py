@@ -16,7 +16,7 @@ import pytest
 
 import siro
 from siro.description import mass_properties
-from siro.engines.mujoco import MujocoSettings, simulate_mujoco
+from siro.engines.mujoco import MujocoSettings, simulate_mujoco, wall_metrics
 
 THETA0 = math.radians(2.5)
 DURATION = 6.0
@@ -86,6 +86,12 @@ def test_mujoco_default_stops_bounce_and_miss_the_planar_engine(robot, planar):
     run = simulate_mujoco(robot, theta0=THETA0, duration=1.5,
                           settings=MujocoSettings(stop_timeconst=0.02, stop_dampratio=1.0))
     assert run.state3d.arm_angle.max() - robot.arms.stop_angle > math.radians(1.0)
+
+
+def test_the_planar_equivalent_model_has_no_wall(mujoco_run):
+    wall = mujoco_run.state3d.wall
+    assert wall.episodes == () and np.isnan(wall.clearance).all()
+    assert math.isnan(wall_metrics(wall)["min_wall_clearance"]) and wall_metrics(wall)["wall_contacts"] == 0
 
 
 def test_other_contact_laws_are_refused(robot):

@@ -2,7 +2,8 @@
 
 The only package of siro that imports mujoco. :func:`simulate_mujoco` runs the
 planar-equivalent model (``body = None``) or the full robot and maps the state back to
-the planar angles; :func:`write_run` writes the planar table and ``FILE.3d.nc``;
+the planar angles; :mod:`~siro.engines.mujoco.wall` finds its contacts with the silo wall
+(:func:`first_wall_contact`, :func:`wall_metrics`); :func:`write_run` writes the planar table and ``FILE.3d.nc``;
 :mod:`siro.engines.mujoco.render` draws ``FILE.3d.nc`` offscreen. See ``docs/3d.md``.
 """
 
@@ -21,7 +22,14 @@ from siro.engines.mujoco.run import (
            pose,
            simulate_mujoco,
 )
+from siro.engines.mujoco.wall import (
+           WALL_METRICS,
+           WallContact,
+           WallContacts,
+           first_wall_contact,
+           wall_metrics,
+)
 
-__all__ = ["ModelReader", "MujocoRun", "MujocoSettings", "Result3D", "build_spec", "pose", "read_state3d",
-           "simulate_mujoco",
-           "state3d_path", "write_run"]
+__all__ = ["WALL_METRICS", "ModelReader", "MujocoRun", "MujocoSettings", "Result3D", "WallContact", "WallContacts",
+           "build_spec", "first_wall_contact", "pose", "read_state3d", "simulate_mujoco", "state3d_path",
+           "wall_metrics", "write_run"]

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -27,6 +28,12 @@ from siro.description.body3d import Body3D, check_fits
 from siro.description.errors import require
 from siro.description.silo import Silo, default_silo
 from siro.engines.mujoco.model import MujocoSettings, Names, build_spec
+from siro.engines.mujoco.wall import (
+    ContactTracker,
+    WallContacts,
+    arm_clearance,
+    wall_summary,
+)
 from siro.simulation.result import (
     STATE_NAMES,
     Event,
@@ -71,7 +78,10 @@ class Result3D:
     yaw : ndarray, shape (n,)
         Top platform's turn about its own axis, rad.
     wall_contacts : ndarray of int, shape (n,)
-        Contacts between the robot and the silo wall (the only contacts the model has).
+        Contact points between the robot and the silo wall at each sample (the only
+        contacts the model has); the episodes and their metrics are in ``wall``.
+    wall : WallContacts
+        Every contact episode with the wall and the arms' clearance from it.
     robot_toml : str
         The planar description.
     body3d : dict or None
@@ -95,6 +105,7 @@ class Result3D:
     psi_out: np.ndarray
     yaw: np.ndarray
     wall_contacts: np.ndarray
+    wall: WallContacts
     robot_toml: str
     body3d: dict | None
     silo_toml: str
@@ -107,6 +118,10 @@ class MujocoRun:
 
     result: SimulationResult
     state3d: Result3D
+
+    def summary(self) -> dict[str, Any]:
+        """:meth:`SimulationResult.summary` with the wall metrics and ``wall_hits`` (:func:`~.wall.wall_summary`)."""
+        return {**self.result.summary(), **wall_summary(self.state3d.wall)}
 
 
 class ModelReader:
@@ -302,6 +317,7 @@ def simulate_mujoco(
     total_steps = (samples - 1) * steps_per_sample
     recorder = _Recorder(reader, settings, samples, arms.stop_angle, arms.fold_angle)
     recorder.record(reader.data.qpos.copy(), reader.data.qvel.copy())
+    tracker = ContactTracker(model, names, reader.planar_arms, settings.timestep)
 
     spec_bits = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state = np.empty(mujoco.mj_stateSize(model, spec_bits))
@@ -312,14 +328,18 @@ def simulate_mujoco(
     done = 0
     while done < total_steps:
         count = min(chunk, total_steps - done)
-        states, _ = rollout.rollout(model, work, state, nstep=count)
+        states, sensors = rollout.rollout(model, work, state, nstep=count)
         states = states[0]
         qpos, qvel = states[:, 1:1 + nq], states[:, 1 + nq:1 + nq + nv]
         recorder.scan(done, qpos, qvel)
+        tracker.scan(done, sensors[0])
         for index in range(steps_per_sample - 1, count, steps_per_sample):
             recorder.record(qpos[index], qvel[index])
         state = states[-1]
         done += count
+    # the rollout senses the state each step starts from: the final one is sensed here
+    reader.load(state[1:1 + nq], state[1 + nq:1 + nq + nv])
+    tracker.scan(total_steps, reader.data.sensordata[None])
 
     time = np.arange(samples) / sample_rate
     result = SimulationResult(
@@ -330,14 +350,20 @@ def simulate_mujoco(
         statistics={"steps": int(total_steps), "timestep": settings.timestep},
         sample_rate=sample_rate, duration=duration,
     )
+    body_pos, body_quat = np.array(recorder.body_pos), np.array(recorder.body_quat)
+    arm_names = tuple(arm for group in names.arms for arm in group)
+    arm_bodies = [reader.bodies.index(arm) for arm in arm_names]
+    clearance = np.full(samples, np.nan) if body is None else arm_clearance(
+        body_pos[:, arm_bodies], body_quat[:, arm_bodies], length=arms.length, thickness=arms.thickness,
+        radius=silo.cylinder.diameter / 2)
     state3d = Result3D(
-        time=time, qpos=np.array(recorder.qpos), body_names=reader.bodies,
-        body_pos=np.array(recorder.body_pos), body_quat=np.array(recorder.body_quat),
-        arm_names=tuple(arm for group in names.arms for arm in group), arm_angle=np.array(recorder.arm_angle),
+        time=time, qpos=np.array(recorder.qpos), body_names=reader.bodies, body_pos=body_pos, body_quat=body_quat,
+        arm_names=arm_names, arm_angle=np.array(recorder.arm_angle),
         cable_tension=np.array(recorder.tension), cable_stretch=np.array(recorder.stretch),
         crawl_tension=np.array(recorder.crawl).reshape(samples, len(names.crawl_cables)),
         theta_out=np.array(recorder.out[0::3]), psi_out=np.array(recorder.out[1::3]),
-        yaw=np.array(recorder.out[2::3]), wall_contacts=np.array(recorder.contacts), robot_toml=robot.to_toml(),
+        yaw=np.array(recorder.out[2::3]), wall_contacts=np.array(recorder.contacts),
+        wall=WallContacts(episodes=tracker.finish(duration), clearance=clearance), robot_toml=robot.to_toml(),
         body3d=None if body is None else body.to_dict(), silo_toml=silo.to_toml(), settings=settings,
     )
     return MujocoRun(result=result, state3d=state3d)
