@@ -135,10 +135,31 @@ def test_silo_reaches_the_mujoco_engine(run, tmp_path, error_line):
     good = run("simulate", "--engine", "mujoco", "--silo", silo, "--theta0", "1", "--psi0", "0", "--duration", "0.2",
                "--sample-rate", "50", "--out", tmp_path / "r.csv")
     assert good.exit_code == 0, good.output
+    assert "wall: no contact" in good.output.splitlines()
     from siro.engines.mujoco.files import read_state3d, rebuild_description
 
     _, _, modelled = rebuild_description(read_state3d(tmp_path / "r.3d.nc"))
     assert modelled.cylinder.diameter == 6.0
+
+
+def test_mujoco_says_when_and_where_the_robot_touched_the_wall(run, tmp_path):
+    # 3.7 m across, 1 cm wider than the opened arms' reach: the opening arms of a swinging robot touch it
+    silo = tmp_path / "narrow.toml"
+    silo.write_text(DEFAULT_SILO_PATH.read_text().replace("diameter = 4.0", "diameter = 3.7", 1))
+    done = run("simulate", "--engine", "mujoco", "--silo", silo, "--theta0", "2.5", "--psi0", "0", "--duration", "1.7",
+               "--sample-rate", "100", "--out", tmp_path / "r.csv")
+    assert done.exit_code == 0, done.output
+    from siro.engines.mujoco import read_state3d
+
+    episodes = read_state3d(tmp_path / "r.3d.nc").wall.episodes
+    lines = done.output.splitlines()
+    assert len([line for line in lines if line.startswith("wall contact t = ")]) == len(episodes) > 0
+    assert any(line.startswith("min wall clearance: -") for line in lines)  # pressed into the wall
+    (wall,) = [line for line in lines if line.startswith("wall: ")]
+    first = min(episodes, key=lambda episode: episode.start)
+    assert wall.startswith(f"wall: first contact at {first.start:.4f} s by {first.geom}")
+    assert f", {len(episodes)} contacts, " in wall
+    assert wall.endswith(f"peak force {max(episode.peak_force for episode in episodes):.0f} N")
 
 
 def test_simulate_with_the_mujoco_planar_equivalent_engine(run, tmp_path):
@@ -152,6 +173,7 @@ def test_simulate_with_the_mujoco_planar_equivalent_engine(run, tmp_path):
 
     back = read_result(out)
     assert back.model == "mujoco" and back.time.size == 201
+    assert "wall" not in result.output  # the planar-equivalent model has no wall
     planar = run("simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "2", "--sample-rate", "100",
                  "--out", str(tmp_path / "planar.csv"))
     assert planar.exit_code == 0

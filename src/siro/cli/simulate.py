@@ -90,7 +90,10 @@ def command(
             fail(f"engine = {engine.value!r}: MuJoCo runs independent arms with the rigid-body model only")
         mujoco_run = simulate_mujoco_files(robot, out, radians, duration=duration, sample_rate=sample_rate,
                                            planar_equivalent=engine is Engine.mujoco_planar, silo_path=silo)
-        _print_summary(mujoco_run.result.summary())
+        summary = mujoco_run.summary()
+        _print_summary(summary)
+        if engine is Engine.mujoco:  # the planar-equivalent model has no wall
+            _print_wall(summary)
         return
     claim_files(*_result_files(out), inputs=[robot, silo])
     result = _simulate_planar(robot, radians, arms=arms.value, model=model.value, duration=duration,
@@ -189,3 +192,25 @@ def _print_summary(summary: dict[str, Any]) -> None:
         value = summary[f"peak_{name}_after_opening"]
         text = "n/a (the arms did not open)" if value is None else f"{math.degrees(value):.3f} deg"
         typer.echo(f"max |{name}| after opening: {text}")
+
+
+def _print_wall(summary: dict[str, Any]) -> None:
+    """Each contact with the silo wall, the closest approach, and one line that says whether the robot touched."""
+    hits = summary["wall_hits"]
+    for hit in hits:
+        typer.echo(f"wall contact t = {hit['time']:.4f} s, {_touching(hit)}: approach {hit['approach_speed']:.3g} m/s, "
+                   f"peak force {hit['peak_force']:.0f} N, until {hit['end']:.4f} s")
+    typer.echo(f"min wall clearance: {summary['min_wall_clearance']:.4g} m")
+    if not hits:
+        typer.echo("wall: no contact")
+        return
+    first = " and ".join(_touching(hit) for hit in hits if hit["time"] == summary["first_wall_contact"])
+    typer.echo(f"wall: first contact at {summary['first_wall_contact']:.4f} s by {first}, "
+               f"{summary['wall_contacts']} contact{'s' if summary['wall_contacts'] > 1 else ''}, "
+               f"largest impact {summary['peak_wall_impact_speed']:.3g} m/s, "
+               f"peak force {summary['peak_wall_force']:.0f} N")
+
+
+def _touching(hit: dict[str, Any]) -> str:
+    """``arm 1 (top_arm1)`` for the planar engine's arms, else the geom's name."""
+    return hit["geom"] if hit["arm"] is None else f"arm {hit['arm']} ({hit['geom']})"
