@@ -181,7 +181,7 @@ def test_clear_of_the_wall_no_contact_is_reported(clear_run, robot, body):
     wall = clear_run.state3d.wall
     assert wall.episodes == ()
     metrics = wall_metrics(wall)
-    assert math.isnan(metrics["first_wall_contact"]) and math.isnan(metrics["peak_wall_impact_speed"])
+    assert math.isnan(metrics["first_wall_contact"]) and metrics["peak_wall_impact_speed"] == 0.0
     assert metrics["peak_wall_force"] == 0.0 and metrics["wall_contacts"] == 0
     assert math.isnan(first_wall_contact(wall, arm=1)) and math.isnan(first_wall_contact(wall, arm=2))
     # at rest before the release, every arm upright at the release angle and the robot hung rigidly

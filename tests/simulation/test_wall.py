@@ -101,7 +101,8 @@ def test_newtons_rebound_and_the_normal_energy_lost(restitution: float):
     assert hit.normal_speed == pytest.approx(before[0], rel=1e-12)
     effective_mass = 1.0 / delassus(robot, hit.state_before, TIP1)[0, 0]
     normal_energy = 0.5 * effective_mass * before[0] ** 2
-    assert hit.energy_lost == pytest.approx((1.0 - restitution ** 2) * normal_energy, rel=1e-6)
+    # (the wall's friction of 1e-9 takes a few 1e-8 J more)
+    assert hit.energy_lost == pytest.approx((1.0 - restitution ** 2) * normal_energy, rel=1e-6, abs=1e-6)
 
 
 def test_energy_is_kept_through_elastic_wall_impacts():
@@ -154,23 +155,22 @@ def test_no_rigid_point_goes_into_the_wall(restitution: float):
         assert sum(e.kind == "wall_leave" for e in result.events) >= len(hits) - 1
 
 
-def test_compliant_penetration_stays_below_the_energy_bound():
+def test_compliant_penetration_is_paid_for_by_the_robots_energy():
+    """The wall's spring ``k d^(n+1) / (n+1)`` at the deepest penetration never holds more
+    energy than the robot lost since the contact began (the rest went into damping and
+    the stops): a sign error in the force law, or a contact found late, breaks it."""
     robot = default_robot().replace(**{"contact.model": "compliant"})
     result = simulate(robot, theta0=math.radians(2.5), duration=8.0, sample_rate=20000.0)
-    hit = first_hit(result)
     wall = result.silo.wall
-    y = np.array(list(hit.state_before.values()))
-    p = parameter_vector(robot)
-    mass, _ = mass_and_forcing(RIGID_BODY, y[:4], y[4:], p)
-    _, jacobians, _ = contact_kinematics(y[:4], y[4:], p)
-    point = ("hook", "hinge1", "hinge2", "tip1", "tip2").index(hit.point)
-    normal = jacobians[point][0]
-    effective_mass = 1.0 / (normal @ np.linalg.solve(mass, normal))
-    # undamped, all the normal energy into the spring k d^n: d = ((n+1) E / k)^(1/(n+1))
-    energy = 0.5 * effective_mass * hit.normal_speed ** 2
-    bound = ((wall.exponent + 1.0) * energy / wall.stiffness) ** (1.0 / (wall.exponent + 1.0))
-    deepest = deepest_penetration(result)
-    assert 0.3 * bound < deepest <= 1.05 * bound
+    right, left = result.silo.wall_distances()
+    gaps = smallest_gaps(result.states, parameter_vector(robot), right, left)
+    deepest = int(np.argmin(gaps))
+    depth = -gaps[deepest]
+    onset = [e for e in result.events if e.kind == "wall_hit" and e.time <= result.time[deepest]][-1]
+    start = np.searchsorted(result.time, onset.time)
+    stored = wall.stiffness * depth ** (wall.exponent + 1.0) / (wall.exponent + 1.0)
+    assert depth > 1e-4  # it did press into the wall
+    assert stored <= result.energy[start] - result.energy[deepest] + 1e-6
 
 
 def test_a_silo_out_of_reach_changes_nothing():
@@ -184,5 +184,6 @@ def test_a_silo_out_of_reach_changes_nothing():
 
 
 def test_an_initial_state_outside_the_silo_is_refused():
-    with pytest.raises(ValueError, match=r"initial state: tip1: x = .* must lie between the walls"):
+    with pytest.raises(ValueError, match=r"initial state = hook at x = 2.5 m: must lie between the walls at "
+                                         r"x = -2 and 2 m"):
         simulate(default_robot(), theta0=math.radians(30.0), alpha0=math.radians(100.0), duration=1.0)

@@ -70,18 +70,24 @@ def command(
         help="planar: siro's hybrid engine; mujoco: the 3-D robot in MuJoCo (also writes FILE.3d.nc); "
              "mujoco-planar: MuJoCo's planar-equivalent model.")] = Engine.planar,
     silo: SiloOption = None,
+    no_wall: Annotated[bool, typer.Option(
+        "--no-wall", help="Planar engine: free space, no silo wall (the swing of an unbounded silo).")] = False,
 ) -> None:
-    """Simulate the unfolding and write the state table (.csv, .nc or .parquet).
+    """Simulate the unfolding in the silo and write the state table (.csv, .nc or .parquet).
 
-    A .nc holds the events too; beside a .csv or .parquet they go to FILE.events.json.
-    --silo works with --engine mujoco only.
+    The robot meets the silo's wall (--silo, default the built-in 4 m silo) unless
+    --no-wall. A .nc holds the events too; beside a .csv or .parquet they go to
+    FILE.events.json.
     """
     from siro.simulation.result import SUFFIXES
 
     # before the run, which may take minutes; the writer checks it again after
     check_suffix(out, SUFFIXES)
-    if silo is not None and engine is not Engine.mujoco:
-        fail(f"silo = {str(silo)!r}: only --engine mujoco models the silo wall")
+    if silo is not None and (no_wall or engine is Engine.mujoco_planar):
+        fail(f"silo = {str(silo)!r}: {'--no-wall runs in free space' if no_wall else 'the planar-equivalent '
+                                      'MuJoCo model has no wall'}: give one or the other")
+    if no_wall and engine is not Engine.planar:
+        fail(f"no_wall: only the planar engine runs in free space (engine = {engine.value!r})")
     initial = {"theta0": theta0, "psi0": psi0, "theta_rate0": theta_rate0, "psi_rate0": psi_rate0,
                "alpha0": alpha0}
     radians = {name: None if value is None else math.radians(value) for name, value in initial.items()}
@@ -97,9 +103,13 @@ def command(
         return
     claim_files(*_result_files(out), inputs=[robot, silo])
     result = _simulate_planar(robot, radians, arms=arms.value, model=model.value, duration=duration,
-                              sample_rate=sample_rate, rtol=rtol, wall_time=wall_time or None)
+                              sample_rate=sample_rate, rtol=rtol, wall_time=wall_time or None,
+                              silo_path=None if no_wall else silo, wall=not no_wall)
     events_path = result.write(out)
-    _print_summary(result.summary())
+    summary = result.summary()
+    _print_summary(summary)
+    if not no_wall:
+        _print_wall(summary)
     # a netCDF result holds its events; a CSV or Parquet table has them beside it
     rows, events = f"{len(result.time)} rows", f"{len(result.events)} events"
     typer.echo(f"wrote {out} ({rows}, {events} inside)" if events_path == out
@@ -107,17 +117,18 @@ def command(
 
 
 def _simulate_planar(robot_path: pathlib.Path | None, initial: dict[str, float | None], *, arms: str, model: str,
-                     duration: float, sample_rate: float, rtol: float,
-                     wall_time: float | None) -> SimulationResult:
+                     duration: float, sample_rate: float, rtol: float, wall_time: float | None,
+                     silo_path: pathlib.Path | None, wall: bool) -> SimulationResult:
     """Run siro's planar engine; :func:`fail` with the engine's own message on a bad option."""
     from siro.simulation import SimulationError, SolverSettings
     from siro.simulation import simulate as run
 
     description = load_robot(robot_path)
+    silo = load_silo(silo_path) if wall else None
     try:
         solver = SolverSettings.for_rtol(rtol)
         return run(description, **initial, arms=arms, model=model, duration=duration, sample_rate=sample_rate,
-                   solver=solver, wall_time=wall_time)
+                   solver=solver, wall_time=wall_time, silo=silo, wall=wall)
     except SimulationError as error:
         fail(str(error), code=1)
     except ValueError as error:
@@ -195,22 +206,22 @@ def _print_summary(summary: dict[str, Any]) -> None:
 
 
 def _print_wall(summary: dict[str, Any]) -> None:
-    """Each contact with the silo wall, the closest approach, and one line that says whether the robot touched."""
+    """Each contact with the silo wall, the closest approach, and one line that says whether the robot touched.
+
+    Both engines' summaries list ``wall_hits`` with the time, what touched, its speed
+    into the wall and the peak force (MuJoCo's also the end of the contact).
+    """
     hits = summary["wall_hits"]
     for hit in hits:
-        typer.echo(f"wall contact t = {hit['time']:.4f} s, {_touching(hit)}: approach {hit['approach_speed']:.3g} m/s, "
-                   f"peak force {hit['peak_force']:.0f} N, until {hit['end']:.4f} s")
+        until = f", until {hit['end']:.4f} s" if "end" in hit else ""
+        typer.echo(f"wall contact t = {hit['time']:.4f} s, {hit['touching']}: approach {hit['normal_speed']:.3g} m/s, "
+                   f"peak force {hit['peak_force']:.0f} N{until}")
     typer.echo(f"min wall clearance: {summary['min_wall_clearance']:.4g} m")
     if not hits:
         typer.echo("wall: no contact")
         return
-    first = " and ".join(_touching(hit) for hit in hits if hit["time"] == summary["first_wall_contact"])
+    first = " and ".join(hit["touching"] for hit in hits if hit["time"] == summary["first_wall_contact"])
     typer.echo(f"wall: first contact at {summary['first_wall_contact']:.4f} s by {first}, "
                f"{summary['wall_contacts']} contact{'s' if summary['wall_contacts'] > 1 else ''}, "
                f"largest impact {summary['peak_wall_impact_speed']:.3g} m/s, "
                f"peak force {summary['peak_wall_force']:.0f} N")
-
-
-def _touching(hit: dict[str, Any]) -> str:
-    """``arm 1 (top_arm1)`` for the planar engine's arms, else the geom's name."""
-    return hit["geom"] if hit["arm"] is None else f"arm {hit['arm']} ({hit['geom']})"

@@ -62,6 +62,9 @@ METRICS: tuple[Metric, ...] = (
     Metric("wall_contacts", "1", "Number of wall_hit events."),
 )
 METRIC_NAMES: tuple[str, ...] = tuple(metric.name for metric in METRICS)
+#: The metrics of the robot against the silo wall (every engine with a wall reports them).
+WALL_METRIC_NAMES: tuple[str, ...] = ("min_wall_clearance", "first_wall_contact", "peak_wall_impact_speed",
+                                      "peak_wall_force", "wall_contacts")
 METRIC_UNITS: dict[str, str] = {metric.name: metric.unit for metric in METRICS}
 N_METRICS = len(METRICS)
 

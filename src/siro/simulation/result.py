@@ -264,7 +264,9 @@ class SimulationResult:
         The metrics are those of :mod:`siro.simulation.metric_layout`, under its names
         (a metric that does not exist for the run, e.g. before the arms open, is None);
         ``stop_hits`` lists each impact (time, arm, stop, psi_dot before and after, J
-        lost); ``energy_initial`` and ``energy_final`` are in J.
+        lost); ``wall_hits`` each contact with the silo wall (time, the point touching,
+        its speed into the wall in m/s, the peak force in N); ``energy_initial`` and
+        ``energy_final`` are in J.
         """
         # metric_layout imports nothing of siro, so this costs nothing and makes no cycle;
         # local to the method while the rest of this module moves (issue 9)
@@ -278,9 +280,16 @@ class SimulationResult:
              "energy_lost": e.energy_lost}
             for e in self.events if e.kind == "stop_hit"
         ]
+        wall_hits = [
+            {"time": e.time, "touching": f"{e.point}{'' if e.arm == 'body' else f' (arm {e.arm})'} on the "
+                                         f"{e.stop.replace('_', ' ')}",
+             "normal_speed": e.normal_speed, "peak_force": e.peak_force, "energy_lost": e.energy_lost}
+            for e in self.events if e.kind == "wall_hit"
+        ]
         return {
             **metrics,
             "stop_hits": stop_hits,
+            "wall_hits": wall_hits,
             "energy_initial": float(self.energy[0]),
             "energy_final": float(self.energy[-1]),
         }

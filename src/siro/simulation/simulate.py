@@ -195,13 +195,13 @@ def check_inside(y0: np.ndarray, system: System) -> None:
     Raises
     ------
     DescriptionError
-        (a ``ValueError``) ``initial state: tip1 at x = 2.1 m: must lie between the
-        walls at x = -2 and 2 m (a wider silo, or a smaller swing)``.
+        (a ``ValueError``) ``initial state = tip1 at x = 2.1 m: must lie between the
+        walls at x = -2 and 2 m (a wider silo, or a smaller initial swing)``.
     """
     wall = system.wall
     for name, (x, _) in zip(POINT_NAMES, contact_positions(y0[:4], system.p)):
         if not -wall.left <= x <= wall.right:
-            raise DescriptionError(line(f"initial state: {name}", f"x = {x:.6g} m",
+            raise DescriptionError(line("initial state", f"{name} at x = {x:.6g} m",
                                         f"must lie between the walls at x = {-wall.left:g} and {wall.right:g} m "
                                         "(a wider silo, or a smaller initial swing)"), key="theta0")
 

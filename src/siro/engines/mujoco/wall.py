@@ -28,17 +28,12 @@ import mujoco
 import numpy as np
 
 from siro.engines.mujoco.model import WALL_SEGMENTS, WALL_SENSOR_SLOTS, Names
-from siro.simulation.metric_layout import Metric
+from siro.simulation.metric_layout import METRICS, WALL_METRIC_NAMES, Metric
 
-#: The wall metrics of a run, under the names the planar engine uses for its own.
-WALL_METRICS: tuple[Metric, ...] = (
-    Metric("min_wall_clearance", "m",
-           "Smallest distance from an arm's surface to the wall over the samples (negative: pressed into it)."),
-    Metric("first_wall_contact", "s", "First step in which any robot geom touches the wall (NaN if none)."),
-    Metric("peak_wall_impact_speed", "m/s", "Largest normal approach speed at the onset of a contact (NaN if none)."),
-    Metric("peak_wall_force", "N", "Largest normal contact force on a robot geom (0 without contact)."),
-    Metric("wall_contacts", "1", "Number of contact episodes between a robot geom and the wall."),
-)
+#: The wall metrics of a run: the planar engine's, declared once in the metric layout
+#: (here the clearance is that of the arms' surfaces over the samples, and a contact is
+#: an episode between a geom and the wall).
+WALL_METRICS: tuple[Metric, ...] = tuple(metric for metric in METRICS if metric.name in WALL_METRIC_NAMES)
 
 # One sensor slot in MuJoCo's field order (model.WALL_SENSOR_FIELDS): found (1 value),
 # force in the contact frame (3, normal first), relative velocity in that frame (3, normal first).
@@ -120,7 +115,7 @@ def wall_metrics(wall: WallContacts) -> dict[str, float]:
     return {
         "min_wall_clearance": float(wall.clearance.min()),  # NaN without a wall
         "first_wall_contact": first_wall_contact(wall),
-        "peak_wall_impact_speed": max((e.approach_speed for e in wall.episodes), default=math.nan),
+        "peak_wall_impact_speed": max((e.approach_speed for e in wall.episodes), default=0.0),
         "peak_wall_force": max((e.peak_force for e in wall.episodes), default=0.0),
         "wall_contacts": len(wall.episodes),
     }
@@ -130,8 +125,8 @@ def wall_summary(wall: WallContacts) -> dict[str, Any]:
     """The wall metrics (None where NaN, as in :meth:`SimulationResult.summary`) and ``wall_hits``, one per episode."""
     metrics = {name: None if isinstance(value, float) and math.isnan(value) else value
                for name, value in wall_metrics(wall).items()}
-    hits = [{"time": e.start, "geom": e.geom, "arm": e.arm, "end": e.end, "approach_speed": e.approach_speed,
-             "peak_force": e.peak_force} for e in wall.episodes]
+    hits = [{"time": e.start, "touching": e.geom if e.arm is None else f"arm {e.arm} ({e.geom})", "end": e.end,
+             "normal_speed": e.approach_speed, "peak_force": e.peak_force} for e in wall.episodes]
     return {**metrics, "wall_hits": hits}
 
 

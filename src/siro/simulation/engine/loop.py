@@ -173,7 +173,7 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     k = np.empty((dop853.N_STAGES_EXTENDED, 8))
     k[0], forces = derivative_and_forces(y, system, mode)
     statistics[RHS_EVALUATIONS] += 1
-    g_old = departing(slot_values(y, forces, system, mode))
+    g_old = departing(slot_values(y, forces, system, mode), system, mode)
     next_sample = 0
     while next_sample < n_samples and sample_times[next_sample] <= 0.0:
         if keeping:
@@ -228,7 +228,7 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
         mode.active[:] = active_columns(system.arm_mode, mode.phase)
         k[0], forces = derivative_and_forces(y, system, mode)
         statistics[RHS_EVALUATIONS] += 1
-        g_old = departing(slot_values(y, forces, system, mode))
+        g_old = departing(slot_values(y, forces, system, mode), system, mode)
     # episodes still open at the end are closed with the final state
     close_open_episodes(log, mode, y, system)
     close_wall_contacts(log, mode, y, system)

@@ -196,10 +196,17 @@ def constraint_solution(mass: np.ndarray, base: np.ndarray, rows: np.ndarray, di
         rhs[i] = targets[i] - rows[i] @ x
         for j in range(n):
             schur[i, j] = rows[i] @ responses[j]
+    scale = 0.0
     for i in range(n):
-        # a constraint the free coordinates cannot move (a point on a locked arm's
-        # line) would make the system singular: a whisker of compliance keeps it solvable
-        schur[i, i] += 1e-12 * (1.0 + abs(schur[i, i]))
+        scale = max(scale, abs(schur[i, i]))
+    for i in range(n):
+        # a constraint the free coordinates cannot move would make the system singular:
+        # it takes no force (its multiplier is zero) and the others are solved without it
+        if abs(schur[i, i]) <= 1e-12 * scale:
+            schur[i, :] = 0.0
+            schur[:, i] = 0.0
+            schur[i, i] = 1.0
+            rhs[i] = 0.0
     multipliers = np.linalg.solve(schur, rhs)
     for j in range(n):
         x = x + multipliers[j] * responses[j]
