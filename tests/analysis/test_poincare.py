@@ -15,7 +15,7 @@ from siro.description.mass_properties import body_mass, hook_to_centre_of_mass
 from siro.model.equations import RIGID_BODY, mass_and_forcing
 from siro.model.parameters import parameter_vector
 from siro.simulation import Event, simulate
-from siro.simulation.result import STATE_NAMES
+from siro.simulation.result import STATE_NAMES, energies
 
 
 @pytest.fixture(scope="module")
@@ -88,28 +88,52 @@ def test_an_impact_inside_a_bracket_is_spliced_in(template):
     assert abs(blind.time[0] - 0.77) > 1e-3
 
 
-def test_an_impact_that_flips_theta_dot_is_a_crossing(template):
-    # theta_dot jumps from +0.2 to -0.3 rad/s at 1.25 s: a kinked maximum of theta there.
+def test_an_impact_that_flips_theta_dot_is_no_crossing(template):
+    # theta_dot jumps from +0.2 to -0.3 rad/s at 1.25 s: theta has a kinked maximum there,
+    # but no state of the run has theta_dot = 0, so nothing lies on the section.
     time = np.round(np.arange(0.0, 2.0, 0.1), 12)
     impact, peak = 1.25, 0.1
     theta = np.where(time < impact, peak + 0.2 * (time - impact), peak - 0.3 * (time - impact))
     theta_dot = np.where(time < impact, 0.2, -0.3)
     event = Event(impact, "stop_hit", 1, "shoulder", state(peak, 0.2), state(peak, -0.3), 0.0)
     section = poincare_section(synthetic(template, time, theta, theta_dot, events=[event]))
-    np.testing.assert_array_equal(section.time, [impact])
-    np.testing.assert_array_equal(section.theta, [peak])
+    assert section.time.size == 0
 
 
-def test_default_after_is_the_later_opening(robot):
-    result = simulate(robot, theta0=math.radians(2.5), duration=20.0, sample_rate=100.0)
-    section = poincare_section(result)
-    assert section.after == max(result.opening_times().values())
+@pytest.fixture(scope="module")
+def opened(robot):
+    """The study's theta0 = 2.5 deg case: independent arms, rigid stops, both locked by 1.5 s."""
+    return simulate(robot, theta0=math.radians(2.5), duration=20.0, sample_rate=100.0)
+
+
+def test_default_after_is_the_later_opening(robot, opened):
+    section = poincare_section(opened)
+    assert section.after == max(opened.opening_times().values())
     assert section.time.size > 0 and np.all(section.time >= section.after)
     assert np.all(np.diff(section.time) > 0)
-    everything = poincare_section(result, after=0.0)
+    everything = poincare_section(opened, after=0.0)
     assert everything.time.size >= section.time.size
     with pytest.raises(ValueError, match="did not both open"):
         poincare_section(simulate(robot, theta0=0.01, duration=0.5, sample_rate=100.0))
+
+
+def test_every_point_of_an_opened_run_lies_on_its_energy_surface(robot, opened):
+    # The later arm's shoulder impact, the default `after`, flips theta_dot from +0.16 to
+    # -0.04 rad/s. Once both arms are locked the run is conservative, so every state with
+    # theta_dot = 0 on the section has the run's energy; the jump's state, taken with
+    # theta_dot = 0, would be 0.5 (m_h + M) l^2 theta_dot^2 ~ 3.7 J short.
+    last = max((e for e in opened.events if e.kind == "stop_hit"), key=lambda e: e.time)
+    assert last.state_before["theta_dot"] > 0.0 > last.state_after["theta_dot"]
+    section = poincare_section(opened)
+    assert section.time[0] > last.time
+    stop = robot.arms.stop_angle
+    states = np.zeros((section.time.size, 8))
+    states[:, 0], states[:, 1], states[:, 2:4], states[:, 5] = section.theta, section.psi, stop, section.psi_dot
+    energy = energies(RIGID_BODY, states, parameter_vector(robot))
+    run_energy = opened.energy[opened.time > last.time]
+    assert np.ptp(run_energy) < 1e-6  # J: the integrator conserves it far below the test's tolerance
+    # Hermite error at 100 Hz: psi_dot within ~1e-7 rad/s, a few 1e-5 J at most.
+    np.testing.assert_allclose(energy, run_energy.mean(), rtol=0, atol=1e-3)
 
 
 def normal_modes(robot):

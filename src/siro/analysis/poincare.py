@@ -139,7 +139,7 @@ def poincare_section(result: SimulationResult, *, after: float | None = None) ->
         A run; ``result.states`` (shape (n, 8)) at ``result.time`` (shape (n,)).
     after : float, optional
         Keep crossings at or after this time, s. Default: the later arm's opening
-        time (the first shoulder hit), or the run's start for fixed arms, so that the
+        time (its first shoulder hit), or the run's start for fixed arms, so that the
         section shows the swing of the opened robot.
 
     Returns
@@ -153,13 +153,14 @@ def poincare_section(result: SimulationResult, *, after: float | None = None) ->
 
     Notes
     -----
-    A crossing is a pair of consecutive rows with ``theta_dot[k] > 0 >= theta_dot[k + 1]``.
-    It is located on the cubic Hermite interpolant of each angle through the two rows:
-    ``theta`` and ``psi`` at the rows with their stored rates as slopes. The crossing
-    time is where the derivative of the ``theta`` cubic vanishes; ``theta`` and ``psi``
-    are the cubics' values there and ``psi_dot`` is the ``psi`` cubic's slope. This
-    needs no second derivative (which is not stored) and is more accurate than
-    interpolating ``theta_dot`` linearly (error O(h^3) against O(h^2)).
+    A crossing is a pair of consecutive rows at different times with
+    ``theta_dot[k] > 0 >= theta_dot[k + 1]``. It is located on the cubic Hermite
+    interpolant of each angle through the two rows: ``theta`` and ``psi`` at the rows
+    with their stored rates as slopes. The crossing time is where the derivative of the
+    ``theta`` cubic vanishes; ``theta`` and ``psi`` are the cubics' values there and
+    ``psi_dot`` is the ``psi`` cubic's slope. This needs no second derivative (which is
+    not stored) and is more accurate than interpolating ``theta_dot`` linearly (error
+    O(h^3) against O(h^2)).
 
     Accuracy with the sample step ``h = 1 / sample_rate``: the slope of a cubic Hermite
     interpolant is within ``(sqrt(3) / 216) h^3 max|theta''''|`` of the true rate, so the
@@ -172,8 +173,11 @@ def poincare_section(result: SimulationResult, *, after: float | None = None) ->
     Impacts: with rigid stops the states just before and after each event are spliced
     into the samples (the events' ``state_before`` and ``state_after``), so the accuracy
     above holds up to the impact. An impact that flips ``theta_dot`` from positive to
-    non-positive is itself a crossing (a kinked maximum of ``theta``), placed at the
-    impact time with the state just after it. With compliant contact the rates are
+    negative (a kinked maximum of ``theta``) gives no point: the state jumps over the
+    section without lying on it. Taken as a point, its ``(theta, psi, psi_dot)`` with
+    ``theta_dot = 0`` would lack the energy of the cable's rate just after the jump and
+    lie off the others' curve (3.7 J short of 5.6 kJ for the later arm's shoulder impact
+    on the default robot at theta0 = 2.5 deg). With compliant contact the rates are
     continuous and nothing is spliced, but inside a contact (milliseconds) the
     accelerations are large and the estimate above does not hold there.
     """
@@ -181,27 +185,17 @@ def poincare_section(result: SimulationResult, *, after: float | None = None) ->
     start = _default_after(result) if after is None else float(after)
 
     rate = states[:, _THETA_DOT]
-    brackets = np.flatnonzero((rate[:-1] > 0.0) & (rate[1:] <= 0.0))
-    t0 = time[brackets]
-    h = time[brackets + 1] - t0
-    smooth = h > 0.0
-    # A zero-length bracket is the jump at an impact: the crossing is at the impact and
-    # takes the state after it. Smooth brackets get the Hermite construction.
-    crossing = t0.copy()
-    theta = states[brackets + 1, _THETA].copy()
-    psi = states[brackets + 1, _PSI].copy()
-    psi_dot = states[brackets + 1, _PSI_DOT].copy()
-    if np.any(smooth):
-        rows = brackets[smooth]
-        width = h[smooth]
-        theta0, theta1 = states[rows, _THETA], states[rows + 1, _THETA]
-        theta_rate0, theta_rate1 = states[rows, _THETA_DOT], states[rows + 1, _THETA_DOT]
-        psi0, psi1 = states[rows, _PSI], states[rows + 1, _PSI]
-        psi_rate0, psi_rate1 = states[rows, _PSI_DOT], states[rows + 1, _PSI_DOT]
-        s = _hermite_turning_point(theta0, theta1, theta_rate0, theta_rate1, width)
-        theta[smooth], _ = _hermite(theta0, theta1, theta_rate0, theta_rate1, width, s)
-        psi[smooth], psi_dot[smooth] = _hermite(psi0, psi1, psi_rate0, psi_rate1, width, s)
-        crossing[smooth] = t0[smooth] + s * width
+    # A zero-length bracket (an impact's two spliced rows) that turns theta_dot negative is
+    # a jump over the section, not a point on it: see the Notes.
+    rows = np.flatnonzero((rate[:-1] > 0.0) & (rate[1:] <= 0.0) & (time[1:] > time[:-1]))
+    width = time[rows + 1] - time[rows]
+    theta0, theta1 = states[rows, _THETA], states[rows + 1, _THETA]
+    theta_rate0, theta_rate1 = states[rows, _THETA_DOT], states[rows + 1, _THETA_DOT]
+    s = _hermite_turning_point(theta0, theta1, theta_rate0, theta_rate1, width)
+    theta, _ = _hermite(theta0, theta1, theta_rate0, theta_rate1, width, s)
+    psi, psi_dot = _hermite(states[rows, _PSI], states[rows + 1, _PSI], states[rows, _PSI_DOT],
+                            states[rows + 1, _PSI_DOT], width, s)
+    crossing = time[rows] + s * width
 
     keep = crossing >= start
     arrays = [crossing[keep], theta[keep], psi[keep], psi_dot[keep]]
