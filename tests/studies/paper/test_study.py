@@ -70,3 +70,28 @@ def test_damping_preset_attenuates_the_swing(study):
     from siro.studies.paper.claims import attenuation_ratio
 
     assert attenuation_ratio(study.damped_runs["damped"]) < 0.7 < attenuation_ratio(study.damped_runs["undamped"])
+
+
+def test_maps_file_holds_each_map_over_its_two_grids(study, tmp_path):
+    import numpy as np
+    import xarray as xr
+
+    from siro.studies.paper.figures import maps_figure
+    from siro.studies.paper.study import MAP_AXES
+
+    maps_figure(study, tmp_path)
+    points = study.settings.map_points
+    with xr.open_dataset(tmp_path / "data" / "maps.nc") as written:
+        assert len(written.data_vars) == len(MAP_AXES)
+        np.testing.assert_allclose(written.theta0, np.linspace(0.0, 6.0, points) * DEG, rtol=1e-12)
+        assert written.theta0.attrs["units"] == "rad"
+        for key, (_, (low, high)) in MAP_AXES.items():
+            dim = key.replace(".", "_")
+            peak = written[f"peak_psi_after_opening_by_{dim}"]
+            assert peak.dims == ("theta0", dim) and peak.attrs["units"] == "rad"
+            # the design grid in robot file units: degrees for the release angle, metres, a ratio
+            np.testing.assert_allclose(peak[dim], np.linspace(low, high, points), rtol=1e-12)
+            assert peak[dim].attrs["units"] == {"arms_release_angle": "deg", "cable_length": "m",
+                                                 "contact_restitution": "1"}[dim]
+            computed = study.maps[key].peak_psi_after_opening.transpose("theta0", key)
+            np.testing.assert_array_equal(peak.values, computed.values)

@@ -19,7 +19,14 @@ from siro.presentation.canvas import subplots
 from siro.presentation.document import Figure
 from siro.presentation.timeplot import mark_impacts
 from siro.studies.paper.claims import VARIANTS
-from siro.studies.paper.study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy
+from siro.studies.paper.study import (
+    DEG,
+    FIGURE_THETA0,
+    MAP_AXES,
+    Case,
+    PaperStudy,
+    design_unit,
+)
 
 DPI = 110
 
@@ -258,24 +265,38 @@ def damping_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
                  "tilt against theta0.")
 
 
+def _map_variable(key: str, data: xr.Dataset) -> xr.DataArray:
+    """One map for the file: the peak tilt over theta0 and the design parameter, both grids kept.
+
+    The parameter's dimension is named without the dot (netCDF names) and takes its unit
+    from the robot description (``"1"``, the netCDF convention, for a ratio).
+    """
+    dim = key.replace(".", "_")
+    peak = data.peak_psi_after_opening.rename({key: dim}).transpose("theta0", dim)
+    label, _ = MAP_AXES[key]
+    peak = peak.assign_coords({dim: peak[dim].assign_attrs(units=design_unit(key) or "1", long_name=label)})
+    return peak.rename(f"peak_psi_after_opening_by_{dim}").assign_attrs(
+        units="rad", long_name=f"largest |psi| after the opening over theta0 and {label}")
+
+
 def maps_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     limit = study.settings.tilt_limit / DEG
     figure, axes = subplots(1, len(study.maps), figsize=(16, 4.8))
-    merged = {}
     for axis, (key, data) in zip(axes, study.maps.items()):
-        label, unit, _ = MAP_AXES[key]
+        label, _ = MAP_AXES[key]
+        unit = design_unit(key)
         peak = data.peak_psi_after_opening.transpose(key, "theta0") / DEG
         mesh = axis.pcolormesh(data.theta0 / DEG, data[key], peak, shading="nearest", cmap="viridis")
         axis.contour(data.theta0 / DEG, data[key], peak, levels=[limit], colors="white", linewidths=1.5)
         figure.colorbar(mesh, ax=axis, label=r"largest $|\psi|$ after opening (deg)")
         axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
-        axis.set_ylabel(f"{label} ({unit})")
+        axis.set_ylabel(f"{label} ({unit})" if unit else label)
         axis.set_title(f"white line: {limit:g} deg tilt limit", fontsize=10)
-        merged[key.replace(".", "_")] = data.peak_psi_after_opening.rename({key: key.replace(".", "_")})
     figure.suptitle("Where the tilt stays below the limit: largest |psi| after opening (independent arms, "
                     "rigid stops)", fontsize=11)
-    return _save(figure, xr.Dataset(merged), folder, "maps", f"Maps of the largest tilt after opening; inside "
-                 f"the white contour it stays below {limit:g} deg.")
+    peaks = [_map_variable(key, data) for key, data in study.maps.items()]
+    return _save(figure, xr.Dataset({peak.name: peak for peak in peaks}), folder, "maps",
+                 f"Maps of the largest tilt after opening; inside the white contour it stays below {limit:g} deg.")
 
 
 #: Every figure of the report, by the name the report refers to it with, in report order.

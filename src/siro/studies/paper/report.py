@@ -30,7 +30,14 @@ from siro.presentation.document import (
 )
 from siro.studies.paper import figures as paper_figures
 from siro.studies.paper.claims import ClaimCheck, check_claims
-from siro.studies.paper.study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy
+from siro.studies.paper.study import (
+    DEG,
+    FIGURE_THETA0,
+    MAP_AXES,
+    Case,
+    PaperStudy,
+    design_unit,
+)
 
 
 def _deg(value: float, digits: int = 1) -> str:
@@ -126,7 +133,8 @@ def _map_table(study: PaperStudy) -> Table:
     rows = []
     limit = study.settings.tilt_limit
     for key, data in study.maps.items():
-        label, unit, _ = MAP_AXES[key]
+        label, _ = MAP_AXES[key]
+        unit = design_unit(key)
         values = data[key].values
         for value in values[:: max(1, values.size // 6)]:
             peak = data.peak_psi_after_opening.sel({key: value})
@@ -134,8 +142,7 @@ def _map_table(study: PaperStudy) -> Table:
             unsafe = data.theta0.where(peak >= limit)
             first_unsafe = float(unsafe.min()) if bool(np.isfinite(unsafe).any()) else math.inf
             largest_safe = float(safe.where(safe < first_unsafe).max()) if bool(np.isfinite(safe).any()) else math.nan
-            shown = f"{value:.3g}" if unit == "1" else f"{value:.3g} {unit}"  # a ratio has no unit to print
-            rows.append((f"{label} = {shown}", _deg(largest_safe, 2),
+            rows.append((f"{label} = {value:.3g}" + (f" {unit}" if unit else ""), _deg(largest_safe, 2),
                          "none in range" if math.isinf(first_unsafe) else _deg(first_unsafe, 2)))
     return Table(("design", "largest safe theta0 (deg)", "first unsafe theta0 (deg)"), tuple(rows),
                  f"Initial cable angles for which the tilt after opening stays below {limit / DEG:g} deg.")

@@ -20,6 +20,7 @@ import numpy as np
 from siro.analysis import damping, modes, poincare, swing_lyapunov
 from siro.analysis.metrics import SwingMetrics, swing_metrics
 from siro.description import Robot
+from siro.description.keys import tables_of
 from siro.simulation import SimulationResult, simulate
 from siro.sweeps.backends import default_workers, map_parallel
 from siro.sweeps.grid import RunSpec
@@ -123,11 +124,18 @@ class PaperStudy:
 
 
 FIGURE_THETA0 = (0.4 * DEG, 2.5 * DEG)
+#: The design parameter of each map: its name in words and its range in robot file units.
 MAP_AXES = {
-    "arms.release_angle": ("release angle", "deg", (0.5, 20.0)),
-    "cable.length": ("cable length", "m", (1.0, 10.0)),
-    "contact.restitution": ("restitution", "1", (0.0, 0.9)),
+    "arms.release_angle": ("release angle", (0.5, 20.0)),
+    "cable.length": ("cable length", (1.0, 10.0)),
+    "contact.restitution": ("restitution", (0.0, 0.9)),
 }
+
+
+def design_unit(key: str) -> str:
+    """The unit of a robot key as its file gives it (``"deg"``, ``"m"``; ``""`` for a ratio)."""
+    section, _, name = key.rpartition(".")
+    return tables_of(Robot)[section][name].unit
 
 
 def figure_cases() -> list[Case]:
@@ -236,7 +244,7 @@ def run_study(robot: Robot, settings: StudySettings = StudySettings(), *,
 
     maps = {}
     theta_grid = np.linspace(0.0, 6.0, settings.map_points) * DEG
-    for key, (_, _, (low, high)) in MAP_AXES.items():
+    for key, (_, (low, high)) in MAP_AXES.items():
         maps[key] = sweep(robot, {"theta0": theta_grid, key: np.linspace(low, high, settings.map_points)},
                           spec=RunSpec(duration=settings.duration), workers=workers,
                           progress=stage(f"map: theta0 x {key}"))
