@@ -97,7 +97,7 @@ def _errata_section(study: PaperStudy, figure: Figure) -> Section:
     paper_open = study.run_metrics[Case(FIGURE_THETA0[0], "symmetric", "rigid", "paper")].opening_time
     true_open = study.run_metrics[Case(FIGURE_THETA0[0], "symmetric", "rigid")].opening_time
     effects = {
-        "(5)": f"I_CM at the stop angle: {paper_inertia:.2f} kg m^2 printed, {correct_inertia:.2f} correct "
+        "(5)": f"I_CM at the stop angle: {paper_inertia:.2f} kg m^2 printed, {correct_inertia:.2f} kg m^2 correct "
                f"({(correct_inertia - paper_inertia) / correct_inertia:.0%} short)",
         "(6)": f"opening time {paper_open:.2f} s with eq (6), {true_open:.2f} s with the rigid bodies "
                f"(theta0 = {FIGURE_THETA0[0] / DEG:g} deg, symmetric arms)",
@@ -148,6 +148,26 @@ def _map_table(study: PaperStudy) -> Table:
                  f"Initial cable angles for which the tilt after opening stays below {limit / DEG:g} deg.")
 
 
+def _modes_text(study: PaperStudy) -> str:
+    """What r(alpha) does over the opening, and how far each mode's frequency moves with it."""
+    robot = study.robot
+    crossing = mass_properties.sign_change_angle(robot)
+    if crossing is not None:
+        return (f"r(alpha) changes sign at alpha = {crossing / DEG:.1f} deg: on one side of it the body is an "
+                "inverted pendulum and psi = 0 is unstable (an imaginary frequency), so the opening passes through "
+                "an unstable phase.")
+    r_release, r_stop = (mass_properties.hook_to_centre_of_mass(robot, alpha)
+                         for alpha in (robot.arms.release_angle, robot.arms.stop_angle))
+    # modes_alpha runs from the release angle to the stop angle, modes ordered by frequency
+    frequency = study.modes_alpha.frequency
+    moves = [f"the {name} mode's from {float(f[0]):.3f} Hz at release to {float(f[-1]):.3f} Hz at the stop "
+             f"({float(f[-1] / f[0] - 1):+.1%}, within {float(f.min()):.3f}-{float(f.max()):.3f} Hz on the way)"
+             for name, f in zip(("lower", "upper"), (frequency.sel(mode=mode) for mode in frequency.mode.values))]
+    return (f"r(alpha) keeps its sign over the whole opening (from {r_release:.3f} m to {r_stop:.3f} m): the body "
+            "is a hanging pendulum throughout, so no unstable phase occurs during the opening. As the arms move the "
+            f"centre of mass, the frequencies change: {' and '.join(moves)}.")
+
+
 def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure | None,
                    elapsed: float) -> Document:
     """The report's content; figures are written into ``folder`` on the way."""
@@ -155,13 +175,6 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
     robot = study.robot
     claims = check_claims(study)
     figures = {name: draw(study, folder) for name, draw in paper_figures.FIGURES.items()}
-    crossing = mass_properties.sign_change_angle(robot)
-    r_text = (f"r(alpha) changes sign at alpha = {crossing / DEG:.1f} deg: on one side of it the body is an inverted pendulum "
-              "and psi = 0 is unstable (an imaginary frequency), so the opening passes through an unstable "
-              "phase." if crossing is not None else
-              f"r(alpha) keeps its sign over the whole opening (from {mass_properties.hook_to_centre_of_mass(robot, robot.arms.release_angle):.3f} m to {mass_properties.hook_to_centre_of_mass(robot, robot.arms.stop_angle):.3f} m): the body is a hanging "
-              "pendulum throughout, so no unstable phase occurs during the opening; the lower mode's frequency "
-              "changes by the amount shown as the arms move the centre of mass.")
     damping = study.damped_robot.damping
     sections = [
         Section("Figures 4-7 of the paper, recomputed", tuple(
@@ -179,13 +192,13 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
             figures["theta_sensitivity"],
             Paragraph(str(study.lyapunov.attrs.get("method", "")) + " " + _first_chaotic(study)),
             figures["lyapunov_figure"], figures["poincare_figure"])),
-        Section("Modes along the opening", (Paragraph(r_text), figures["modes_figure"])),
+        Section("Modes along the opening", (Paragraph(_modes_text(study)), figures["modes_figure"])),
         Section("Damping", (
             Paragraph("The paper's swinging attenuates after several periods, so its ADAMS model had losses; "
                       "siro's default robot has none. The damping preset is an estimate, not a measurement: "
                       f"viscous damping at the pivot ({damping.pivot:.3g} N m s/rad), the hook "
-                      f"({damping.hook:.3g}) and the arm hinges ({damping.arms:.3g}) chosen to give each linear "
-                      f"mode of the open robot a damping ratio of {settings.damping_ratio:g}."),
+                      f"({damping.hook:.3g} N m s/rad) and the arm hinges ({damping.arms:.3g} N m s/rad) chosen to "
+                      f"give each linear mode of the open robot a damping ratio of {settings.damping_ratio:g}."),
             figures["damping_figure"])),
         Section("What would avoid the dangerous swing", (
             Paragraph(f"Maps of the largest tilt after the opening over the initial cable angle and one design "
