@@ -14,7 +14,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure as MplFigure
 
-from siro.description import mass_properties
+from siro.description import Robot, mass_properties
 from siro.presentation.canvas import subplots
 from siro.presentation.document import Figure
 from siro.presentation.timeplot import mark_impacts
@@ -29,6 +29,11 @@ from siro.studies.paper.study import (
 )
 
 DPI = 110
+
+
+def _robot_words(robot: Robot, arms: str = "independent", contact: str | None = None) -> str:
+    """The robot a figure shows, in words: its arms, its stops (the file's by default) and its cable."""
+    return f"{arms} arms, {contact or robot.contact.model} stops, {robot.cable.length:g} m cable"
 
 
 def _save(figure: MplFigure, dataset: xr.Dataset, folder: pathlib.Path, name: str, caption: str) -> Figure:
@@ -60,15 +65,16 @@ def swing_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
             axis.plot(run.time, run["theta"] / DEG, label=r"$\theta$")
             axis.plot(run.time, run["psi"] / DEG, label=r"$\psi$")
             mark_impacts(axis, run)
-            axis.set_title(f"$\\theta_0$ = {theta0 / DEG:g} deg, {arms} arms, {contact}", fontsize=9)
+            axis.set_title(f"$\\theta_0$ = {theta0 / DEG:g} deg, {arms} arms, {contact} stops", fontsize=9)
             axis.grid(alpha=0.3)
             if column == 0:
                 axis.set_ylabel("angle (deg)")
             if row == len(FIGURE_THETA0) - 1:
                 axis.set_xlabel("time (s)")
     axes[0, 0].legend(fontsize=8)
-    figure.suptitle("Figs 4-5 recomputed: cable angle and body tilt during and after the unfolding "
-                    "(vertical lines: impacts, solid on a shoulder, dashed on the body)", fontsize=11)
+    figure.suptitle(f"Figs 4-5 recomputed: cable angle and body tilt during and after the unfolding, "
+                    f"{study.robot.cable.length:g} m cable (vertical lines: impacts, solid on a shoulder, dashed on "
+                    "the body)", fontsize=11)
     return _save(figure, _runs_dataset(study, cases, ("theta", "psi")), folder, "fig4_5_swing",
                  "Figs 4-5 recomputed: theta and psi for theta0 = 0.4 and 2.5 deg, psi0 = 0, for independent "
                  "and symmetric arms and rigid and compliant stops.")
@@ -88,7 +94,8 @@ def fixed_arm_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axis.grid(alpha=0.3)
     axes[0].set_ylabel("angle (deg)")
     axes[0].legend(fontsize=8)
-    figure.suptitle("Fig 6 recomputed: the same swing with the arms fixed at the stop angle", fontsize=11)
+    figure.suptitle("Fig 6 recomputed: the same swing with the arms fixed at the stop angle, "
+                    f"{study.robot.cable.length:g} m cable", fontsize=11)
     return _save(figure, _runs_dataset(study, cases, ("theta", "psi")), folder, "fig6_fixed_arms",
                  "Fig 6 recomputed: theta and psi with both arms held at the stop angle (no opening, no impact).")
 
@@ -107,8 +114,8 @@ def psi_rate_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axis.grid(alpha=0.3)
     for axis in axes[-1]:
         axis.set_xlabel("time (s)")
-    figure.suptitle(r"Fig 7 recomputed: body rate $\dot\psi$ for $\theta_0$ = 2.5 deg (lines: impacts)",
-                    fontsize=11)
+    figure.suptitle(r"Fig 7 recomputed: body rate $\dot\psi$ for $\theta_0$ = 2.5 deg, "
+                    f"{study.robot.cable.length:g} m cable (lines: impacts)", fontsize=11)
     return _save(figure, _runs_dataset(study, cases, ("psi_dot",)), folder, "fig7_psi_rate",
                  "Fig 7 recomputed: psi_dot for theta0 = 2.5 deg; the impacts are marked.")
 
@@ -129,8 +136,8 @@ def paper_model_comparison(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axis.grid(alpha=0.3)
         axis.legend(fontsize=8)
     axes[-1].set_xlabel("time (s)")
-    figure.suptitle("Errata: the paper's Lagrangian (6) as printed against the rigid-body model, symmetric arms, "
-                    r"$\theta_0$ = 2.5 deg", fontsize=11)
+    figure.suptitle("Errata: the paper's Lagrangian (6) as printed against the rigid-body model, "
+                    f"{_robot_words(study.robot, 'symmetric', 'rigid')}, " r"$\theta_0$ = 2.5 deg", fontsize=11)
     return _save(figure, _runs_dataset(study, cases, ("alpha1", "psi", "psi_dot")), folder, "errata_paper_model",
                  "The paper's eq (6) as printed opens the arms far too fast (no arm inertia near alpha = 0).")
 
@@ -162,7 +169,8 @@ def theta_sensitivity(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
     axes[1, 1].set_xlabel(r"initial body tilt $\psi_0$ (deg)")
     figure.suptitle(f"Sensitivity to the initial swing ({sweep.theta0.size} values of theta0, "
-                    f"{psi_sweep.psi0.size} of psi0, rigid stops, {study.settings.duration:g} s)", fontsize=11)
+                    f"{psi_sweep.psi0.size} of psi0, {study.robot.contact.model} stops, "
+                    f"{study.robot.cable.length:g} m cable, {study.settings.duration:g} s)", fontsize=11)
     data = xr.merge([sweep.drop_vars("error"), psi_sweep.drop_vars("error").rename(
         {name: f"psi0_{name}" for name in psi_sweep.data_vars if name != "error"})], compat="override")
     return _save(figure, data, folder, "sensitivity", "Swing metrics against the initial cable angle theta0 "
@@ -177,7 +185,7 @@ def lyapunov_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     axis.axvline(3.0, color="tab:red", linestyle="--", linewidth=0.8, label="paper: chaotic beyond about 3 deg")
     axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
     axis.set_ylabel("largest Lyapunov exponent (1/s)")
-    axis.set_title("Largest Lyapunov exponent, independent arms, rigid stops (bars: spread)", fontsize=10)
+    axis.set_title(f"Largest Lyapunov exponent, {_robot_words(study.robot)} (bars: spread)", fontsize=10)
     axis.grid(alpha=0.3)
     axis.legend(fontsize=8)
     return _save(figure, data, folder, "lyapunov", "Largest Lyapunov exponent against theta0, with its spread.")
@@ -197,7 +205,8 @@ def poincare_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
         arrays[f"psi_dot_{key}"] = (f"crossing_{key}", section.psi_dot, {"units": "rad/s"})
     np.atleast_1d(axes)[0].set_ylabel(r"$\dot\psi$ (deg/s)")
     figure.suptitle(r"Poincare sections: $(\psi, \dot\psi)$ at each maximum of the cable angle "
-                    r"($\dot\theta$ = 0, decreasing), after the opening", fontsize=11)
+                    r"($\dot\theta$ = 0, decreasing), after the opening" "\n"
+                    f"{_robot_words(study.robot, contact='rigid')}", fontsize=11)
     return _save(figure, xr.Dataset(arrays), folder, "poincare", "Poincare sections after the opening: a closed "
                  "curve means quasi-periodic motion, a scattered cloud chaotic motion.")
 
@@ -219,10 +228,11 @@ def modes_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axes[0].axvline(crossing / DEG, color="tab:red", linestyle="--", label="r changes sign")
     axes[0].set_xlabel(r"opening angle $\alpha$ (deg)")
     axes[0].set_ylabel("natural frequency (Hz)")
-    axes[0].set_title("frequencies along the opening (arms fixed)", fontsize=10)
+    cable = f"{study.robot.cable.length:g} m cable"
+    axes[0].set_title(f"frequencies along the opening (arms fixed, {cable})", fontsize=10)
     axes[1].set_xlabel(r"opening angle $\alpha$ (deg)")
     axes[1].set_ylabel(r"mode shape $\psi / \theta$")
-    axes[1].set_title("mode shapes along the opening", fontsize=10)
+    axes[1].set_title(f"mode shapes along the opening ({cable})", fontsize=10)
     axes[2].set_xlabel("cable length (m)")
     axes[2].set_ylabel("natural frequency (Hz)")
     axes[2].set_title("frequencies against cable length (arms open)", fontsize=10)
@@ -256,7 +266,7 @@ def damping_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axis.legend(fontsize=8)
     damping = study.damped_robot.damping
     figure.suptitle(f"Damping preset (an estimate): pivot {damping.pivot:.3g}, hook {damping.hook:.3g}, "
-                    f"arm hinges {damping.arms:.3g} N m s/rad", fontsize=11)
+                    f"arm hinges {damping.arms:.3g} N m s/rad; {_robot_words(study.robot)}", fontsize=11)
     time = runs["damped"].time
     data = xr.Dataset({name: ("t", run["psi"], {"units": "rad"}) for name, run in runs.items()},
                       coords={"t": ("t", time, {"units": "s"})})
@@ -292,8 +302,11 @@ def maps_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
         axis.set_ylabel(f"{label} ({unit})" if unit else label)
         axis.set_title(f"white line: {limit:g} deg tilt limit", fontsize=10)
-    figure.suptitle("Where the tilt stays below the limit: largest |psi| after opening (independent arms, "
-                    "rigid stops)", fontsize=11)
+    robot = study.robot
+    figure.suptitle(f"Where the tilt stays below the limit: largest |psi| after opening, independent arms, "
+                    f"{robot.contact.model} stops\neach map varies one parameter, the others as the robot has them: "
+                    f"release angle {robot.arms.release_angle / DEG:g} deg, {robot.cable.length:g} m cable, "
+                    f"restitution {robot.contact.restitution:g}", fontsize=11)
     peaks = [_map_variable(key, data) for key, data in study.maps.items()]
     return _save(figure, xr.Dataset({peak.name: peak for peak in peaks}), folder, "maps",
                  f"Maps of the largest tilt after opening; inside the white contour it stays below {limit:g} deg.")
