@@ -1,16 +1,30 @@
-"""The paper's study on coarse settings: every claim is computed from the study's own runs."""
+"""The paper's study on coarse settings: the claims' numbers are the study's own, the maps' file keeps them."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
+import xarray as xr
 
 from siro.description import default_robot
-from siro.studies.paper.claims import VARIANTS, check_claims
+from siro.studies.paper.claim_numbers import attenuation_ratio, claim_numbers
+from siro.studies.paper.claims import (
+    NOT_EVALUATED,
+    NOT_REPRODUCED,
+    PAPER_VARIANT,
+    PARTLY,
+    REPRODUCED,
+    check_claims,
+    variant_name,
+)
+from siro.studies.paper.figures import maps_figure
 from siro.studies.paper.study import (
     DEG,
     FIGURE_THETA0,
+    MAP_AXES,
+    VARIANTS,
     Case,
     figure_cases,
     quick_settings,
@@ -31,28 +45,34 @@ def test_every_figure_case_is_run(study):
         assert result.initial.theta == case.theta0
 
 
-def test_claim_values_are_the_studys_numbers(study):
-    claims = {claim.claim.split(" ")[1]: claim for claim in check_claims(study)}
-    opening = claims["arms'"]
+def test_claim_numbers_are_read_from_the_runs(study):
+    numbers = claim_numbers(study)
     for arms, contact in VARIANTS:
-        expected = study.run_metrics[Case(FIGURE_THETA0[0], arms, contact)].opening_time
-        assert opening.values[f"{arms} / {contact}"] == f"{expected:.2f} s"
-        assert opening.agrees[f"{arms} / {contact}"] == (abs(expected - 1.4) <= 0.2)
+        variant = numbers.variants[arms, contact]
+        # the later arm's first shoulder hit, read here from the events rather than the metrics
+        run = study.runs[Case(FIGURE_THETA0[0], arms, contact)]
+        first_hits = {arm: min(e.time for e in run.events if e.kind == "stop_hit" and e.stop == "shoulder"
+                               and e.involves(arm)) for arm in (1, 2)}
+        assert variant.opening_time == max(first_hits.values())
+        assert variant.arm_openings == (first_hits[1], first_hits[2])
+        larger = study.runs[Case(FIGURE_THETA0[1], arms, contact)]
+        hit = next(e for e in larger.events if e.kind == "stop_hit" and e.stop == "shoulder")
+        assert variant.rate_after_impact == abs(hit.state_after["psi_dot"])
+        # psi_dot starts at 0 and moves during the opening
+        assert 0.0 < variant.rate_during_opening < math.inf
+    # the fixed-arm run starts at theta0 at rest: its largest |theta| is at least that
+    assert numbers.fixed_theta >= FIGURE_THETA0[1] - 1e-12
+    np.testing.assert_array_equal(numbers.exponent, study.lyapunov.exponent.values)
+    assert numbers.stops == study.robot.contact.model == "rigid"
 
 
-def test_verdicts_summarise_the_variants(study):
-    for claim in check_claims(study):
-        assert set(claim.values) == set(claim.agrees)
-        answers = set(claim.agrees.values())
-        assert claim.verdict == ("yes" if answers == {True} else "no" if answers == {False} else "partly")
-        assert claim.reason
-
-
-def test_fixed_arm_claim_uses_the_fixed_arm_run(study):
-    fixed = next(c for c in check_claims(study) if "fixed arms" in c.claim)
-    peak = study.run_metrics[Case(FIGURE_THETA0[1], "fixed", "rigid")].peak_psi_after_opening / DEG
-    assert fixed.values["fixed arms"] == f"{peak:.1f} deg"
-    assert fixed.agrees["fixed arms"] == (peak <= 5.0)
+def test_each_claim_is_judged_on_the_papers_variant(study):
+    for claim in check_claims(claim_numbers(study)):
+        assert claim.parts and claim.reason and claim.run
+        assert claim.verdict in (REPRODUCED, NOT_REPRODUCED, PARTLY, NOT_EVALUATED)
+        if claim.variants:
+            assert set(claim.variants) == {variant_name(*variant) for variant in VARIANTS}
+            assert claim.variants[variant_name(*PAPER_VARIANT)] == claim.parts
 
 
 def test_sweeps_and_maps_cover_the_requested_grids(study):
@@ -67,18 +87,10 @@ def test_sweeps_and_maps_cover_the_requested_grids(study):
 
 
 def test_damping_preset_attenuates_the_swing(study):
-    from siro.studies.paper.claims import attenuation_ratio
-
     assert attenuation_ratio(study.damped_runs["damped"]) < 0.7 < attenuation_ratio(study.damped_runs["undamped"])
 
 
 def test_maps_file_holds_each_map_over_its_two_grids(study, tmp_path):
-    import numpy as np
-    import xarray as xr
-
-    from siro.studies.paper.figures import maps_figure
-    from siro.studies.paper.study import MAP_AXES
-
     maps_figure(study, tmp_path)
     points = study.settings.map_points
     with xr.open_dataset(tmp_path / "data" / "maps.nc") as written:

@@ -18,11 +18,11 @@ from siro.description import Robot, mass_properties
 from siro.presentation.canvas import subplots
 from siro.presentation.document import Figure
 from siro.presentation.timeplot import mark_impacts
-from siro.studies.paper.claims import VARIANTS
 from siro.studies.paper.study import (
     DEG,
     FIGURE_THETA0,
     MAP_AXES,
+    VARIANTS,
     Case,
     PaperStudy,
     design_unit,

@@ -29,11 +29,22 @@ from siro.presentation.document import (
     to_markdown,
 )
 from siro.studies.paper import figures as paper_figures
-from siro.studies.paper.claims import ClaimCheck, check_claims
+from siro.studies.paper.claim_numbers import claim_numbers
+from siro.studies.paper.claims import (
+    CLEAR_EXPONENT,
+    PAPER_VARIANT,
+    ClaimCheck,
+    Part,
+    chaos_onset,
+    check_claims,
+    clearly_positive,
+    variant_name,
+)
 from siro.studies.paper.study import (
     DEG,
     FIGURE_THETA0,
     MAP_AXES,
+    VARIANTS,
     Case,
     PaperStudy,
     design_unit,
@@ -62,13 +73,29 @@ def _run_table(study: PaperStudy) -> Table:
                  "shoulder impact.")
 
 
+def _cell(part: Part) -> str:
+    """A number with whether it meets its criterion, or why there is none."""
+    return part.value if part.holds is None else f"{part.value} ({'yes' if part.holds else 'no'})"
+
+
 def _claims_table(claims: list[ClaimCheck]) -> Table:
     rows = []
     for claim in claims:
-        computed = "; ".join(f"{variant}: {value} ({'yes' if claim.agrees[variant] else 'no'})"
-                             for variant, value in claim.values.items())
-        rows.append((claim.claim, claim.criterion, computed, claim.verdict, claim.reason))
-    return Table(("paper (§4)", "criterion", "siro on this robot", "agreement", "physical reason"), tuple(rows))
+        # one part: the verdict says whether it holds; several: each number says it
+        computed = claim.parts[0].value if len(claim.parts) == 1 else "; ".join(map(_cell, claim.parts))
+        rows.append((claim.claim, "; ".join(part.criterion for part in claim.parts), claim.run, computed,
+                     claim.verdict, claim.reason))
+    return Table(("paper (§4)", "criterion", "siro's run", "siro", "verdict", "physical reason"), tuple(rows),
+                 f"The claims on Figs 4, 5 and 7 are judged on {variant_name(*PAPER_VARIANT)}, the closest to the "
+                 "paper's ADAMS model (a revolute joint per arm, a contact force at the shoulders); the next table "
+                 "gives them on every variant. A claim is partly reproduced when some of its parts hold.")
+
+
+def _variants_table(claims: list[ClaimCheck]) -> Table:
+    names = [variant_name(*variant) for variant in VARIANTS]
+    rows = tuple((claim.claim, part.criterion, *(_cell(claim.variants[name][index]) for name in names))
+                 for claim in claims if claim.variants for index, part in enumerate(claim.parts))
+    return Table(("paper (§4)", "criterion", *names), rows, "The figure claims on each arm mode and stop model.")
 
 
 def _errata_section(study: PaperStudy, figure: Figure) -> Section:
@@ -120,13 +147,15 @@ def _errata_section(study: PaperStudy, figure: Figure) -> Section:
 
 def _first_chaotic(study: PaperStudy) -> str:
     data = study.lyapunov
-    positive = (data.exponent > 2 * data.spread) & (data.exponent > 0.01)
-    if not bool(positive.any()):
-        return "No theta0 in the range gives an exponent clearly above zero: no chaos is detected."
-    first = float(data.theta0.where(positive, drop=True).min()) / DEG
-    share = float(positive.where(data.theta0 >= first * DEG).mean())
-    return (f"The exponent is first clearly positive (above 0.01 1/s and twice its spread) at theta0 = {first:.2f} "
-            f"deg; from there on {share:.0%} of the computed points are.")
+    theta0, exponent, spread = data.theta0.values, data.exponent.values, data.spread.values
+    positive = clearly_positive(exponent, spread)
+    clear = f"clearly above zero (above {CLEAR_EXPONENT:g} 1/s and twice its spread)"
+    if not positive.any():
+        return f"No theta0 in the range gives an exponent {clear}: no chaos is detected."
+    onset = chaos_onset(theta0, exponent, spread)
+    where = (f"the split that misplaces the fewest points puts the onset at theta0 = {onset / DEG:.2f} deg"
+             if math.isfinite(onset) else "too few for any theta0 to split chaotic from regular motion")
+    return f"{int(positive.sum())} of {theta0.size} exponents are {clear}; {where}."
 
 
 def _map_table(study: PaperStudy) -> Table:
@@ -173,7 +202,7 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
     """The report's content; figures are written into ``folder`` on the way."""
     settings = study.settings
     robot = study.robot
-    claims = check_claims(study)
+    claims = check_claims(claim_numbers(study))
     figures = {name: draw(study, folder) for name, draw in paper_figures.FIGURES.items()}
     damping = study.damped_robot.damping
     sections = [
@@ -186,7 +215,7 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
         Section("The paper's claims, side by side", (
             Paragraph("Each quantitative statement of the paper's §4 against what siro computes on this robot. "
                       "Every number is computed by this run; the criterion says what counts as agreement."),
-            _claims_table(claims))),
+            _claims_table(claims), _variants_table(claims))),
         _errata_section(study, figures["paper_model_comparison"]),
         Section("Sensitivity to the initial swing", (
             figures["theta_sensitivity"],

@@ -124,6 +124,10 @@ class PaperStudy:
 
 
 FIGURE_THETA0 = (0.4 * DEG, 2.5 * DEG)
+#: The arm modes and stop models of the figures, (arms, contact).
+VARIANTS: tuple[tuple[str, str], ...] = (
+    ("independent", "rigid"), ("independent", "compliant"), ("symmetric", "rigid"), ("symmetric", "compliant"),
+)
 #: The design parameter of each map: its name in words and its range in robot file units.
 MAP_AXES = {
     "arms.release_angle": ("release angle", (0.5, 20.0)),
@@ -140,8 +144,7 @@ def design_unit(key: str) -> str:
 
 def figure_cases() -> list[Case]:
     """The paper's Figs 4-7 cases for each arm mode and contact model, and eq (6)'s."""
-    cases = [Case(theta0, arms, contact) for theta0 in FIGURE_THETA0 for arms in ("independent", "symmetric")
-             for contact in ("rigid", "compliant")]
+    cases = [Case(theta0, arms, contact) for theta0 in FIGURE_THETA0 for arms, contact in VARIANTS]
     cases += [Case(theta0, "fixed", "rigid") for theta0 in FIGURE_THETA0]
     cases += [Case(theta0, "symmetric", "rigid", "paper") for theta0 in FIGURE_THETA0]
     return cases
