@@ -136,7 +136,7 @@ def paper_model_comparison(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axis.grid(alpha=0.3)
         axis.legend(fontsize=8)
     axes[-1].set_xlabel("time (s)")
-    figure.suptitle("Errata: the paper's Lagrangian (6) as printed against the rigid-body model, "
+    figure.suptitle("Errata: the paper's Lagrangian (6) as printed against the rigid-body model\n"
                     f"{_robot_words(study.robot, 'symmetric', 'rigid')}, " r"$\theta_0$ = 2.5 deg", fontsize=11)
     return _save(figure, _runs_dataset(study, cases, ("alpha1", "psi", "psi_dot")), folder, "errata_paper_model",
                  "The paper's eq (6) as printed opens the arms far too fast (no arm inertia near alpha = 0).")
