@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 import xarray as xr
 
 from siro.description import default_robot
+from siro.presentation.document import to_markdown
 from siro.studies.paper.claim_numbers import attenuation_ratio, claim_numbers
 from siro.studies.paper.claims import (
     NOT_EVALUATED,
@@ -20,6 +22,7 @@ from siro.studies.paper.claims import (
     variant_name,
 )
 from siro.studies.paper.figures import maps_figure
+from siro.studies.paper.report import build_document
 from siro.studies.paper.study import (
     DEG,
     FIGURE_THETA0,
@@ -107,3 +110,21 @@ def test_maps_file_holds_each_map_over_its_two_grids(study, tmp_path):
                                                  "contact_restitution": "1"}[dim]
             computed = study.maps[key].peak_psi_after_opening.transpose("theta0", key)
             np.testing.assert_array_equal(peak.values, computed.values)
+
+
+def test_report_text_prints_its_numbers_with_their_units(study, tmp_path):
+    markdown = to_markdown(build_document(study, tmp_path, animation=None, elapsed=0.0))
+    # the modes text gives the lower mode's frequency at release and at the stop, not "the amount shown"
+    lower = study.modes_alpha.frequency.sel(mode=0)
+    assert f"from {float(lower[0]):.3f} Hz at release to {float(lower[-1]):.3f} Hz at the stop" in markdown
+    assert "amount shown" not in markdown
+    # a ratio prints bare, a length and an angle with their units
+    restitution = study.maps["contact.restitution"]["contact.restitution"].values
+    assert f"| restitution = {restitution[2]:.3g} |" in markdown
+    assert not re.search(r"restitution = [\d.]+ 1\b", markdown)
+    assert "| cable length = 1 m |" in markdown and "| release angle = 0.5 deg |" in markdown
+    # every verdict is one of the four words
+    claims = markdown[markdown.index("| paper (§4) | criterion | siro's run"):]
+    rows = claims[:claims.index("\n\n")].splitlines()[2:]
+    assert len(rows) == len(check_claims(claim_numbers(study)))
+    assert {row.split(" | ")[4] for row in rows} <= {REPRODUCED, NOT_REPRODUCED, PARTLY, NOT_EVALUATED}
