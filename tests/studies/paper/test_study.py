@@ -128,3 +128,19 @@ def test_report_text_prints_its_numbers_with_their_units(study, tmp_path):
     rows = claims[:claims.index("\n\n")].splitlines()[2:]
     assert len(rows) == len(check_claims(claim_numbers(study)))
     assert {row.split(" | ")[4] for row in rows} <= {REPRODUCED, NOT_REPRODUCED, PARTLY, NOT_EVALUATED}
+
+
+def test_a_robot_whose_arms_open_after_the_figure_runs_leaves_their_claims_unjudged():
+    # 120 N m s/rad at the arm hinges slows the opening from 1.5 s to past the quick
+    # figure runs' 6 s; the 20 s damped runs and the sweeps still open.
+    robot = default_robot().replace(**{"damping.arms": 120.0})
+    slow = run_study(robot, quick_settings())
+    assert math.isnan(slow.run_metrics[Case(FIGURE_THETA0[0], *PAPER_VARIANT)].opening_time)
+    claims = {claim.claim: claim for claim in check_claims(claim_numbers(slow))}
+    unjudged = {text for text, claim in claims.items() if claim.verdict == NOT_EVALUATED}
+    assert unjudged == {text for text in claims if "opening takes" in text or "Fig 4" in text or "Fig 5" in text
+                        or "Fig 7" in text}
+    for text in unjudged:
+        assert claims[text].parts[0].value == "not computed: an arm does not reach its shoulder within the 6 s run"
+    # the others are still judged on runs that open
+    assert claims["... and attenuates after several periods of oscillations."].parts[0].holds is not None

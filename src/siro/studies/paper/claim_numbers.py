@@ -62,7 +62,7 @@ class ClaimNumbers:
         Largest |psi| after the opening over the sweep's theta0 > 3 deg, independent arms.
     locked_by : float
         When both arms of the independent-arm figure runs are locked on their shoulders
-        for good, s; NaN if an arm leaves its shoulder again.
+        for good, s; NaN if an arm does not end locked there.
     attenuation, damped_attenuation : float
         :func:`attenuation_ratio` of the theta0 = 2.5 deg run, without and with the preset.
     fixed_swing, fixed_theta : float
@@ -121,7 +121,7 @@ def _variant_numbers(study: PaperStudy, arms: str, contact: str) -> VariantNumbe
 
 
 def _locked_by(results: list[SimulationResult]) -> float:
-    """When every run's arms are last locked on their shoulders, s; NaN if one leaves it again."""
+    """When every run's arms are last locked on their shoulders, s; NaN if an arm does not end so."""
     times = []
     for result in results:
         for arm in (1, 2):

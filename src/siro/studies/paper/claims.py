@@ -225,7 +225,7 @@ def _chaos(numbers: ClaimNumbers) -> ClaimCheck:
         f"In the figure runs both arms lock on their shoulders by t = {numbers.locked_by:.2f} s and stay there, so "
         "after the opening the robot is a double pendulum at moderate amplitude, whose motion is quasi-periodic "
         "unless the exponent says otherwise (the Poincare sections show which)." if math.isfinite(numbers.locked_by)
-        else "In the figure runs an arm leaves its shoulder again after the opening, so the motion stays hybrid.")
+        else "In the figure runs the arms do not both end locked on their shoulders, so the motion stays hybrid.")
     reason = (
         "Largest Lyapunov exponent from the divergence of nearby trajectories (method and spread in the "
         f"sensitivity section): at most {_n(float(np.nanmax(exponent, initial=-np.inf)), '.3f')} 1/s over "
@@ -258,8 +258,9 @@ def _attenuates(numbers: ClaimNumbers) -> ClaimCheck:
     losses = ("The robot file has no damping, and once the arms are locked no impact takes energy either: the swing "
               "cannot attenuate, so the paper's ADAMS model must have had losses (see the next row)."
               if pivot == hook == arms == 0.0 else
-              f"Once the arms are locked the robot file's damping is the only loss: {pivot:.3g} N m s/rad at the "
-              f"pivot, {hook:.3g} N m s/rad at the hook and {arms:.3g} N m s/rad at the arm hinges.")
+              f"Once the arms are locked the robot file's damping at the pivot ({pivot:.3g} N m s/rad) and the hook "
+              f"({hook:.3g} N m s/rad) is the only loss; the arm hinges' ({arms:.3g} N m s/rad) acts only while the "
+              "arms move.")
     run = f"independent arms, {numbers.stops} stops, the robot file's damping, {numbers.damped_duration:g} s"
     return ClaimCheck("... and attenuates after several periods of oscillations.", run,
                       (_attenuation_part(numbers, numbers.attenuation),), losses)
