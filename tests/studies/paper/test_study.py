@@ -1,16 +1,33 @@
-"""The paper's study on coarse settings: every claim is computed from the study's own runs."""
+"""The paper's study on coarse settings: the claims' numbers are the study's own, the maps' file keeps them."""
 
 from __future__ import annotations
 
 import math
+import re
 
+import numpy as np
 import pytest
+import xarray as xr
 
 from siro.description import default_robot
-from siro.studies.paper.claims import VARIANTS, check_claims
+from siro.presentation.document import to_markdown
+from siro.studies.paper.claim_numbers import attenuation_ratio, claim_numbers
+from siro.studies.paper.claims import (
+    NOT_EVALUATED,
+    NOT_REPRODUCED,
+    PAPER_VARIANT,
+    PARTLY,
+    REPRODUCED,
+    check_claims,
+    variant_name,
+)
+from siro.studies.paper.figures import maps_figure
+from siro.studies.paper.report import build_document
 from siro.studies.paper.study import (
     DEG,
     FIGURE_THETA0,
+    MAP_AXES,
+    VARIANTS,
     Case,
     figure_cases,
     quick_settings,
@@ -31,28 +48,34 @@ def test_every_figure_case_is_run(study):
         assert result.initial.theta == case.theta0
 
 
-def test_claim_values_are_the_studys_numbers(study):
-    claims = {claim.claim.split(" ")[1]: claim for claim in check_claims(study)}
-    opening = claims["arms'"]
+def test_claim_numbers_are_read_from_the_runs(study):
+    numbers = claim_numbers(study)
     for arms, contact in VARIANTS:
-        expected = study.run_metrics[Case(FIGURE_THETA0[0], arms, contact)].opening_time
-        assert opening.values[f"{arms} / {contact}"] == f"{expected:.2f} s"
-        assert opening.agrees[f"{arms} / {contact}"] == (abs(expected - 1.4) <= 0.2)
+        variant = numbers.variants[arms, contact]
+        # the later arm's first shoulder hit, read here from the events rather than the metrics
+        run = study.runs[Case(FIGURE_THETA0[0], arms, contact)]
+        first_hits = {arm: min(e.time for e in run.events if e.kind == "stop_hit" and e.stop == "shoulder"
+                               and e.involves(arm)) for arm in (1, 2)}
+        assert variant.opening_time == max(first_hits.values())
+        assert variant.arm_openings == (first_hits[1], first_hits[2])
+        larger = study.runs[Case(FIGURE_THETA0[1], arms, contact)]
+        hit = next(e for e in larger.events if e.kind == "stop_hit" and e.stop == "shoulder")
+        assert variant.rate_after_impact == abs(hit.state_after["psi_dot"])
+        # psi_dot starts at 0 and moves during the opening
+        assert 0.0 < variant.rate_during_opening < math.inf
+    # the fixed-arm run starts at theta0 at rest: its largest |theta| is at least that
+    assert numbers.fixed_theta >= FIGURE_THETA0[1] - 1e-12
+    np.testing.assert_array_equal(numbers.exponent, study.lyapunov.exponent.values)
+    assert numbers.stops == study.robot.contact.model == "rigid"
 
 
-def test_verdicts_summarise_the_variants(study):
-    for claim in check_claims(study):
-        assert set(claim.values) == set(claim.agrees)
-        answers = set(claim.agrees.values())
-        assert claim.verdict == ("yes" if answers == {True} else "no" if answers == {False} else "partly")
-        assert claim.reason
-
-
-def test_fixed_arm_claim_uses_the_fixed_arm_run(study):
-    fixed = next(c for c in check_claims(study) if "fixed arms" in c.claim)
-    peak = study.run_metrics[Case(FIGURE_THETA0[1], "fixed", "rigid")].peak_psi_after_opening / DEG
-    assert fixed.values["fixed arms"] == f"{peak:.1f} deg"
-    assert fixed.agrees["fixed arms"] == (peak <= 5.0)
+def test_each_claim_is_judged_on_the_papers_variant(study):
+    for claim in check_claims(claim_numbers(study)):
+        assert claim.parts and claim.reason and claim.run
+        assert claim.verdict in (REPRODUCED, NOT_REPRODUCED, PARTLY, NOT_EVALUATED)
+        if claim.variants:
+            assert set(claim.variants) == {variant_name(*variant) for variant in VARIANTS}
+            assert claim.variants[variant_name(*PAPER_VARIANT)] == claim.parts
 
 
 def test_sweeps_and_maps_cover_the_requested_grids(study):
@@ -67,6 +90,57 @@ def test_sweeps_and_maps_cover_the_requested_grids(study):
 
 
 def test_damping_preset_attenuates_the_swing(study):
-    from siro.studies.paper.claims import attenuation_ratio
-
     assert attenuation_ratio(study.damped_runs["damped"]) < 0.7 < attenuation_ratio(study.damped_runs["undamped"])
+
+
+def test_maps_file_holds_each_map_over_its_two_grids(study, tmp_path):
+    maps_figure(study, tmp_path)
+    points = study.settings.map_points
+    with xr.open_dataset(tmp_path / "data" / "maps.nc") as written:
+        assert len(written.data_vars) == len(MAP_AXES)
+        np.testing.assert_allclose(written.theta0, np.linspace(0.0, 6.0, points) * DEG, rtol=1e-12)
+        assert written.theta0.attrs["units"] == "rad"
+        for key, (_, (low, high)) in MAP_AXES.items():
+            dim = key.replace(".", "_")
+            peak = written[f"peak_psi_after_opening_by_{dim}"]
+            assert peak.dims == ("theta0", dim) and peak.attrs["units"] == "rad"
+            # the design grid in robot file units: degrees for the release angle, metres, a ratio
+            np.testing.assert_allclose(peak[dim], np.linspace(low, high, points), rtol=1e-12)
+            assert peak[dim].attrs["units"] == {"arms_release_angle": "deg", "cable_length": "m",
+                                                 "contact_restitution": "1"}[dim]
+            computed = study.maps[key].peak_psi_after_opening.transpose("theta0", key)
+            np.testing.assert_array_equal(peak.values, computed.values)
+
+
+def test_report_text_prints_its_numbers_with_their_units(study, tmp_path):
+    markdown = to_markdown(build_document(study, tmp_path, animation=None, elapsed=0.0))
+    # the modes text gives the lower mode's frequency at release and at the stop, not "the amount shown"
+    lower = study.modes_alpha.frequency.sel(mode=0)
+    assert f"from {float(lower[0]):.3f} Hz at release to {float(lower[-1]):.3f} Hz at the stop" in markdown
+    assert "amount shown" not in markdown
+    # a ratio prints bare, a length and an angle with their units
+    restitution = study.maps["contact.restitution"]["contact.restitution"].values
+    assert f"| restitution = {restitution[2]:.3g} |" in markdown
+    assert not re.search(r"restitution = [\d.]+ 1\b", markdown)
+    assert "| cable length = 1 m |" in markdown and "| release angle = 0.5 deg |" in markdown
+    # every verdict is one of the four words
+    claims = markdown[markdown.index("| paper (§4) | criterion | siro's run"):]
+    rows = claims[:claims.index("\n\n")].splitlines()[2:]
+    assert len(rows) == len(check_claims(claim_numbers(study)))
+    assert {row.split(" | ")[4] for row in rows} <= {REPRODUCED, NOT_REPRODUCED, PARTLY, NOT_EVALUATED}
+
+
+def test_a_robot_whose_arms_open_after_the_figure_runs_leaves_their_claims_unjudged():
+    # 120 N m s/rad at the arm hinges slows the opening from 1.5 s to past the quick
+    # figure runs' 6 s; the 20 s damped runs and the sweeps still open.
+    robot = default_robot().replace(**{"damping.arms": 120.0})
+    slow = run_study(robot, quick_settings())
+    assert math.isnan(slow.run_metrics[Case(FIGURE_THETA0[0], *PAPER_VARIANT)].opening_time)
+    claims = {claim.claim: claim for claim in check_claims(claim_numbers(slow))}
+    unjudged = {text for text, claim in claims.items() if claim.verdict == NOT_EVALUATED}
+    assert unjudged == {text for text in claims if "opening takes" in text or "Fig 4" in text or "Fig 5" in text
+                        or "Fig 7" in text}
+    for text in unjudged:
+        assert claims[text].parts[0].value == "not computed: an arm does not reach its shoulder within the 6 s run"
+    # the others are still judged on runs that open
+    assert claims["... and attenuates after several periods of oscillations."].parts[0].holds is not None

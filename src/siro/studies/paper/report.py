@@ -29,8 +29,26 @@ from siro.presentation.document import (
     to_markdown,
 )
 from siro.studies.paper import figures as paper_figures
-from siro.studies.paper.claims import ClaimCheck, check_claims
-from siro.studies.paper.study import DEG, FIGURE_THETA0, MAP_AXES, Case, PaperStudy
+from siro.studies.paper.claim_numbers import claim_numbers
+from siro.studies.paper.claims import (
+    CLEAR_EXPONENT,
+    PAPER_VARIANT,
+    ClaimCheck,
+    Part,
+    chaos_onset,
+    check_claims,
+    clearly_positive,
+    variant_name,
+)
+from siro.studies.paper.study import (
+    DEG,
+    FIGURE_THETA0,
+    MAP_AXES,
+    VARIANTS,
+    Case,
+    PaperStudy,
+    design_unit,
+)
 
 
 def _deg(value: float, digits: int = 1) -> str:
@@ -55,13 +73,29 @@ def _run_table(study: PaperStudy) -> Table:
                  "shoulder impact.")
 
 
+def _cell(part: Part) -> str:
+    """A number with whether it meets its criterion, or why there is none."""
+    return part.value if part.holds is None else f"{part.value} ({'yes' if part.holds else 'no'})"
+
+
 def _claims_table(claims: list[ClaimCheck]) -> Table:
     rows = []
     for claim in claims:
-        computed = "; ".join(f"{variant}: {value} ({'yes' if claim.agrees[variant] else 'no'})"
-                             for variant, value in claim.values.items())
-        rows.append((claim.claim, claim.criterion, computed, claim.verdict, claim.reason))
-    return Table(("paper (§4)", "criterion", "siro on this robot", "agreement", "physical reason"), tuple(rows))
+        # one part: the verdict says whether it holds; several: each number says it
+        computed = claim.parts[0].value if len(claim.parts) == 1 else "; ".join(map(_cell, claim.parts))
+        rows.append((claim.claim, "; ".join(part.criterion for part in claim.parts), claim.run, computed,
+                     claim.verdict, claim.reason))
+    return Table(("paper (§4)", "criterion", "siro's run", "siro", "verdict", "physical reason"), tuple(rows),
+                 f"The claims on Figs 4, 5 and 7 are judged on {variant_name(*PAPER_VARIANT)}, the closest to the "
+                 "paper's ADAMS model (a revolute joint per arm, a contact force at the shoulders); the next table "
+                 "gives them on every variant. A claim is partly reproduced when some of its parts hold.")
+
+
+def _variants_table(claims: list[ClaimCheck]) -> Table:
+    names = [variant_name(*variant) for variant in VARIANTS]
+    rows = tuple((claim.claim, part.criterion, *(_cell(claim.variants[name][index]) for name in names))
+                 for claim in claims if claim.variants for index, part in enumerate(claim.parts))
+    return Table(("paper (§4)", "criterion", *names), rows, "The figure claims on each arm mode and stop model.")
 
 
 def _errata_section(study: PaperStudy, figure: Figure) -> Section:
@@ -90,7 +124,7 @@ def _errata_section(study: PaperStudy, figure: Figure) -> Section:
     paper_open = study.run_metrics[Case(FIGURE_THETA0[0], "symmetric", "rigid", "paper")].opening_time
     true_open = study.run_metrics[Case(FIGURE_THETA0[0], "symmetric", "rigid")].opening_time
     effects = {
-        "(5)": f"I_CM at the stop angle: {paper_inertia:.2f} kg m^2 printed, {correct_inertia:.2f} correct "
+        "(5)": f"I_CM at the stop angle: {paper_inertia:.2f} kg m^2 printed, {correct_inertia:.2f} kg m^2 correct "
                f"({(correct_inertia - paper_inertia) / correct_inertia:.0%} short)",
         "(6)": f"opening time {paper_open:.2f} s with eq (6), {true_open:.2f} s with the rigid bodies "
                f"(theta0 = {FIGURE_THETA0[0] / DEG:g} deg, symmetric arms)",
@@ -113,20 +147,23 @@ def _errata_section(study: PaperStudy, figure: Figure) -> Section:
 
 def _first_chaotic(study: PaperStudy) -> str:
     data = study.lyapunov
-    positive = (data.exponent > 2 * data.spread) & (data.exponent > 0.01)
-    if not bool(positive.any()):
-        return "No theta0 in the range gives an exponent clearly above zero: no chaos is detected."
-    first = float(data.theta0.where(positive, drop=True).min()) / DEG
-    share = float(positive.where(data.theta0 >= first * DEG).mean())
-    return (f"The exponent is first clearly positive (above 0.01 1/s and twice its spread) at theta0 = {first:.2f} "
-            f"deg; from there on {share:.0%} of the computed points are.")
+    theta0, exponent, spread = data.theta0.values, data.exponent.values, data.spread.values
+    positive = clearly_positive(exponent, spread)
+    clear = f"clearly above zero (above {CLEAR_EXPONENT:g} 1/s and twice its spread)"
+    if not positive.any():
+        return f"No theta0 in the range gives an exponent {clear}: no chaos is detected."
+    onset = chaos_onset(theta0, exponent, spread)
+    where = (f"the split that misplaces the fewest points puts the onset at theta0 = {onset / DEG:.2f} deg"
+             if math.isfinite(onset) else "too few for any theta0 to split chaotic from regular motion")
+    return f"{int(positive.sum())} of {theta0.size} exponents are {clear}; {where}."
 
 
 def _map_table(study: PaperStudy) -> Table:
     rows = []
     limit = study.settings.tilt_limit
     for key, data in study.maps.items():
-        label, unit, _ = MAP_AXES[key]
+        label, _ = MAP_AXES[key]
+        unit = design_unit(key)
         values = data[key].values
         for value in values[:: max(1, values.size // 6)]:
             peak = data.peak_psi_after_opening.sel({key: value})
@@ -134,11 +171,30 @@ def _map_table(study: PaperStudy) -> Table:
             unsafe = data.theta0.where(peak >= limit)
             first_unsafe = float(unsafe.min()) if bool(np.isfinite(unsafe).any()) else math.inf
             largest_safe = float(safe.where(safe < first_unsafe).max()) if bool(np.isfinite(safe).any()) else math.nan
-            shown = f"{value:.3g}" if unit == "1" else f"{value:.3g} {unit}"  # a ratio has no unit to print
-            rows.append((f"{label} = {shown}", _deg(largest_safe, 2),
+            rows.append((f"{label} = {value:.3g}" + (f" {unit}" if unit else ""), _deg(largest_safe, 2),
                          "none in range" if math.isinf(first_unsafe) else _deg(first_unsafe, 2)))
     return Table(("design", "largest safe theta0 (deg)", "first unsafe theta0 (deg)"), tuple(rows),
                  f"Initial cable angles for which the tilt after opening stays below {limit / DEG:g} deg.")
+
+
+def _modes_text(study: PaperStudy) -> str:
+    """What r(alpha) does over the opening, and how far each mode's frequency moves with it."""
+    robot = study.robot
+    crossing = mass_properties.sign_change_angle(robot)
+    if crossing is not None:
+        return (f"r(alpha) changes sign at alpha = {crossing / DEG:.1f} deg: on one side of it the body is an "
+                "inverted pendulum and psi = 0 is unstable (an imaginary frequency), so the opening passes through "
+                "an unstable phase.")
+    r_release, r_stop = (mass_properties.hook_to_centre_of_mass(robot, alpha)
+                         for alpha in (robot.arms.release_angle, robot.arms.stop_angle))
+    # modes_alpha runs from the release angle to the stop angle, modes ordered by frequency
+    frequency = study.modes_alpha.frequency
+    moves = [f"the {name} mode's from {float(f[0]):.3f} Hz at release to {float(f[-1]):.3f} Hz at the stop "
+             f"({float(f[-1] / f[0] - 1):+.1%}, within {float(f.min()):.3f}-{float(f.max()):.3f} Hz on the way)"
+             for name, f in zip(("lower", "upper"), (frequency.sel(mode=mode) for mode in frequency.mode.values))]
+    return (f"r(alpha) keeps its sign over the whole opening (from {r_release:.3f} m to {r_stop:.3f} m): the body "
+            "is a hanging pendulum throughout, so no unstable phase occurs during the opening. As the arms move the "
+            f"centre of mass, the frequencies change: {' and '.join(moves)}.")
 
 
 def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure | None,
@@ -146,15 +202,8 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
     """The report's content; figures are written into ``folder`` on the way."""
     settings = study.settings
     robot = study.robot
-    claims = check_claims(study)
+    claims = check_claims(claim_numbers(study))
     figures = {name: draw(study, folder) for name, draw in paper_figures.FIGURES.items()}
-    crossing = mass_properties.sign_change_angle(robot)
-    r_text = (f"r(alpha) changes sign at alpha = {crossing / DEG:.1f} deg: on one side of it the body is an inverted pendulum "
-              "and psi = 0 is unstable (an imaginary frequency), so the opening passes through an unstable "
-              "phase." if crossing is not None else
-              f"r(alpha) keeps its sign over the whole opening (from {mass_properties.hook_to_centre_of_mass(robot, robot.arms.release_angle):.3f} m to {mass_properties.hook_to_centre_of_mass(robot, robot.arms.stop_angle):.3f} m): the body is a hanging "
-              "pendulum throughout, so no unstable phase occurs during the opening; the lower mode's frequency "
-              "changes by the amount shown as the arms move the centre of mass.")
     damping = study.damped_robot.damping
     sections = [
         Section("Figures 4-7 of the paper, recomputed", tuple(
@@ -166,19 +215,19 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
         Section("The paper's claims, side by side", (
             Paragraph("Each quantitative statement of the paper's §4 against what siro computes on this robot. "
                       "Every number is computed by this run; the criterion says what counts as agreement."),
-            _claims_table(claims))),
+            _claims_table(claims), _variants_table(claims))),
         _errata_section(study, figures["paper_model_comparison"]),
         Section("Sensitivity to the initial swing", (
             figures["theta_sensitivity"],
             Paragraph(str(study.lyapunov.attrs.get("method", "")) + " " + _first_chaotic(study)),
             figures["lyapunov_figure"], figures["poincare_figure"])),
-        Section("Modes along the opening", (Paragraph(r_text), figures["modes_figure"])),
+        Section("Modes along the opening", (Paragraph(_modes_text(study)), figures["modes_figure"])),
         Section("Damping", (
             Paragraph("The paper's swinging attenuates after several periods, so its ADAMS model had losses; "
                       "siro's default robot has none. The damping preset is an estimate, not a measurement: "
                       f"viscous damping at the pivot ({damping.pivot:.3g} N m s/rad), the hook "
-                      f"({damping.hook:.3g}) and the arm hinges ({damping.arms:.3g}) chosen to give each linear "
-                      f"mode of the open robot a damping ratio of {settings.damping_ratio:g}."),
+                      f"({damping.hook:.3g} N m s/rad) and the arm hinges ({damping.arms:.3g} N m s/rad) chosen to "
+                      f"give each linear mode of the open robot a damping ratio of {settings.damping_ratio:g}."),
             figures["damping_figure"])),
         Section("What would avoid the dangerous swing", (
             Paragraph(f"Maps of the largest tilt after the opening over the initial cable angle and one design "
