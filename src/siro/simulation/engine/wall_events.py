@@ -271,15 +271,21 @@ def settle(y: np.ndarray, system: System, mode: Mode, log: EventLog, count: int,
             if phase == AWAY:
                 continue
             normal = forces[WALL_FORCES + 2 * point]
-            if normal < 0.0:
-                count = _leave(y, point, system, mode, log, count, t)
-                changed = True
-                break
             tangential = forces[WALL_FORCES + 2 * point + 1]
-            if phase == STICKING and abs(tangential) > system.wall.friction * normal:
+            if phase == STICKING and (normal < 0.0 or abs(tangential) > system.wall.friction * normal):
+                # the cone cannot hold it (pulling is outside the cone too): it slips the
+                # way the friction gives, and leaves only if sliding pulls as well
                 mode.wall_phase[point] = SLIDING
                 mode.slide[point] = -_sign(tangential)
-                count = record_wall_change(log, count, t, WALL_SLIP, _arm_of(point), mode.wall_side[point], point, y)
+                if _forces(y, system, mode)[WALL_FORCES + 2 * point] >= 0.0:
+                    count = record_wall_change(log, count, t, WALL_SLIP, _arm_of(point), mode.wall_side[point],
+                                               point, y)
+                else:
+                    count = _leave(y, point, system, mode, log, count, t)
+                changed = True
+                break
+            if normal < 0.0:
+                count = _leave(y, point, system, mode, log, count, t)
                 changed = True
                 break
         if not changed:
