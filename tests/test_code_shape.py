@@ -22,6 +22,9 @@ ONE_THING = {
     "description/robot.py": "the planar robot description: its sections, their keys, loading and writing",
     "engines/mujoco/run.py": "a MuJoCo run and its mapping back to the planar angles and events",
     "sweeps/spec.py": "reading a sweep SPEC: axes, seeded draws, outputs, solver, one-line errors",
+    "description/silo.py": "the silo description: its sections, their keys, the wall lines, loading and writing",
+    "simulation/engine/records.py": "the compiled engine's vocabulary: its flags, records and the event log's writers",
+    "simulation/result.py": "a run's result: its states, events, summary and the files behind them",
 }
 
 

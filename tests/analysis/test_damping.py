@@ -134,8 +134,9 @@ def window_amplitude(result, start: float, stop: float) -> float:
 
 def test_unfolding_swing_dies_away_with_the_preset(preset):
     """The paper's Fig. 5 case (theta0 = 2.5 deg, independent arms), 30 s."""
-    damped = simulate(preset, theta0=2.5 * DEG, duration=30.0, sample_rate=200.0)
-    undamped = simulate(default_robot(), theta0=2.5 * DEG, duration=30.0, sample_rate=200.0)
+    # in free space, where only the dampers (and the stops) take energy out
+    damped = simulate(preset, theta0=2.5 * DEG, duration=30.0, sample_rate=200.0, wall=False)
+    undamped = simulate(default_robot(), theta0=2.5 * DEG, duration=30.0, sample_rate=200.0, wall=False)
     opened = max(damped.opening_times().values())
     assert opened is not None and opened < 5.0
     first = window_amplitude(damped, opened, opened + 5.0)

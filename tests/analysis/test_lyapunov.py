@@ -148,5 +148,5 @@ def test_chaotic_double_pendulum_has_a_positive_exponent(robot):
     # At high energy (body swung past horizontal) the fixed-arm double pendulum is
     # chaotic: the estimator must see it, or the small values above would mean nothing.
     estimate = swing_lyapunov(robot, theta0=math.radians(90.0), psi0=math.radians(170.0), arms="fixed",
-                              duration=60.0)
+                              duration=60.0, wall=False)
     assert estimate.exponent > 0.2

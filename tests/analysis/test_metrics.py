@@ -29,9 +29,11 @@ def test_opening_is_the_later_arm_and_peaks_come_after_it(swing):
 
 def test_energy_lost_is_what_the_impacts_report_without_damping(swing):
     metrics = swing_metrics(swing)
-    reported = sum(e.energy_lost for e in swing.events if e.kind == "stop_hit")
+    # the stops' impacts and the wall's (one bounce of tip 1 at 4.89 s, no resting contact to rub)
+    reported = sum(e.energy_lost for e in swing.events if e.kind in ("stop_hit", "wall_hit"))
     assert metrics.energy_lost == pytest.approx(reported, rel=1e-8)
     assert metrics.impacts == 3
+    assert metrics.wall_contacts == 1 and metrics.first_wall_contact == pytest.approx(4.8936, abs=1e-4)
 
 
 def test_first_shoulder_impact_rates(swing):

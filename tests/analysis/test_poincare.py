@@ -102,8 +102,8 @@ def test_an_impact_that_flips_theta_dot_is_no_crossing(template):
 
 @pytest.fixture(scope="module")
 def opened(robot):
-    """The study's theta0 = 2.5 deg case: independent arms, rigid stops, both locked by 1.5 s."""
-    return simulate(robot, theta0=math.radians(2.5), duration=20.0, sample_rate=100.0)
+    """The study's theta0 = 2.5 deg case in free space: independent arms, rigid stops, both locked by 1.5 s."""
+    return simulate(robot, theta0=math.radians(2.5), duration=20.0, sample_rate=100.0, wall=False)
 
 
 def test_default_after_is_the_later_opening(robot, opened):

@@ -34,7 +34,8 @@ def robot():
 
 @pytest.fixture(scope="module")
 def planar(robot):
-    return siro.simulate(robot, theta0=THETA0, duration=DURATION)
+    # the planar-equivalent MuJoCo model has no wall: compare with the planar engine in free space
+    return siro.simulate(robot, theta0=THETA0, duration=DURATION, wall=False)
 
 
 @pytest.fixture(scope="module")

@@ -83,7 +83,7 @@ def test_a_failing_run_gets_its_reason_and_leaves_the_others_alone(batch):
     assert out.errors[1].endswith("step limit reached")
     assert np.all(np.isnan(out.metrics[1]))
     # a run's numbers do not depend on its neighbours
-    assert np.array_equal(out.metrics[[0, 2]], batch.metrics[[0, 1]])
+    assert np.array_equal(out.metrics[[0, 2]], batch.metrics[[0, 1]], equal_nan=True)
 
 
 def test_invalid_runs_are_rejected_with_simulates_message():

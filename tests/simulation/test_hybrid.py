@@ -202,7 +202,7 @@ def test_symmetric_arms_stay_equal_and_match_independent_arms_without_swing():
 
 def test_fixed_arms_stay_at_alpha0_and_conserve_energy():
     robot = default_robot()
-    result = simulate(robot, theta0=2.5 * DEG, arms="fixed", alpha0=100 * DEG, duration=5.0)
+    result = simulate(robot, theta0=2.5 * DEG, arms="fixed", alpha0=100 * DEG, duration=5.0, wall=False)
     assert np.all(result["alpha1"] == 100 * DEG) and np.all(result["alpha2"] == 100 * DEG)
     assert not result.events
     assert np.ptp(result.energy) < 1e-10 * abs(result.energy[0])
@@ -285,7 +285,7 @@ def test_bad_full_state_is_named():
 
 def test_arms_on_opposite_stops_do_not_release_each_other_forever():
     """A violent swing pins one arm on the body and the other on its shoulder; it must settle."""
-    result = simulate(default_robot(), theta0=90 * DEG, psi0=170 * DEG, duration=5.0)
+    result = simulate(default_robot(), theta0=90 * DEG, psi0=170 * DEG, duration=5.0, wall=False)
     assert len(result.events) < 200
     arms = result.robot.arms
     for name in ("alpha1", "alpha2"):

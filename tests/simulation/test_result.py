@@ -46,10 +46,14 @@ def test_events_file_describes_each_event(result, tmp_path):
     path = tmp_path / "run.csv"
     document = json.loads(result.write(path).read_text())
     kinds = {e["kind"] for e in document["events"]}
-    assert kinds <= {"stop_hit", "lock", "unlock"} and "stop_hit" in kinds
+    assert kinds <= {"stop_hit", "lock", "unlock", "wall_hit", "wall_leave", "wall_stick", "wall_slip"}
+    assert "stop_hit" in kinds
     first = document["events"][0]
-    assert set(first) == {"time", "kind", "arm", "stop", "state_before", "state_after", "energy_lost"}
+    assert set(first) == {"time", "kind", "arm", "stop", "state_before", "state_after", "energy_lost", "point",
+                          "normal_speed", "impulse", "peak_force"}
+    assert first["point"] is None  # a stop's event
     assert document["robot"]["cable"]["length"] == 5.0
+    assert document["silo"]["cylinder"]["diameter"] == 4.0  # the default silo it ran in
 
 
 def test_unknown_extension_writes_nothing(result, tmp_path):

@@ -14,6 +14,7 @@ import numpy as np
 
 from siro.analysis.lyapunov import Advance, LyapunovEstimate, largest_lyapunov
 from siro.description import Robot
+from siro.description.silo import Silo
 from siro.simulation import SolverSettings, simulate
 
 __all__ = ["swing_advance", "swing_lyapunov", "swing_norm_weights"]
@@ -51,7 +52,8 @@ def swing_norm_weights(robot: Robot) -> np.ndarray:
 
 
 def swing_advance(
-    robot: Robot, *, arms: str = "independent", solver: SolverSettings | None = None
+    robot: Robot, *, arms: str = "independent", solver: SolverSettings | None = None, silo: Silo | None = None,
+    wall: bool = True,
 ) -> Advance:
     """A propagator of the robot's full state for :func:`largest_lyapunov`.
 
@@ -62,6 +64,8 @@ def swing_advance(
         Arm kinematics, as in :func:`siro.simulation.simulate`.
     solver : SolverSettings, optional
         Integrator settings (default ``SolverSettings()``).
+    silo, wall
+        The silo whose wall the robot meets, as in :func:`siro.simulation.simulate`.
 
     Returns
     -------
@@ -77,7 +81,8 @@ def swing_advance(
 
     def advance(x: np.ndarray, dt: float) -> np.ndarray:
         # sample_rate = 1/dt gives exactly the two rows t = 0 and t = dt.
-        result = simulate(robot, state0=x, arms=arms, duration=dt, sample_rate=1.0 / dt, solver=settings)
+        result = simulate(robot, state0=x, arms=arms, duration=dt, sample_rate=1.0 / dt, solver=settings, silo=silo,
+                          wall=wall)
         return result.states[-1].copy()
 
     return advance
@@ -93,6 +98,8 @@ def swing_lyapunov(
     interval: float = 0.5,
     perturbation: float = 1e-8,
     solver: SolverSettings | None = None,
+    silo: Silo | None = None,
+    wall: bool = True,
 ) -> LyapunovEstimate:
     """Largest Lyapunov exponent of the robot's motion, opening included, 1/s.
 
@@ -130,6 +137,11 @@ def swing_lyapunov(
         Separation after each renormalisation, rad (weighted norm).
     solver : SolverSettings, optional
         Integrator settings; keep the tolerance well below ``perturbation``.
+    silo, wall
+        The silo whose wall the robot meets, as in :func:`siro.simulation.simulate`
+        (the default silo; ``wall=False``: free space). A restart on the wall
+        restarts the point free of it, so with rigid contact a resting contact is
+        re-entered at the next step.
 
     Returns
     -------
@@ -161,7 +173,7 @@ def swing_lyapunov(
     release = robot.arms.release_angle
     x0 = np.array([theta0, psi0, release, release, 0.0, 0.0, 0.0, 0.0])
     return largest_lyapunov(
-        swing_advance(robot, arms=arms, solver=solver),
+        swing_advance(robot, arms=arms, solver=solver, silo=silo, wall=wall),
         x0,
         perturbation=perturbation,
         interval=interval,

@@ -84,8 +84,8 @@ def command(
     # before the run, which may take minutes; the writer checks it again after
     check_suffix(out, SUFFIXES)
     if silo is not None and (no_wall or engine is Engine.mujoco_planar):
-        fail(f"silo = {str(silo)!r}: {'--no-wall runs in free space' if no_wall else 'the planar-equivalent '
-                                      'MuJoCo model has no wall'}: give one or the other")
+        why = "--no-wall runs in free space" if no_wall else "the planar-equivalent MuJoCo model has no wall"
+        fail(f"silo = {str(silo)!r}: {why}: give one or the other")
     if no_wall and engine is not Engine.planar:
         fail(f"no_wall: only the planar engine runs in free space (engine = {engine.value!r})")
     initial = {"theta0": theta0, "psi0": psi0, "theta_rate0": theta_rate0, "psi_rate0": psi_rate0,

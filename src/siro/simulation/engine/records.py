@@ -23,7 +23,7 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
-from siro.model.contact_points import N_POINTS
+from siro.model.contact_points import N_POINTS, POINT_ARMS
 from siro.model.equations import structural_basis
 
 # -- flags -------------------------------------------------------------------------
@@ -386,24 +386,37 @@ def record_transition(log: EventLog, count: int, t: float, kind: int, arm: int, 
 
 
 @numba.njit(cache=True)
-def record_wall_hit(log: EventLog, count: int, t: float, arm: int, wall: int, point: int, before: np.ndarray,
-                    after: np.ndarray, lost: float, normal_speed: float, impulse: float) -> int:
-    """Append a ``wall_hit`` of ``point`` on ``wall``; its peak force starts at 0 (see :class:`EventLog`)."""
+def point_arm(point: int) -> int:
+    """The arm a contact point belongs to as events name it: 0, 1 or NO_ARM."""
+    arm = POINT_ARMS[point]
+    return NO_ARM if arm < 0 else arm
+
+
+@numba.njit(cache=True)
+def record_wall_hit(log: EventLog, count: int, t: float, wall: int, point: int, before: np.ndarray,
+                    after: np.ndarray, lost: float) -> int:
+    """Append a ``wall_hit`` of ``point`` on ``wall``; :func:`record_approach` adds its speed and impulse."""
     if count < log.time.shape[0]:
-        record_impact(log, count, t, arm, wall, before, after, lost)
+        record_impact(log, count, t, point_arm(point), wall, before, after, lost)
         log.kind[count] = WALL_HIT
         log.point[count] = point
-        log.normal_speed[count] = normal_speed
-        log.impulse[count] = impulse
         log.peak_force[count] = 0.0
     return count + 1
 
 
 @numba.njit(cache=True)
-def record_wall_change(log: EventLog, count: int, t: float, kind: int, arm: int, wall: int, point: int,
+def record_approach(log: EventLog, index: int, normal_speed: float, impulse: float) -> None:
+    """Give the ``wall_hit`` at record ``index`` its speed into the wall (m/s) and impulse (N s, NaN: none)."""
+    if 0 <= index < log.time.shape[0]:
+        log.normal_speed[index] = normal_speed
+        log.impulse[index] = impulse
+
+
+@numba.njit(cache=True)
+def record_wall_change(log: EventLog, count: int, t: float, kind: int, wall: int, point: int,
                        y: np.ndarray) -> int:
     """Append a ``wall_leave``, ``wall_stick`` or ``wall_slip`` of ``point`` at the state ``y``."""
     if count < log.time.shape[0]:
-        record_transition(log, count, t, kind, arm, wall, y)
+        record_transition(log, count, t, kind, point_arm(point), wall, y)
         log.point[count] = point
     return count + 1

@@ -28,7 +28,7 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
-from siro.model.contact_points import N_POINTS, POINT_ARMS, contact_kinematics
+from siro.model.contact_points import N_POINTS, contact_kinematics
 from siro.model.equations import FIXED, SYMMETRIC, arm_column, mass_and_forcing, total_energy
 from siro.simulation.engine.dynamics import accelerations, active_columns
 from siro.simulation.engine.records import (
@@ -39,7 +39,6 @@ from siro.simulation.engine.records import (
     FREE,
     LEFT_WALL,
     LOCKED_SHOULDER,
-    NO_ARM,
     OUT,
     RESTITUTION,
     RIGHT_WALL,
@@ -54,6 +53,7 @@ from siro.simulation.engine.records import (
     EventLog,
     Mode,
     System,
+    record_approach,
     record_transition,
     record_wall_change,
     record_wall_hit,
@@ -62,12 +62,6 @@ from siro.simulation.engine.wall import constraint_rows, constraint_solution, in
 
 #: A contact point's normal speed below this (m/s) counts as resting when checked after a transition.
 RESTING_SPEED = 1e-12
-
-
-@numba.njit(cache=True)
-def _arm_of(point: int) -> int:
-    arm = POINT_ARMS[point]
-    return NO_ARM if arm < 0 else arm
 
 
 @numba.njit(cache=True)
@@ -94,7 +88,7 @@ def _close(log: EventLog, mode: Mode, point: int) -> None:
 def _leave(y: np.ndarray, point: int, system: System, mode: Mode, log: EventLog, count: int, t: float) -> int:
     _close(log, mode, point)
     mode.wall_phase[point] = AWAY
-    return record_wall_change(log, count, t, WALL_LEAVE, _arm_of(point), mode.wall_side[point], point, y)
+    return record_wall_change(log, count, t, WALL_LEAVE, mode.wall_side[point], point, y)
 
 
 @numba.njit(cache=True)
@@ -220,7 +214,8 @@ def wall_impact(y: np.ndarray, point: int, wall: int, system: System, mode: Mode
     after = y.copy()
     after[4:] = qd + change
     lost = total_energy(system.model, q, qd, system.p) - total_energy(system.model, q, after[4:], system.p)
-    count = record_wall_hit(log, count, t, _arm_of(point), wall, point, y, after, lost, -approach, multipliers[0])
+    count = record_wall_hit(log, count, t, wall, point, y, after, lost)
+    record_approach(log, count - 1, -approach, multipliers[0])
     if resting:
         mode.wall_side[point] = wall
         mode.wall_event[point] = count - 1
@@ -259,10 +254,18 @@ def settle(y: np.ndarray, system: System, mode: Mode, log: EventLog, count: int,
             targets = np.empty(rows.shape[0])
             for i in range(rows.shape[0]):
                 targets[i] = -(rows[i] @ y[4:])
-            change, residual, _ = constraint_solution(mass, np.zeros(4), rows, directions, targets, system.basis,
-                                                      mode.active)
-            y = y.copy()
-            y[4:] = y[4:] + change
+            change, _, _ = constraint_solution(mass, np.zeros(4), rows, directions, targets, system.basis,
+                                               mode.active)
+            held = y.copy()
+            held[4:] = y[4:] + change
+            # the impulse belongs to the transition that drove the point in: its record
+            # ends where the wall leaves the robot, and counts what the wall took
+            last = min(count, log.time.shape[0]) - 1
+            if last >= 0:
+                log.after[last] = held
+                log.energy_lost[last] += total_energy(system.model, y[:4], y[4:], system.p) \
+                    - total_energy(system.model, held[:4], held[4:], system.p)
+            y = held
             continue
         forces = _forces(y, system, mode)
         changed = False
@@ -278,7 +281,7 @@ def settle(y: np.ndarray, system: System, mode: Mode, log: EventLog, count: int,
                 mode.wall_phase[point] = SLIDING
                 mode.slide[point] = -_sign(tangential)
                 if _forces(y, system, mode)[WALL_FORCES + 2 * point] >= 0.0:
-                    count = record_wall_change(log, count, t, WALL_SLIP, _arm_of(point), mode.wall_side[point],
+                    count = record_wall_change(log, count, t, WALL_SLIP, mode.wall_side[point],
                                                point, y)
                 else:
                     count = _leave(y, point, system, mode, log, count, t)
@@ -308,14 +311,14 @@ def rigid_wall_transition(y: np.ndarray, point: int, slot: int, system: System, 
         forces = _forces(y, system, mode)
         normal, tangential = forces[WALL_FORCES + 2 * point], forces[WALL_FORCES + 2 * point + 1]
         if abs(tangential) <= system.wall.friction * normal:
-            return y, record_wall_change(log, count, t, WALL_STICK, _arm_of(point), mode.wall_side[point], point, y)
+            return y, record_wall_change(log, count, t, WALL_STICK, mode.wall_side[point], point, y)
         mode.wall_phase[point] = SLIDING
         mode.slide[point] = -_sign(tangential)
-        return y, record_wall_change(log, count, t, WALL_SLIP, _arm_of(point), mode.wall_side[point], point, y)
+        return y, record_wall_change(log, count, t, WALL_SLIP, mode.wall_side[point], point, y)
     forces = _forces(y, system, mode)
     mode.wall_phase[point] = SLIDING
     mode.slide[point] = -_sign(forces[WALL_FORCES + 2 * point + 1])
-    return y, record_wall_change(log, count, t, WALL_SLIP, _arm_of(point), mode.wall_side[point], point, y)
+    return y, record_wall_change(log, count, t, WALL_SLIP, mode.wall_side[point], point, y)
 
 
 @numba.njit(cache=True)
@@ -331,7 +334,9 @@ def compliant_wall_transition(y: np.ndarray, point: int, slot: int, system: Syst
         mode.wall_phase[point] = COMPRESSION
         mode.wall_event[point] = count
         mode.peak_force[point] = 0.0
-        return record_wall_hit(log, count, t, _arm_of(point), wall, point, y, y, 0.0, approach, np.nan)
+        count = record_wall_hit(log, count, t, wall, point, y, y, 0.0)
+        record_approach(log, count - 1, approach, np.nan)
+        return count
     note_peak(y, point, system, mode, np.zeros(0))
     if phase == COMPRESSION:
         mode.wall_phase[point] = RESTITUTION
@@ -341,7 +346,7 @@ def compliant_wall_transition(y: np.ndarray, point: int, slot: int, system: Syst
         return count
     _end_episode(log, mode, point, y, system)
     mode.wall_phase[point] = OUT
-    return record_wall_change(log, count, t, WALL_LEAVE, _arm_of(point), mode.wall_side[point], point, y)
+    return record_wall_change(log, count, t, WALL_LEAVE, mode.wall_side[point], point, y)
 
 
 @numba.njit(cache=True)
