@@ -38,7 +38,8 @@ _LONG_SIMULATE = """
     simulate(robot, theta0=0.05, duration=0.01)  # numba's cache loaded before the clock
     print("running", flush=True)
     try:
-        simulate(robot, theta0=0.05, psi0=0.03, duration=3e4, sample_rate=10.0, wall_time=None)
+        # free space: in the silo 30000 s of bouncing on the wall fill the event log first
+        simulate(robot, theta0=0.05, psi0=0.03, duration=3e4, sample_rate=10.0, wall_time=None, wall=False)
     except KeyboardInterrupt:
         print("interrupted", flush=True)
         sys.exit(3)
@@ -86,7 +87,8 @@ def test_ctrl_c_stops_run_batch() -> None:
         from siro.simulation.batch import batch_case, run_batch
         robot = siro.default_robot()
         run_batch([batch_case(robot, theta0=0.05, duration=0.01)])
-        cases = [batch_case(robot, theta0=0.05, psi0=0.03, duration=3e4, sample_rate=10.0) for _ in range(3)]
+        cases = [batch_case(robot, theta0=0.05, psi0=0.03, duration=3e4, sample_rate=10.0, wall=False)
+                 for _ in range(3)]
         print("running", flush=True)
         try:
             run_batch(cases, wall_time=None)
@@ -139,7 +141,7 @@ def test_a_robot_too_stiff_stops_on_its_budget_naming_the_key(changes: dict, nam
     robot = default_robot().replace(**changes)
     started = time.monotonic()
     with pytest.raises(SimulationError) as caught:
-        simulate(robot, theta0=math.radians(5.0), psi0=math.radians(3.0), duration=10.0, wall_time=2.0)
+        simulate(robot, theta0=math.radians(5.0), psi0=math.radians(3.0), duration=10.0, wall_time=2.0, wall=False)
     assert time.monotonic() - started < 10.0
     message = str(caught.value)
     assert "\n" not in message

@@ -24,7 +24,7 @@ import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.contact_points import N_POINTS, contact_kinematics, contact_positions, reach
-from siro.model.equations import constrained_accelerations
+from siro.model.equations import constrained_accelerations, mass_and_forcing
 from siro.simulation.engine.records import (
     AWAY,
     COMPRESSION,
@@ -236,6 +236,27 @@ def held_accelerations(mass: np.ndarray, forcing: np.ndarray, q: np.ndarray, qd:
 
 
 @numba.njit(cache=True)
+def free_gap_acceleration(y: np.ndarray, point: int, system: System, mode: Mode) -> float:
+    """Rigid: the acceleration of ``point``'s gap if it were let go (the others held), m/s^2.
+
+    Positive: it would accelerate off the wall, so it leaves. This, rather than the
+    sign of its normal force, decides the contact: where sliding friction makes the
+    constrained problem inconsistent (Painleve's paradox) the multiplier's sign lies.
+    """
+    phase = mode.wall_phase[point]
+    mode.wall_phase[point] = AWAY
+    q, qd = y[:4], y[4:]
+    mass, forcing = mass_and_forcing(system.model, q, qd, system.p)
+    if in_contact(mode):
+        qdd, _ = held_accelerations(mass, forcing, q, qd, system, mode.active, mode)
+    else:
+        qdd, _ = constrained_accelerations(mass, forcing, system.basis, mode.active, np.zeros(system.basis.shape[1]))
+    mode.wall_phase[point] = phase
+    _, jacobians, biases = contact_kinematics(q, qd, system.p)
+    return inward(mode.wall_side[point]) * (jacobians[point, 0] @ qdd + biases[point, 0])
+
+
+@numba.njit(cache=True)
 def wall_slot_values(y: np.ndarray, forces: np.ndarray, system: System, mode: Mode, values: np.ndarray) -> None:
     """Fill the wall's event slots of ``values`` (two per point, from WALL_SLOTS).
 
@@ -243,9 +264,9 @@ def wall_slot_values(y: np.ndarray, forces: np.ndarray, system: System, mode: Mo
       the left one (the contact's onset);
     * compliant, compressing: the gap's rate (the deepest point); restoring: the gap
       (separation) and minus its rate (compressing again);
-    * rigid, on the wall: minus the normal force (the point leaves); sticking, the
-      friction force's excess over the cone; sliding, minus the velocity along the
-      slide (it stops).
+    * rigid, on the wall: the gap's acceleration were the point let go (it leaves,
+      :func:`free_gap_acceleration`); sticking, the friction force's excess over the
+      cone; sliding, minus the velocity along the slide (it stops).
     """
     q = y[:4]
     qd = y[4:]
@@ -275,7 +296,7 @@ def wall_slot_values(y: np.ndarray, forces: np.ndarray, system: System, mode: Mo
                 values[slot + 1] = -rate
             continue
         normal = forces[WALL_FORCES + 2 * point]
-        values[slot] = -normal
+        values[slot] = free_gap_acceleration(y, point, system, mode)
         if phase == STICKING:
             values[slot + 1] = abs(forces[WALL_FORCES + 2 * point + 1]) - system.wall.friction * normal
         else:

@@ -58,7 +58,13 @@ from siro.simulation.engine.records import (
     record_wall_change,
     record_wall_hit,
 )
-from siro.simulation.engine.wall import constraint_rows, constraint_solution, inward, normal_force
+from siro.simulation.engine.wall import (
+    constraint_rows,
+    constraint_solution,
+    free_gap_acceleration,
+    inward,
+    normal_force,
+)
 
 #: A contact point's normal speed below this (m/s) counts as resting when checked after a transition.
 RESTING_SPEED = 1e-12
@@ -173,6 +179,10 @@ def wall_impact(y: np.ndarray, point: int, wall: int, system: System, mode: Mode
     q, qd = y[:4], y[4:]
     _, jacobians, _ = contact_kinematics(q, qd, system.p)
     approach = inward(wall) * (jacobians[point, 0] @ qd)  # the gap's rate, negative
+    if approach >= 0.0:
+        # a point on the wall already moving off it (an onset within rounding of a
+        # transition of the same instant): nothing hits
+        return y, count
     target = -system.wall.restitution * approach
     resting = target < system.wall.rest_speed
     if resting:
@@ -275,22 +285,25 @@ def settle(y: np.ndarray, system: System, mode: Mode, log: EventLog, count: int,
                 continue
             normal = forces[WALL_FORCES + 2 * point]
             tangential = forces[WALL_FORCES + 2 * point + 1]
-            if phase == STICKING and (normal < 0.0 or abs(tangential) > system.wall.friction * normal):
-                # the cone cannot hold it (pulling is outside the cone too): it slips the
-                # way the friction gives, and leaves only if sliding pulls as well
+            if free_gap_acceleration(y, point, system, mode) >= 0.0:
+                count = _leave(y, point, system, mode, log, count, t)
+            elif phase == STICKING and (normal < 0.0 or abs(tangential) > system.wall.friction * normal):
+                # it slips the way the friction gives, unless sliding would pull too
                 mode.wall_phase[point] = SLIDING
                 mode.slide[point] = -_sign(tangential)
-                if _forces(y, system, mode)[WALL_FORCES + 2 * point] >= 0.0:
-                    count = record_wall_change(log, count, t, WALL_SLIP, mode.wall_side[point],
-                                               point, y)
-                else:
-                    count = _leave(y, point, system, mode, log, count, t)
-                changed = True
-                break
-            if normal < 0.0:
-                count = _leave(y, point, system, mode, log, count, t)
-                changed = True
-                break
+                if _forces(y, system, mode)[WALL_FORCES + 2 * point] < 0.0:
+                    mode.wall_phase[point] = STICKING
+                    continue
+                count = record_wall_change(log, count, t, WALL_SLIP, mode.wall_side[point], point, y)
+            elif phase == SLIDING and normal < 0.0:
+                # pressed in, yet sliding would have to pull: Painleve's paradox of a
+                # sliding contact with friction; the wall holds the point (it sticks)
+                mode.wall_phase[point] = STICKING
+                count = record_wall_change(log, count, t, WALL_STICK, mode.wall_side[point], point, y)
+            else:
+                continue
+            changed = True
+            break
         if not changed:
             break
     return y, count
@@ -330,6 +343,8 @@ def compliant_wall_transition(y: np.ndarray, point: int, slot: int, system: Syst
         wall = RIGHT_WALL if slot == 0 else LEFT_WALL
         _, jacobians, _ = contact_kinematics(y[:4], y[4:], system.p)
         approach = -inward(wall) * (jacobians[point, 0] @ y[4:])
+        if approach <= 0.0:
+            return count  # moving off the wall already: no contact begins
         mode.wall_side[point] = wall
         mode.wall_phase[point] = COMPRESSION
         mode.wall_event[point] = count
