@@ -14,15 +14,18 @@ from typing import TYPE_CHECKING
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from siro.presentation.canvas import subplots, write_png
 
 if TYPE_CHECKING:
     from siro.simulation.result import SimulationResult
 
-__all__ = ["mark_impacts", "plot_result"]
+__all__ = ["WALL_HIT_COLOUR", "mark_impacts", "mark_wall_hits", "plot_result"]
 
 _STOP_STYLE = {"shoulder": ("tab:red", "-"), "body": ("tab:purple", "--")}
+#: The colour of a contact with the silo wall, in the time plots and in the animation's silo.
+WALL_HIT_COLOUR = "tab:brown"
 _FIGURE_SIZE = (9.0, 8.0)
 
 
@@ -32,6 +35,12 @@ def mark_impacts(axis: Axes, result: SimulationResult) -> None:
         if event.kind == "stop_hit":
             colour, style = _STOP_STYLE[event.stop]
             axis.axvline(event.time, color=colour, linestyle=style, linewidth=0.8, alpha=0.7)
+
+
+def mark_wall_hits(axis: Axes, result: SimulationResult) -> list[Line2D]:
+    """Draw each contact with the silo wall (a ``wall_hit``) as a dotted brown vertical line; return them."""
+    return [axis.axvline(event.time, color=WALL_HIT_COLOUR, linestyle=":", linewidth=1.2, gid="wall_hit_time")
+            for event in result.events if event.kind == "wall_hit"]
 
 
 def _panels(ax: Axes | Sequence[Axes] | None, path: str | os.PathLike | None) -> list[Axes]:
