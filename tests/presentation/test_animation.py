@@ -1,4 +1,4 @@
-"""The animation: the drawn geometry, the lock colouring, and the files it writes."""
+"""The animation: the drawn geometry and silo, the lock colouring, the wall hits, and the files it writes."""
 
 from __future__ import annotations
 
@@ -12,8 +12,9 @@ from matplotlib.colors import to_rgba
 from PIL import Image
 
 from siro.description import default_robot
+from siro.description.silo import default_silo, silo_from_dict
 from siro.model.kinematics import robot_points
-from siro.presentation.animation import animate, frame_times, still
+from siro.presentation.animation import WALL_FLASH, animate, frame_times, still
 from siro.simulation import SimulationResult, simulate
 
 # The known state of the brief: theta, psi, alpha1, alpha2 in rad.
@@ -24,6 +25,26 @@ KNOWN = (0.1, -0.2, 1.0, 0.5)
 def short() -> SimulationResult:
     """0.6 s of the default robot released at theta0 = 0.04 rad, sampled at 100 Hz."""
     return simulate(default_robot(), theta0=0.04, duration=0.6, sample_rate=100)
+
+
+def _silo(diameter: float, pivot_offset: float):
+    """The default silo with another diameter and pivot offset, m."""
+    data = default_silo().to_dict()
+    data["cylinder"]["diameter"] = diameter
+    data["lifting_arm"]["pivot_offset"] = pivot_offset
+    return silo_from_dict(data, source="test")
+
+
+# 3.6 m across with the pivot 0.3 m right of the axis: the walls 1.5 m right of the pivot
+# and 2.1 m left of it (1.8 -+ 0.3), so a drawing at +-D/2 is caught.
+NARROW = _silo(3.6, 0.3)
+RIGHT_WALL, LEFT_WALL = 1.5, -2.1
+
+
+@pytest.fixture(scope="module")
+def narrow() -> SimulationResult:
+    """1.5 s of the default robot at theta0 = 2.5 deg in :data:`NARROW`: arm 1 hits the right wall."""
+    return simulate(default_robot(), theta0=np.radians(2.5), duration=1.5, sample_rate=1000, silo=NARROW)
 
 
 def _held(result: SimulationResult, angles: tuple[float, float, float, float]) -> SimulationResult:
@@ -38,6 +59,10 @@ def _line(figure, gid: str):
     found = figure.findobj(lambda artist: artist.get_gid() == gid)
     assert len(found) == 1, (gid, found)
     return found[0]
+
+
+def _walls(figure) -> list[tuple[np.ndarray, np.ndarray]]:
+    return [line.get_data() for line in figure.findobj(lambda artist: artist.get_gid() == "wall")]
 
 
 def _end(line) -> np.ndarray:
@@ -185,8 +210,6 @@ def test_a_bad_extension_writes_nothing(short, tmp_path, name):
 def test_bad_numbers_are_refused(short, tmp_path):
     with pytest.raises(ValueError, match="fps"):
         animate(short, tmp_path / "a.gif", fps=0)
-    with pytest.raises(ValueError, match="silo_diameter"):
-        animate(short, tmp_path / "a.gif", silo_diameter=-1.0)
     with pytest.raises(ValueError, match="time"):
         still(short, None, time=5.0)
     assert list(tmp_path.iterdir()) == []
@@ -205,3 +228,76 @@ def test_the_still_is_a_png(short, tmp_path):
     (left, right), (bottom, top) = silo.get_xlim(), silo.get_ylim()
     assert left < points[:, 0].min() and points[:, 0].max() < right
     assert bottom < points[:, 1].min() and top > 0.0
+
+
+def test_the_walls_are_where_the_results_silo_puts_them(narrow):
+    figure = still(narrow, None, time=0.5)
+    (x_left, y_left), (x_right, y_right) = sorted(_walls(figure), key=lambda data: data[0][0])
+    np.testing.assert_allclose(x_left, [LEFT_WALL, LEFT_WALL], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(x_right, [RIGHT_WALL, RIGHT_WALL], rtol=0, atol=1e-12)
+    # from the roof down past the robot's lowest point
+    lowest = min(points[..., 1].min() for points in robot_points(narrow.robot, narrow.states).values())
+    assert max(y_left) == max(y_right) == 0.0 and min(y_left) == min(y_right) < lowest
+    label = figure.axes[0].get_xlabel()
+    assert "diameter 3.6 m" in label and "pivot 0.3 m right of the axis" in label
+    # the silo's axis, 0.3 m left of the pivot
+    np.testing.assert_allclose(_line(figure, "silo_axis").get_xdata(), [-0.3, -0.3], atol=1e-12)
+
+
+def test_the_arm_touches_the_drawn_wall_and_stays_inside(narrow):
+    # Rigid contact: the tip that hits comes exactly to the wall drawn, never past it.
+    tips = robot_points(narrow.robot, narrow.states)
+    assert max(tips[name][:, 0].max() for name in tips) == pytest.approx(RIGHT_WALL, abs=1e-6)
+    assert min(tips[name][:, 0].min() for name in tips) > LEFT_WALL
+
+
+def test_a_free_space_result_is_drawn_in_the_silo_given_or_the_default(short):
+    free = dataclasses.replace(short, silo=None)
+    default = sorted(x[0] for x, _ in _walls(still(free, None, time=0.3)))
+    np.testing.assert_allclose(default, [-2.0, 2.0], atol=1e-12)  # the built-in 4 m silo
+    given = still(free, None, time=0.3, silo=NARROW)
+    np.testing.assert_allclose(sorted(x[0] for x, _ in _walls(given)), [LEFT_WALL, RIGHT_WALL], atol=1e-12)
+    assert "the result has no silo: walls only drawn" in given.axes[0].get_xlabel()
+
+
+def test_a_result_in_a_silo_refuses_another_and_takes_its_own(narrow, tmp_path):
+    with pytest.raises(ValueError, match=r"^silo: cylinder\.diameter = 4\.0, not 3\.6: the result ran in another"):
+        still(narrow, None, time=0.5, silo=default_silo())
+    with pytest.raises(ValueError, match=r"lifting_arm\.pivot_offset = 0\.0, not 0\.3"):
+        animate(narrow, tmp_path / "a.gif", silo=_silo(3.6, 0.0))
+    assert list(tmp_path.iterdir()) == []
+    # the same silo, built again, is the result's own
+    walls = _walls(still(narrow, None, time=0.5, silo=_silo(3.6, 0.3)))
+    assert sorted(x[0] for x, _ in walls) == pytest.approx([LEFT_WALL, RIGHT_WALL])
+
+
+def test_a_wall_hit_is_marked_where_and_when_the_point_touched(narrow):
+    hit = next(e for e in narrow.events if e.kind == "wall_hit")
+    assert (hit.point, hit.stop) == ("tip1", "right_wall")
+
+    before = still(narrow, None, time=hit.time - 0.01)
+    assert len(_line(before, "wall_hit").get_xdata()) == 0
+    assert len(_line(before, "wall_flash").get_xdata()) == 0
+
+    at = still(narrow, None, time=hit.time)
+    x, y = _line(at, "wall_hit").get_data()
+    # on the right wall, at the tip of arm 1 as drawn at that instant (interpolated
+    # between 1 ms samples: within a millimetre)
+    assert len(x) == 1 and x[0] == pytest.approx(RIGHT_WALL, abs=1e-6)
+    np.testing.assert_allclose([x[0], y[0]], _end(_line(at, "arm1")), rtol=0, atol=1e-3)
+    np.testing.assert_array_equal(_line(at, "wall_flash").get_data(), (x, y))
+
+    # the ring flashes round each hit for WALL_FLASH s; the marks stay
+    hits = [e for e in narrow.events if e.kind == "wall_hit"]
+    later = still(narrow, None, time=hit.time + 1.5 * WALL_FLASH)
+    marks = np.column_stack(_line(later, "wall_hit").get_data())
+    rings = np.column_stack(_line(later, "wall_flash").get_data())
+    assert len(marks) == sum(e.time <= hit.time + 1.5 * WALL_FLASH for e in hits) > 1
+    assert len(rings) == sum(hit.time + 0.5 * WALL_FLASH <= e.time <= hit.time + 1.5 * WALL_FLASH for e in hits)
+    np.testing.assert_array_equal(marks[0], [x[0], y[0]])
+    assert not np.any(np.all(rings == marks[0], axis=1))
+
+    # the time history marks every wall hit at its time
+    times = [line.get_xdata()[0] for line in at.findobj(lambda artist: artist.get_gid() == "wall_hit_time")]
+    assert times == pytest.approx([e.time for e in narrow.events if e.kind == "wall_hit"])
+    assert "wall (dotted)" in at.axes[1].get_title()

@@ -1,9 +1,16 @@
 """The robot in its silo, moving: a 2-D animation (GIF or MP4) and single stills.
 
-Every frame shows, on the left, the silo to scale (walls at ``x = +-D/2``, the roof
-and the cable pivot O0 at the origin) with the cable, the hook, the body and both arms
-in the state of that instant; on the right, theta and psi against time with a cursor
-at that instant and the impacts marked as in :mod:`siro.presentation.timeplot`.
+Every frame shows, on the left, the silo to scale (the cable pivot O0 at the origin,
+the walls at ``x = right`` and ``x = -left`` of :meth:`siro.description.silo.Silo.wall_distances`,
+the roof) with the cable, the hook, the body and both arms in the state of that
+instant, and a mark where each point that has met the wall so far touched it (a ring
+flashes round it for :data:`WALL_FLASH` s); on the right, theta and psi against time
+with a cursor at that instant and the stop and wall impacts marked as in
+:mod:`siro.presentation.timeplot`.
+
+The silo drawn is the one the result ran in (``result.silo``): its walls are what the
+robot hit, so another one is refused (:func:`drawn_silo`). A free-space result
+(``result.silo is None``) is drawn in the silo given, or the built-in one.
 
 One class, :class:`_Scene`, builds the figure and moves its artists to a state;
 :func:`animate` and :func:`still` both draw through it, so a still is exactly one
@@ -33,17 +40,22 @@ from matplotlib.patches import Rectangle
 from siro._files import atomic_path
 from siro._video import check_video, ffmpeg_executable, video_writer
 from siro.description import Robot
+from siro.description.errors import format_value
+from siro.description.silo import Silo, default_silo
 from siro.model.kinematics import robot_points
-from siro.presentation.timeplot import mark_impacts
-from siro.simulation.result import SimulationResult
+from siro.presentation.timeplot import WALL_HIT_COLOUR, mark_impacts, mark_wall_hits
+from siro.simulation.result import STATE_NAMES, SimulationResult
 
-__all__ = ["EXTENSIONS", "animate", "frame_times", "still"]
+__all__ = ["EXTENSIONS", "WALL_FLASH", "animate", "drawn_silo", "frame_times", "still"]
 
 #: Output formats :func:`animate` writes, chosen by the path's extension.
 EXTENSIONS: tuple[str, ...] = (".gif", ".mp4")
 
 #: An arm within this many radians of a stop (or pressed beyond it) is drawn as resting on it.
 STOP_TOLERANCE = 1e-9
+
+#: How long a ring flashes round a point that has just hit the wall, simulated s.
+WALL_FLASH = 0.3
 
 # Figure size (in) and resolution (dots/in) of the animation: 960 x 540 px, a 16:9
 # frame whose sides are even, as the H.264 encoder's 4:2:0 chroma subsampling needs.
@@ -66,6 +78,44 @@ def _on_stop(robot: Robot, alpha: float) -> bool:
     """
     return bool(alpha >= robot.arms.stop_angle - STOP_TOLERANCE
                 or alpha <= robot.arms.fold_angle + STOP_TOLERANCE)
+
+
+def drawn_silo(result: SimulationResult, silo: Silo | None = None) -> Silo:
+    """The silo an animation of ``result`` draws.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    silo : Silo, optional
+        For a free-space result (``result.silo is None``): where to draw it. For a
+        result that ran in a silo: that silo again, or None.
+
+    Returns
+    -------
+    Silo
+        ``result.silo``; for a free-space result ``silo``, else the built-in default.
+
+    Raises
+    ------
+    ValueError
+        If the result ran in a silo and ``silo`` describes another: its walls are what
+        the robot hit, and walls drawn elsewhere would show it hitting nothing.
+    """
+    if result.silo is None:
+        return default_silo() if silo is None else silo
+    difference = None if silo is None else _difference(silo, result.silo)
+    if difference is not None:
+        raise ValueError(f"silo: {difference}: the result ran in another silo, whose walls the robot hit; "
+                         "give that silo or none")
+    return result.silo
+
+
+def _difference(given: Silo, ran: Silo) -> str | None:
+    """The first key, in the file's order, that two silos' files differ in: ``key = given, not ran``; None if none."""
+    mine, theirs = ({f"{table}.{name}": format_value(value) for table, keys in silo.to_dict().items()
+                     for name, value in keys.items()} for silo in (given, ran))
+    name = next((name for name in {**mine, **theirs} if mine.get(name) != theirs.get(name)), None)
+    return None if name is None else f"{name} = {mine.get(name, 'absent')}, not {theirs.get(name, 'absent')}"
 
 
 def frame_times(result: SimulationResult, fps: float = 25.0, speed: float = 1.0,
@@ -126,14 +176,14 @@ def _interpolate(result: SimulationResult, times: np.ndarray) -> np.ndarray:
 class _SiloView:
     """The window of the silo panel, m, fixed for a whole animation so it never jumps."""
 
-    diameter: float
+    silo: Silo
     reach: float
     roof: float
     xlim: tuple[float, float]
     ylim: tuple[float, float]
 
     @staticmethod
-    def fit(robot: Robot, sampled: dict[str, np.ndarray], diameter: float) -> _SiloView:
+    def fit(robot: Robot, sampled: dict[str, np.ndarray], silo: Silo) -> _SiloView:
         """The whole silo width, from above the roof to a little below the robot's lowest reach.
 
         Parameters
@@ -141,20 +191,22 @@ class _SiloView:
         robot : Robot
         sampled : dict of str to ndarray
             :func:`robot_points` of every sample, m.
-        diameter : float
-            Silo diameter, m.
+        silo : Silo
         """
         # The lowest any point can reach: the cable, then the hinge (depth a, offset b),
         # then a whole arm.
         reach = (robot.cable.length + math.hypot(robot.platform.hinge_depth, robot.platform.hinge_offset)
                  + robot.arms.length)
-        # The model has no walls, so the robot may swing wider than the silo: widen the
-        # view to the widest point ever drawn rather than clip it.
-        widest = max(diameter / 2.0, max(float(np.max(np.abs(points[..., 0]))) for points in sampled.values()))
-        margin = 0.06 * max(2.0 * widest, reach)
+        right, left = silo.wall_distances()
+        # A free-space run may swing past the walls drawn (and a compliant contact
+        # presses a little into them): widen the view to every point ever drawn rather
+        # than clip it.
+        xs = [points[..., 0] for points in sampled.values()]
+        low = min(-left, min(float(np.min(x)) for x in xs))
+        high = max(right, max(float(np.max(x)) for x in xs))
+        margin = 0.06 * max(high - low, reach)
         roof = 0.04 * reach
-        return _SiloView(diameter, reach, roof, (-widest - margin, widest + margin),
-                         (-reach - margin, roof + margin))
+        return _SiloView(silo, reach, roof, (low - margin, high + margin), (-reach - margin, roof + margin))
 
     def panel_widths(self) -> tuple[float, float]:
         """Relative widths of the silo and time-history panels, so the equal-aspect silo fills its height.
@@ -184,14 +236,22 @@ class _Trace:
     tip2: np.ndarray
 
 
+def _wall_hits(result: SimulationResult) -> tuple[np.ndarray, np.ndarray]:
+    """When (k,), s, and where (k, 2), m, the result's ``wall_hit`` events put the point touching."""
+    hits = [event for event in result.events if event.kind == "wall_hit"]
+    points = [robot_points(result.robot, np.array([event.state_before[name] for name in STATE_NAMES[:4]]))
+              [event.point] for event in hits]
+    return np.array([event.time for event in hits]), np.array(points).reshape(-1, 2)
+
+
 class _Scene:
     """The figure of one frame and the artists that move with the state.
 
     Parameters
     ----------
     result : SimulationResult
-    silo_diameter : float
-        Distance between the silo walls, m.
+    silo : Silo
+        The silo drawn (:func:`drawn_silo`).
     trace_seconds : float or None
         Length of the trailing paths of the hook and the arm tips, s; None: no trail.
     animated : bool
@@ -201,10 +261,8 @@ class _Scene:
         Appended to the title (the playback speed of an animation).
     """
 
-    def __init__(self, result: SimulationResult, silo_diameter: float, trace_seconds: float | None,
+    def __init__(self, result: SimulationResult, silo: Silo, trace_seconds: float | None,
                  animated: bool, title_note: str = "") -> None:
-        if not (math.isfinite(silo_diameter) and silo_diameter > 0):
-            raise ValueError(f"silo_diameter = {silo_diameter!r}: must be a positive length in m")
         if trace_seconds is not None and not (math.isfinite(trace_seconds) and trace_seconds >= 0):
             raise ValueError(f"trace_seconds = {trace_seconds!r}: must be a duration >= 0 s or None")
         self.result = result
@@ -213,7 +271,8 @@ class _Scene:
         # Every sample's points, once: they set the view (nothing drawn is ever clipped)
         # and supply the trails.
         self._sampled = robot_points(robot, result.states)
-        self._view = _SiloView.fit(robot, self._sampled, silo_diameter)
+        self._view = _SiloView.fit(robot, self._sampled, silo)
+        self._hit_times, self._hit_points = _wall_hits(result)
         self.figure = Figure(figsize=_FIGURE_SIZE, dpi=_ANIMATION_DPI, layout="constrained")
         FigureCanvasAgg(self.figure)
         grid = self.figure.add_gridspec(1, 2, width_ratios=self._view.panel_widths())
@@ -242,17 +301,28 @@ class _Scene:
     def _draw_silo(self) -> None:
         axis = self.silo
         view = self._view
-        half = view.diameter / 2.0
-        axis.add_patch(Rectangle((-half, 0.0), view.diameter, view.roof, facecolor="0.85",
+        silo = view.silo
+        right, left = silo.wall_distances()
+        axis.add_patch(Rectangle((-left, 0.0), left + right, view.roof, facecolor="0.85",
                                  edgecolor=_WALL_COLOUR, linewidth=1.0, hatch="///", zorder=1))
-        for x in (-half, half):
+        for x in (-left, right):
             axis.plot([x, x], [0.0, view.ylim[0]], color=_WALL_COLOUR, linewidth=2.5, zorder=1, gid="wall")
+        offset = silo.lifting_arm.pivot_offset
+        # one short line each, so that a slender silo's narrow panel does not cut them off
+        label = ["x (m)", f"silo diameter {silo.cylinder.diameter:g} m"]
+        if offset != 0.0:
+            # the axis, where the pivot would hang without the offset
+            axis.plot([-offset, -offset], [view.roof, view.ylim[0]], color=_WALL_COLOUR, linewidth=0.6,
+                      linestyle="-.", zorder=1, gid="silo_axis")
+            label.append(f"pivot {abs(offset):g} m {'right' if offset > 0 else 'left'} of the axis (-.)")
+        if self.result.silo is None:
+            label.append("the result has no silo: walls only drawn")
         axis.plot([0.0], [0.0], marker="v", color="black", markersize=6, zorder=6, gid="pivot")
         axis.annotate("O$_0$", (0.0, 0.0), xytext=(6, -10), textcoords="offset points", fontsize=8)
         axis.set_xlim(*view.xlim)
         axis.set_ylim(*view.ylim)
         axis.set_aspect("equal", adjustable="box")
-        axis.set_xlabel(f"x (m); silo diameter {view.diameter:g} m")
+        axis.set_xlabel("\n".join(label), fontsize=8)
         axis.set_ylabel("y (m)")
         axis.tick_params(labelsize=8)
 
@@ -262,12 +332,14 @@ class _Scene:
         axis.plot(result.time, np.rad2deg(result["theta"]), color="C0", label=r"$\theta$ (cable)")
         axis.plot(result.time, np.rad2deg(result["psi"]), color="C1", label=r"$\psi$ (body)")
         mark_impacts(axis, result)
+        walls = mark_wall_hits(axis, result)
         if result.time[-1] > result.time[0]:
             # A one-sample result has no span; matplotlib then picks a window around it.
             axis.set_xlim(float(result.time[0]), float(result.time[-1]))
         axis.set_xlabel("time (s)")
         axis.set_ylabel("angle (deg)")
-        axis.set_title("impacts: shoulder (solid), body (dashed)", fontsize=9)
+        axis.set_title(f"impacts: shoulder (solid), body (dashed){', wall (dotted)' if walls else ''}",
+                       fontsize=9)
         axis.grid(True, alpha=0.3)
         axis.legend(loc="upper right", fontsize=8)
         axis.tick_params(labelsize=8)
@@ -289,6 +361,13 @@ class _Scene:
         }
         self.hook = silo.plot(empty, empty, marker="o", color="black", markersize=4, linestyle="none",
                               zorder=5, gid="hook")[0]
+        # over the wall's line and the arms, so that a tip resting on the wall shows its mark
+        self.wall_marks = silo.plot(empty, empty, marker="D", markersize=4, color=WALL_HIT_COLOUR,
+                                    markeredgecolor="black", markeredgewidth=0.5, linestyle="none", zorder=6,
+                                    gid="wall_hit")[0]
+        self.wall_flash = silo.plot(empty, empty, marker="o", markersize=14, markerfacecolor="none",
+                                    markeredgecolor=WALL_HIT_COLOUR, markeredgewidth=2.0, linestyle="none",
+                                    zorder=6, gid="wall_flash")[0]
         self.trails: dict[str, Line2D] = {}
         if self._trace is not None:
             colours = {"hook": "0.3", "tip1": _ARM_COLOURS[1], "tip2": _ARM_COLOURS[2]}
@@ -306,7 +385,7 @@ class _Scene:
         self.dots = history.plot(empty, empty, marker="o", markersize=4, linestyle="none", color="black",
                                  zorder=5, gid="now")[0]
         return [*self.trails.values(), self.cable, self.body, self.crossbar, *self.arms.values(), self.hook,
-                self.clock, self.cursor, self.dots]
+                self.wall_marks, self.wall_flash, self.clock, self.cursor, self.dots]
 
     def set_time_resolution(self, step: float) -> None:
         """Print the clock to enough decimals that successive frames ``step`` s apart differ."""
@@ -347,6 +426,10 @@ class _Scene:
             for name, line in self.trails.items():
                 path = np.vstack([getattr(self._trace, name)[first:last], points[name]])
                 line.set_data(path[:, 0], path[:, 1])
+        done = self._hit_times <= time
+        recent = done & (self._hit_times >= time - WALL_FLASH)
+        self.wall_marks.set_data(*self._hit_points[done].T)
+        self.wall_flash.set_data(*self._hit_points[recent].T)
         self.clock.set_text(f"t = {time:.{self._decimals}f} s")
         self.cursor.set_xdata([time, time])
         self.dots.set_data([time, time], np.rad2deg([state[0], state[1]]))
@@ -358,7 +441,7 @@ class _Scene:
 # ----------------------------------------------------------------------------
 
 
-def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter: float = 4.0,
+def animate(result: SimulationResult, path: str | os.PathLike, *, silo: Silo | None = None,
             fps: float = 25.0, speed: float = 1.0, max_frames: int | None = None,
             trace_seconds: float | None = None,
             progress: Callable[[int, int], None] | None = None) -> pathlib.Path:
@@ -372,8 +455,9 @@ def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter:
         ``.gif`` (Pillow, always available) or ``.mp4`` (H.264 through the ffmpeg of
         the ``imageio-ffmpeg`` package, ``pip install "siro[video]"``). Written
         atomically: a reader never sees a half-written file.
-    silo_diameter : float
-        Distance between the silo walls, m; the robot hangs on the silo's axis.
+    silo : Silo, optional
+        Where to draw a free-space result (default: the built-in silo); a result that
+        ran in a silo is drawn in it, and another silo is refused (:func:`drawn_silo`).
     fps : float
         Playback frames per second, 1/s. A GIF stores delays in whole hundredths of a
         second and many viewers slow down delays under 0.02 s, so keep a GIF's fps at
@@ -398,8 +482,8 @@ def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter:
     Raises
     ------
     ValueError
-        If the extension is not one of :data:`EXTENSIONS`, or a number is out of range;
-        nothing is written.
+        If the extension is not one of :data:`EXTENSIONS`, a number is out of range or
+        ``silo`` is not the result's; nothing is written.
     RuntimeError
         If an MP4 is asked for and ``imageio-ffmpeg`` is not installed, or ffmpeg fails.
     """
@@ -414,9 +498,10 @@ def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter:
         ffmpeg_executable()
     times = frame_times(result, fps, speed, max_frames)
     check_video(fps, container=container, frames=len(times))
+    drawn = drawn_silo(result, silo)
     states = _interpolate(result, times)
     note = "" if speed == 1 else f", played at {speed:g}x"
-    scene = _Scene(result, silo_diameter, trace_seconds, animated=True, title_note=note)
+    scene = _Scene(result, drawn, trace_seconds, animated=True, title_note=note)
     scene.set_time_resolution(speed / fps)
     canvas = scene.figure.canvas
     # One full draw lays the figure out and renders everything static; the animated
@@ -442,7 +527,7 @@ def animate(result: SimulationResult, path: str | os.PathLike, *, silo_diameter:
 
 
 def still(result: SimulationResult, path: str | os.PathLike | None, *, time: float,
-          silo_diameter: float = 4.0, trace_seconds: float | None = None) -> Figure:
+          silo: Silo | None = None, trace_seconds: float | None = None) -> Figure:
     """One frame of :func:`animate`, at a chosen instant, for a report.
 
     Parameters
@@ -453,8 +538,8 @@ def still(result: SimulationResult, path: str | os.PathLike | None, *, time: flo
     time : float
         The instant shown, s, within the result's time span; the state is interpolated
         between samples.
-    silo_diameter : float
-        Distance between the silo walls, m.
+    silo : Silo, optional
+        Where to draw a free-space result, as in :func:`animate`.
     trace_seconds : float, optional
         Paths of the hook and the arm tips over this many past seconds, s.
 
@@ -466,12 +551,13 @@ def still(result: SimulationResult, path: str | os.PathLike | None, *, time: flo
     Raises
     ------
     ValueError
-        If ``time`` lies outside the result or a length is out of range.
+        If ``time`` lies outside the result, a length is out of range or ``silo`` is
+        not the result's.
     """
     start, end = float(result.time[0]), float(result.time[-1])
     if not (start <= time <= end):
         raise ValueError(f"time = {time!r} s: outside the result, which spans {start:g} to {end:g} s")
-    scene = _Scene(result, silo_diameter, trace_seconds, animated=False)
+    scene = _Scene(result, drawn_silo(result, silo), trace_seconds, animated=False)
     state = _interpolate(result, np.array([float(time)]))[0]
     scene.update(float(time), state)
     if path is not None:
