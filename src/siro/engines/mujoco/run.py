@@ -349,6 +349,7 @@ def simulate_mujoco(
         arms="independent", model="mujoco", solver=settings,
         statistics={"steps": int(total_steps), "timestep": settings.timestep},
         sample_rate=sample_rate, duration=duration,
+        silo=None if body is None else silo,  # the planar-equivalent model has no wall
     )
     body_pos, body_quat = np.array(recorder.body_pos), np.array(recorder.body_quat)
     arm_names = tuple(arm for group in names.arms for arm in group)
