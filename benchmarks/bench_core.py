@@ -131,8 +131,9 @@ def workload():
 def run_siro(robot, settings):
     from siro.simulation import simulate
 
+    # free space, as the SciPy baseline (it has no wall)
     return simulate(robot, theta0=math.radians(THETA0_DEG), psi0=PSI0, arms="independent",
-                    model="rigid-body", duration=DURATION, sample_rate=SAMPLE_RATE, solver=settings)
+                    model="rigid-body", duration=DURATION, sample_rate=SAMPLE_RATE, solver=settings, wall=False)
 
 
 def engine_arguments(robot, settings):
@@ -401,7 +402,7 @@ imported = time.perf_counter()
 robot = default_robot()
 settings = SolverSettings(rtol={RTOL!r}, atol={ATOL!r})
 def once():
-    return simulate(robot, theta0=math.radians({THETA0_DEG!r}), duration={DURATION!r}, solver=settings)
+    return simulate(robot, theta0=math.radians({THETA0_DEG!r}), duration={DURATION!r}, solver=settings, wall=False)
 t0 = time.perf_counter(); once(); t1 = time.perf_counter(); result = once(); t2 = time.perf_counter()
 result.write({{target!r}})
 t3 = time.perf_counter()
@@ -465,7 +466,7 @@ def whole_process(repeats: int) -> dict:
             out["siro_simulate"] = {"skipped": True, "reason": "no 'siro' console script"}
         else:
             common = [str(script), "simulate", "--theta0", str(THETA0_DEG), "--duration", f"{DURATION:g}",
-                      "--out", str(target)]
+                      "--no-wall", "--out", str(target)]
             row = time_command(common + ["--psi0", "0"], repeats, check_file=target)
             if row["skipped"] and "psi0" in row.get("reason", ""):
                 # a CLI without a --psi0 option (psi0 = 0 is the default of simulate())

@@ -7,6 +7,8 @@ import json
 import numpy as np
 import pytest
 
+import siro
+
 from siro.description import DEFAULT_ROBOT_PATH
 from siro.description.silo import DEFAULT_SILO_PATH
 
@@ -116,13 +118,33 @@ def test_a_silo_file_as_the_robot_says_to_use_silo(run, tmp_path, error_line):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("engine", ["planar", "mujoco-planar"])
-def test_silo_is_refused_where_the_engine_has_no_wall(run, tmp_path, engine, error_line):
-    result = run("simulate", "--engine", engine, "--silo", DEFAULT_SILO_PATH, "--theta0", "1", "--psi0", "0",
+@pytest.mark.parametrize("options, why", [
+    (["--engine", "mujoco-planar"], "the planar-equivalent MuJoCo model has no wall"),
+    (["--no-wall"], "--no-wall runs in free space"),
+])
+def test_silo_is_refused_where_there_is_no_wall(run, tmp_path, options, why, error_line):
+    result = run("simulate", *options, "--silo", DEFAULT_SILO_PATH, "--theta0", "1", "--psi0", "0",
                  "--out", tmp_path / "r.csv")
     assert result.exit_code == 2
-    assert "only --engine mujoco models the silo wall" in error_line(result)
+    assert f"{why}: give one or the other" in error_line(result)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_planar_run_reports_the_wall(run, tmp_path):
+    silo = tmp_path / "narrow.toml"
+    silo.write_text(DEFAULT_SILO_PATH.read_text().replace("diameter = 4.0", "diameter = 3.8", 1))
+    touching = run("simulate", "--silo", silo, "--theta0", "6", "--psi0", "0", "--duration", "3",
+                   "--out", tmp_path / "r.nc")
+    assert touching.exit_code == 0, touching.output
+    lines = touching.output.splitlines()
+    first = next(line for line in lines if line.startswith("wall: first contact at "))
+    result = siro.read_result(tmp_path / "r.nc")
+    hit = next(e for e in result.events if e.kind == "wall_hit")
+    assert f"at {hit.time:.4f} s by {hit.point}" in first and result.silo.cylinder.diameter == 3.8
+    free = run("simulate", "--no-wall", "--theta0", "6", "--psi0", "0", "--duration", "3",
+               "--out", tmp_path / "f.nc")
+    assert free.exit_code == 0 and "wall" not in free.output
+    assert siro.read_result(tmp_path / "f.nc").silo is None
 
 
 def test_silo_reaches_the_mujoco_engine(run, tmp_path, error_line):

@@ -27,7 +27,6 @@ from siro.model.equations import FIXED, SYMMETRIC, arm_column
 from siro.simulation import dop853
 from siro.simulation.engine.dynamics import accelerations
 from siro.simulation.engine.records import (
-    AWAY,
     BODY,
     COMPRESSION,
     FREE,
@@ -48,7 +47,6 @@ NEVER = -1.0  # value of an unused event slot: never rises through zero
 SCAN_POINTS = 8  # interior samples of a step's interpolant for state-only event slots
 DEPARTING = 1e-300  # a slot on zero at a restart counts as just below it
 NO_EVENT = 2.0  # the fraction returned when a step holds no event (past its end)
-ON_THE_WALL = 1e-9  # m: a point this far inside the wall at a restart is on it (rounding of the transition)
 
 
 @numba.njit(cache=True)
@@ -124,20 +122,15 @@ def event_values(y: np.ndarray, system: System, mode: Mode) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def departing(values: np.ndarray, system: System, mode: Mode) -> np.ndarray:
+def departing(values: np.ndarray) -> np.ndarray:
     """Event values at a restart: a slot sitting exactly on zero is leaving it.
 
     Marking it just negative lets an immediate return (a rebound within the first
-    step) register as a crossing. A point that has just left the wall (or bounced off
-    it) may sit a rounding error inside it: its onset slots count as leaving too.
+    step) register as a crossing.
     """
     for slot in range(values.shape[0]):
         if values[slot] == 0.0:
             values[slot] = -DEPARTING
-    if system.wall.enabled:
-        for slot in range(WALL_SLOTS, N_SLOTS):
-            if mode.wall_phase[(slot - WALL_SLOTS) // 2] == AWAY and 0.0 < values[slot] <= ON_THE_WALL:
-                values[slot] = -DEPARTING
     return values
 
 
@@ -162,7 +155,9 @@ def locate(slot: int, bracket: tuple[float, float, float, float], step: Step, sy
     for _ in range(200):
         if high - low <= tolerance:
             break
-        x = (low * f_high - high * f_low) / (f_high - f_low)
+        spread = f_high - f_low
+        # Illinois halvings can wear a tiny end value down to zero: bisect then
+        x = (low * f_high - high * f_low) / spread if spread > 0.0 else 0.5 * (low + high)
         if not (low < x < high):
             x = 0.5 * (low + high)
         value = event_values(interpolate_state(step, x), system, mode)[slot]

@@ -32,6 +32,7 @@ from siro.simulation.engine.events import (
 from siro.simulation.engine.records import (
     CURRENT,
     FREE,
+    N_SLOTS,
     OK,
     WALL_SLOTS,
     REQUEST,
@@ -108,16 +109,31 @@ def _advance(y: np.ndarray, t: float, h: float, k: np.ndarray, system: System, m
 
 
 @numba.njit(cache=True)
+def _wall_event(y: np.ndarray, slot: int, system: System, mode: Mode, log: EventLog, count: int,
+                t: float) -> tuple[np.ndarray, int]:
+    """The transition of wall slot ``slot`` at ``(t, y)``; returns ``(state after, event count)``."""
+    point = (slot - WALL_SLOTS) // 2
+    if system.contact.compliant:
+        return y, compliant_wall_transition(y, point, slot % 2, system, mode, log, count, t)
+    y, count = rigid_wall_transition(y, point, slot % 2, system, mode, log, count, t)
+    return settle(y, system, mode, log, count, t)
+
+
+@numba.njit(cache=True)
 def _handle_event(y: np.ndarray, which: int, g_old: np.ndarray, system: System, mode: Mode, log: EventLog,
                   count: int, t: float) -> tuple[np.ndarray, int]:
     """The transition of event slot ``which`` at ``(t, y)``; returns ``(state after, event count)``."""
     side = which % 2
     if which >= WALL_SLOTS:
-        point = (which - WALL_SLOTS) // 2
-        if system.contact.compliant:
-            return y, compliant_wall_transition(y, point, side, system, mode, log, count, t)
-        y, count = rigid_wall_transition(y, point, side, system, mode, log, count, t)
-        return settle(y, system, mode, log, count, t)
+        y, count = _wall_event(y, which, system, mode, log, count, t)
+        # Other points may meet the wall at the same instant (both tips of a
+        # symmetric opening): take them now, one after the other, or their slots would
+        # start the next step past zero and their contacts be missed.
+        values = event_values(y, system, mode)
+        for slot in range(WALL_SLOTS, N_SLOTS):
+            if slot != which and g_old[slot] < 0.0 and values[slot] >= 0.0:
+                y, count = _wall_event(y, slot, system, mode, log, count, t)
+        return y, count
     arm = which // 2
     if not system.contact.compliant:
         if mode.phase[arm] == FREE:
@@ -173,7 +189,7 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     k = np.empty((dop853.N_STAGES_EXTENDED, 8))
     k[0], forces = derivative_and_forces(y, system, mode)
     statistics[RHS_EVALUATIONS] += 1
-    g_old = departing(slot_values(y, forces, system, mode), system, mode)
+    g_old = departing(slot_values(y, forces, system, mode))
     next_sample = 0
     while next_sample < n_samples and sample_times[next_sample] <= 0.0:
         if keeping:
@@ -228,7 +244,7 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
         mode.active[:] = active_columns(system.arm_mode, mode.phase)
         k[0], forces = derivative_and_forces(y, system, mode)
         statistics[RHS_EVALUATIONS] += 1
-        g_old = departing(slot_values(y, forces, system, mode), system, mode)
+        g_old = departing(slot_values(y, forces, system, mode))
     # episodes still open at the end are closed with the final state
     close_open_episodes(log, mode, y, system)
     close_wall_contacts(log, mode, y, system)

@@ -43,6 +43,7 @@ RESTING = 3
 AWAY = 0
 STICKING = 1
 SLIDING = 2
+LEAVING = 3  # just off the wall (a bounce, a leave): not yet clear of it by CONTACT_DEPTH
 
 # what an event concerns: the two stops of an arm (also the index into
 # System.stops), then the two walls
@@ -227,8 +228,9 @@ class Mode(NamedTuple):
     open_event : ndarray of int, shape (2,)
         Compliant contact: the record of the episode's ``stop_hit``, -1 if none.
     wall_phase : ndarray of int, shape (N_POINTS,)
-        Each contact point's phase on the wall: rigid AWAY, STICKING or SLIDING;
-        compliant OUT, COMPRESSION or RESTITUTION.
+        Each contact point's phase on the wall: rigid AWAY, STICKING, SLIDING or
+        LEAVING; compliant OUT, COMPRESSION or RESTITUTION (1 and 2, on the wall,
+        for both laws).
     wall_side : ndarray of int, shape (N_POINTS,)
         The wall of the current contact: RIGHT_WALL or LEFT_WALL.
     slide : ndarray, shape (N_POINTS,)
@@ -237,6 +239,8 @@ class Mode(NamedTuple):
         The record of the contact's ``wall_hit``, -1 if none is open.
     peak_force : ndarray, shape (N_POINTS,)
         The largest normal force of the open contact so far, N.
+    leave_gap : ndarray, shape (N_POINTS,)
+        Rigid, LEAVING: the point's gap when it came off the wall, m.
     """
 
     active: np.ndarray
@@ -249,6 +253,7 @@ class Mode(NamedTuple):
     slide: np.ndarray
     wall_event: np.ndarray
     peak_force: np.ndarray
+    leave_gap: np.ndarray
 
 
 class Step(NamedTuple):
@@ -333,7 +338,7 @@ def new_mode(active: np.ndarray, phase: np.ndarray) -> Mode:
     return Mode(active, phase, np.zeros(2, dtype=np.int64), np.zeros(2, dtype=np.int64),
                 np.full(2, -1, dtype=np.int64), np.zeros(N_POINTS, dtype=np.int64),
                 np.zeros(N_POINTS, dtype=np.int64), np.zeros(N_POINTS), np.full(N_POINTS, -1, dtype=np.int64),
-                np.zeros(N_POINTS))
+                np.zeros(N_POINTS), np.zeros(N_POINTS))
 
 
 @numba.njit(cache=True)

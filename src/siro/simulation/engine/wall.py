@@ -28,6 +28,7 @@ from siro.model.equations import constrained_accelerations, mass_and_forcing
 from siro.simulation.engine.records import (
     AWAY,
     COMPRESSION,
+    LEAVING,
     LEFT_WALL,
     N_FORCES,
     RESTITUTION,
@@ -39,6 +40,13 @@ from siro.simulation.engine.records import (
     Mode,
     System,
 )
+
+#: How far a point that has just bounced off the wall (or left it) must get from it
+#: before a new contact may begin, m; it sits within rounding of the wall, on either
+#: side, and an onset at zero gap would see it at once, forever. Until then (LEAVING) a
+#: return this much deeper than where it came off is a new contact. At the slowest
+#: rebound (``rest_speed``) the point clears it in a microsecond.
+CONTACT_DEPTH = 1e-9
 
 #: Baumgarte's rate for a point held on the wall, 1/s: a drift off the wall decays
 #: over about 1/BAUMGARTE seconds, far slower than the integrator's error control acts.
@@ -70,10 +78,16 @@ def clear_of_walls(q: np.ndarray, system: System) -> float:
 
 
 @numba.njit(cache=True)
+def on_wall(phase: int) -> bool:
+    """Whether a point in ``phase`` is on the wall (sticking or sliding, compressing or restoring)."""
+    return phase == STICKING or phase == SLIDING
+
+
+@numba.njit(cache=True)
 def in_contact(mode: Mode) -> bool:
     """Whether any point is on the wall (any law)."""
     for point in range(N_POINTS):
-        if mode.wall_phase[point] != AWAY:
+        if on_wall(mode.wall_phase[point]):
             return True
     return False
 
@@ -144,7 +158,7 @@ def constraint_rows(q: np.ndarray, qd: np.ndarray, system: System, mode: Mode,
     mu = system.wall.friction
     for point in range(N_POINTS):
         phase = mode.wall_phase[point]
-        if phase == AWAY:
+        if not on_wall(phase):
             continue
         wall = mode.wall_side[point]
         n_x = inward(wall)
@@ -196,18 +210,11 @@ def constraint_solution(mass: np.ndarray, base: np.ndarray, rows: np.ndarray, di
         rhs[i] = targets[i] - rows[i] @ x
         for j in range(n):
             schur[i, j] = rows[i] @ responses[j]
-    scale = 0.0
-    for i in range(n):
-        scale = max(scale, abs(schur[i, i]))
-    for i in range(n):
-        # a constraint the free coordinates cannot move would make the system singular:
-        # it takes no force (its multiplier is zero) and the others are solved without it
-        if abs(schur[i, i]) <= 1e-12 * scale:
-            schur[i, :] = 0.0
-            schur[:, i] = 0.0
-            schur[i, i] = 1.0
-            rhs[i] = 0.0
-    multipliers = np.linalg.solve(schur, rhs)
+    # Redundant constraints (both tips braced on the walls with the arms locked hold
+    # more than the free coordinates can move) make the system singular: the forces are
+    # then statically indeterminate, and the least-squares solution of least norm is
+    # the one taken; otherwise this is the plain solve.
+    multipliers = np.linalg.pinv(schur, 1e-12) @ rhs
     for j in range(n):
         x = x + multipliers[j] * responses[j]
         residual = residual + multipliers[j] * reactions[j]
@@ -262,6 +269,9 @@ def wall_slot_values(y: np.ndarray, forces: np.ndarray, system: System, mode: Mo
 
     * away from the wall (either law): the penetration past the right wall and past
       the left one (the contact's onset);
+    * rigid, just off it (LEAVING): the gap less :data:`CONTACT_DEPTH` (clear of it)
+      and how much deeper than where it came off the point is, less that depth
+      (back on it);
     * compliant, compressing: the gap's rate (the deepest point); restoring: the gap
       (separation) and minus its rate (compressing again);
     * rigid, on the wall: the gap's acceleration were the point let go (it leaves,
@@ -286,6 +296,10 @@ def wall_slot_values(y: np.ndarray, forces: np.ndarray, system: System, mode: Mo
             values[slot + 1] = -gap(x, LEFT_WALL, system)
             continue
         wall = mode.wall_side[point]
+        if phase == LEAVING:
+            values[slot] = gap(x, wall, system) - CONTACT_DEPTH
+            values[slot + 1] = mode.leave_gap[point] - CONTACT_DEPTH - gap(x, wall, system)
+            continue
         velocity = jacobians[point] @ qd
         if system.contact.compliant:
             rate = inward(wall) * velocity[0]
@@ -307,7 +321,7 @@ def wall_slot_values(y: np.ndarray, forces: np.ndarray, system: System, mode: Mo
 def state_only(slot: int, system: System, mode: Mode) -> bool:
     """Whether a wall slot depends on the state alone (then sampled inside a step)."""
     phase = mode.wall_phase[(slot - WALL_SLOTS) // 2]
-    if system.contact.compliant or phase == AWAY:
+    if system.contact.compliant or phase == AWAY or phase == LEAVING:
         return True
     return slot % 2 == 1 and phase == SLIDING
 

@@ -1,6 +1,6 @@
 """The transitions at the wall's events: impacts, resting contact, sticking and slipping.
 
-Rigid contact (a point's phase AWAY, STICKING or SLIDING):
+Rigid contact (a point's phase AWAY, STICKING, SLIDING or LEAVING):
 
 * AWAY -> a point reaches a wall: an impact. The impulse ``P`` along the wall's
   normal and the friction impulse along it solve a small complementarity problem
@@ -28,7 +28,7 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
-from siro.model.contact_points import N_POINTS, contact_kinematics
+from siro.model.contact_points import N_POINTS, contact_kinematics, contact_positions
 from siro.model.equations import FIXED, SYMMETRIC, arm_column, mass_and_forcing, total_energy
 from siro.simulation.engine.dynamics import accelerations, active_columns
 from siro.simulation.engine.records import (
@@ -37,6 +37,7 @@ from siro.simulation.engine.records import (
     BOTH_ARMS,
     COMPRESSION,
     FREE,
+    LEAVING,
     LEFT_WALL,
     LOCKED_SHOULDER,
     OUT,
@@ -62,8 +63,10 @@ from siro.simulation.engine.wall import (
     constraint_rows,
     constraint_solution,
     free_gap_acceleration,
+    gap,
     inward,
     normal_force,
+    on_wall,
 )
 
 #: A contact point's normal speed below this (m/s) counts as resting when checked after a transition.
@@ -81,6 +84,13 @@ def _forces(y: np.ndarray, system: System, mode: Mode) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def _start_leaving(y: np.ndarray, point: int, system: System, mode: Mode) -> None:
+    """``point`` comes off its wall at the state ``y``: LEAVING, from its gap there."""
+    mode.wall_phase[point] = LEAVING
+    mode.leave_gap[point] = gap(contact_positions(y[:4], system.p)[point, 0], mode.wall_side[point], system)
+
+
+@numba.njit(cache=True)
 def _close(log: EventLog, mode: Mode, point: int) -> None:
     """Give the open ``wall_hit`` of ``point`` its peak force; no contact is open after."""
     index = mode.wall_event[point]
@@ -93,7 +103,7 @@ def _close(log: EventLog, mode: Mode, point: int) -> None:
 @numba.njit(cache=True)
 def _leave(y: np.ndarray, point: int, system: System, mode: Mode, log: EventLog, count: int, t: float) -> int:
     _close(log, mode, point)
-    mode.wall_phase[point] = AWAY
+    _start_leaving(y, point, system, mode)
     return record_wall_change(log, count, t, WALL_LEAVE, mode.wall_side[point], point, y)
 
 
@@ -179,7 +189,7 @@ def wall_impact(y: np.ndarray, point: int, wall: int, system: System, mode: Mode
     q, qd = y[:4], y[4:]
     _, jacobians, _ = contact_kinematics(q, qd, system.p)
     approach = inward(wall) * (jacobians[point, 0] @ qd)  # the gap's rate, negative
-    if approach >= 0.0:
+    if approach > 0.0:
         # a point on the wall already moving off it (an onset within rounding of a
         # transition of the same instant): nothing hits
         return y, count
@@ -219,15 +229,16 @@ def wall_impact(y: np.ndarray, point: int, wall: int, system: System, mode: Mode
     first = 1 if friction_sign != 0.0 else 2
     for j in range(first, owners.shape[0]):
         other = owners[j] // 2
-        if owners[j] % 2 == 0 and multipliers[j] < 0.0 and mode.wall_phase[other] != AWAY:
+        if owners[j] % 2 == 0 and multipliers[j] < 0.0 and on_wall(mode.wall_phase[other]):
             count = _leave(y, other, system, mode, log, count, t)
     after = y.copy()
     after[4:] = qd + change
     lost = total_energy(system.model, q, qd, system.p) - total_energy(system.model, q, after[4:], system.p)
     count = record_wall_hit(log, count, t, wall, point, y, after, lost)
     record_approach(log, count - 1, -approach, multipliers[0])
+    mode.wall_side[point] = wall
+    _start_leaving(after, point, system, mode)  # a bounce
     if resting:
-        mode.wall_side[point] = wall
         mode.wall_event[point] = count - 1
         mode.peak_force[point] = 0.0
         if friction_sign == 0.0:
@@ -251,7 +262,7 @@ def settle(y: np.ndarray, system: System, mode: Mode, log: EventLog, count: int,
         _, jacobians, _ = contact_kinematics(y[:4], y[4:], system.p)
         into = -1
         for point in range(N_POINTS):
-            if mode.wall_phase[point] == AWAY:
+            if not on_wall(mode.wall_phase[point]):
                 continue
             rate = inward(mode.wall_side[point]) * (jacobians[point, 0] @ y[4:])
             if rate > RESTING_SPEED:
@@ -281,7 +292,7 @@ def settle(y: np.ndarray, system: System, mode: Mode, log: EventLog, count: int,
         changed = False
         for point in range(N_POINTS):
             phase = mode.wall_phase[point]
-            if phase == AWAY:
+            if not on_wall(phase):
                 continue
             normal = forces[WALL_FORCES + 2 * point]
             tangential = forces[WALL_FORCES + 2 * point + 1]
@@ -316,6 +327,11 @@ def rigid_wall_transition(y: np.ndarray, point: int, slot: int, system: System, 
     phase = mode.wall_phase[point]
     if phase == AWAY:
         return wall_impact(y, point, RIGHT_WALL if slot == 0 else LEFT_WALL, system, mode, log, count, t)
+    if phase == LEAVING:
+        if slot == 0:  # clear of the wall: a new contact may begin
+            mode.wall_phase[point] = AWAY
+            return y, count
+        return wall_impact(y, point, mode.wall_side[point], system, mode, log, count, t)
     if slot == 0:
         return y, _leave(y, point, system, mode, log, count, t)
     if phase == SLIDING:
@@ -394,7 +410,7 @@ def note_peak(y: np.ndarray, point: int, system: System, mode: Mode, forces: np.
 def note_peaks(y: np.ndarray, system: System, mode: Mode, forces: np.ndarray) -> None:
     """:func:`note_peak` for every point in contact (after each accepted step)."""
     for point in range(N_POINTS):
-        if mode.wall_phase[point] != AWAY:
+        if on_wall(mode.wall_phase[point]):
             note_peak(y, point, system, mode, forces)
 
 
