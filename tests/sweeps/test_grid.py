@@ -21,8 +21,8 @@ def test_results_do_not_depend_on_the_number_of_workers():
     one = sweep(default_robot(), axes, spec=spec, workers=1)
     two = sweep(default_robot(), axes, spec=spec, workers=2)
     assert one.peak_psi_after_opening.shape == (3, 2)
-    for name in one.data_vars:
-        assert np.array_equal(one[name].values, two[name].values), name
+    for name in one.data_vars:  # NaN where a metric does not exist (no wall contact in 3 s) is NaN in both
+        assert np.array_equal(one[name].values, two[name].values, equal_nan=one[name].dtype.kind == "f"), name
 
 
 def test_a_failing_point_is_recorded_and_the_sweep_goes_on():
