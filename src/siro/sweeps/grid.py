@@ -3,7 +3,9 @@
 A sweep is a product of axes. An axis is either an initial condition (``theta0``,
 ``psi0``, ``alpha0`` in rad, ``theta_rate0``, ``psi_rate0`` in rad/s) or a robot key as
 in the robot file (``"cable.length"`` in m, ``"arms.release_angle"`` in deg,
-``"contact.restitution"``...), in that file's units. :class:`RunSpec` is one point.
+``"contact.restitution"``...), in that file's units. :class:`RunSpec` is one point; it
+names the silo whose wall the robot meets (or free space), as
+:func:`siro.simulation.simulate` takes it.
 
 :func:`run_chunk` runs a chunk of points through the compiled batch engine
 (:mod:`siro.simulation.batch`), metrics only, recording a point that fails (invalid
@@ -25,6 +27,7 @@ import numpy as np
 
 from siro.analysis import lyapunov, swing_lyapunov
 from siro.description import Robot
+from siro.description.silo import Silo, default_silo
 from siro.simulation import SimulationError, SimulationResult, SolverSettings, simulate
 from siro.simulation.batch import BatchCase, batch_case, run_batch
 from siro.simulation.simulate import sample_times
@@ -54,6 +57,10 @@ class RunSpec:
     duration, sample_rate : float
         s and Hz.
     solver : SolverSettings
+    silo : Silo or None
+        The silo whose wall the robot meets; None: the built-in default silo.
+    wall : bool
+        False: free space, no wall (``silo`` is not used), as in ``simulate``.
     """
 
     changes: tuple[tuple[str, float | str], ...] = ()
@@ -67,6 +74,8 @@ class RunSpec:
     duration: float = 20.0
     sample_rate: float = 200.0
     solver: SolverSettings = field(default_factory=SolverSettings)
+    silo: Silo | None = None
+    wall: bool = True
 
     def with_point(self, names: Sequence[str], values: Sequence[float | str]) -> RunSpec:
         """This spec at one grid point (initial conditions set, robot keys appended)."""
@@ -79,13 +88,19 @@ class RunSpec:
                 spec = replace(spec, changes=spec.changes + ((name, value),))
         return spec
 
+    @property
+    def silo_toml(self) -> str:
+        """The silo the robot meets, as TOML (``silo`` or the built-in one); ``""`` in free space."""
+        return (self.silo or default_silo()).to_toml() if self.wall else ""
+
     def robot(self, base: Robot) -> Robot:
         return base.replace(**dict(self.changes)) if self.changes else base
 
     def _arguments(self) -> dict[str, Any]:
         return {"theta0": self.theta0, "psi0": self.psi0, "theta_rate0": self.theta_rate0,
                 "psi_rate0": self.psi_rate0, "alpha0": self.alpha0, "arms": self.arms, "model": self.model,
-                "duration": self.duration, "sample_rate": self.sample_rate, "solver": self.solver}
+                "duration": self.duration, "sample_rate": self.sample_rate, "solver": self.solver,
+                "silo": self.silo, "wall": self.wall}
 
     def simulate(self, base: Robot) -> SimulationResult:
         """Run this point with :func:`siro.simulation.simulate` (the batch engine's reference)."""
@@ -189,7 +204,8 @@ class ChunkResult:
 def _lyapunov_of(robot: Robot, spec: RunSpec, case: BatchCase, settings: LyapunovSettings) -> tuple[float, float]:
     """``swing_lyapunov``'s estimate, started from the run's full initial state."""
     estimate = lyapunov.largest_lyapunov(
-        swing_lyapunov.swing_advance(robot, arms=spec.arms, solver=spec.solver), case.y0,
+        swing_lyapunov.swing_advance(robot, arms=spec.arms, solver=spec.solver, silo=spec.silo, wall=spec.wall),
+        case.y0,
         perturbation=settings.perturbation, interval=settings.interval,
         n_intervals=max(1, round(settings.duration / settings.interval)),
         norm_weights=swing_lyapunov.swing_norm_weights(robot))

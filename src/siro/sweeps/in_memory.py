@@ -68,8 +68,9 @@ def sweep(
         One variable per swing metric (:class:`siro.analysis.metrics.SwingMetrics`,
         with its units), dimensions the axes in the given order, NaN where a point
         failed; ``error`` is ``""`` or why the point failed (an invalid robot or
-        initial state, or the integrator's reason). Attributes: the robot as TOML,
-        ``arms``, ``model``, ``duration_s`` and ``rtol``.
+        initial state, or the integrator's reason). Attributes: the robot and the
+        silo as TOML (``silo_toml`` empty in free space), ``arms``, ``model``,
+        ``duration_s`` and ``rtol``.
     """
     import xarray as xr
 
@@ -96,6 +97,6 @@ def sweep(
     coords = {name: (name, value, {"units": INITIAL_CONDITIONS.get(name, "robot file units")})
               for name, value in zip(names, values)}
     dataset = xr.Dataset(data, coords=coords)
-    dataset.attrs.update({"robot_toml": base.to_toml(), "arms": spec.arms, "model": spec.model,
-                          "duration_s": spec.duration, "rtol": spec.solver.rtol})
+    dataset.attrs.update({"robot_toml": base.to_toml(), "silo_toml": spec.silo_toml, "arms": spec.arms,
+                          "model": spec.model, "duration_s": spec.duration, "rtol": spec.solver.rtol})
     return dataset
