@@ -57,6 +57,27 @@ def test_bad_input_is_one_line_exit_2_and_no_file(app, spec_text, tmp_path, edit
     assert list(tmp_path.iterdir()) == [tmp_path / "s.toml"]
 
 
+@pytest.mark.parametrize("head, line", [
+    ("silo = 5", "silo = 5: must be the path of a silo file (TOML)"),
+    ('silo = "missing.toml"', 'silo = "missing.toml": {folder}/missing.toml: cannot read silo description'),
+    ('silo = "broken.toml"', 'silo = "broken.toml": {folder}/broken.toml: cylinder.diameter = -3.8: '
+     "must be a positive finite number"),
+    ('wall = "no"', 'wall = "no": must be true (the silo\'s wall) or false (free space)'),
+    ('silo = "narrow.toml"\nwall = false', 'silo = "narrow.toml": wall = false runs in free space, without a silo'),
+])
+def test_a_bad_silo_or_wall_is_one_line_exit_2_and_no_file(app, spec_text, silo_text, tmp_path, head, line):
+    narrow = silo_text(**{"cylinder.diameter": 3.8})
+    (tmp_path / "narrow.toml").write_text(narrow)
+    (tmp_path / "broken.toml").write_text(narrow.replace("diameter = 3.8", "diameter = -3.8"))
+    (tmp_path / "s.toml").write_text(head + "\n" + spec_text)
+    before = sorted(tmp_path.iterdir())
+    result = run(app, tmp_path / "s.toml", "--out", tmp_path / "r.nc")
+    assert result.exit_code == 2
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {tmp_path / 's.toml'}: {line.format(folder=tmp_path)}")
+    assert sorted(tmp_path.iterdir()) == before
+
+
 def test_resume_refuses_another_spec(app, spec_text, tmp_path):
     (tmp_path / "a.toml").write_text(spec_text)
     (tmp_path / "b.toml").write_text(spec_text.replace("duration = 1.5", "duration = 1.0"))

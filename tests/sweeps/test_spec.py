@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from siro.description.silo import default_silo
+from siro.simulation.metric_layout import WALL_METRIC_NAMES
 from siro.sweeps.spec import SpecError, load_spec, spec_from_text
 
 #: After the opening: four random axes, three of them robot keys, sharing one dimension of 50 samples.
@@ -82,6 +84,32 @@ def test_a_relative_robot_path_is_taken_from_the_spec_folder(base, tmp_path, rob
     robot_file("r.toml", **{"cable.length": 4.0})
     (tmp_path / "s.toml").write_text('robot = "r.toml"\n' + base)
     assert load_spec(tmp_path / "s.toml").robot.cable.length == 4.0
+
+
+def test_the_silo_is_read_from_the_spec_folder_and_its_content_decides_the_digest(base, tmp_path, silo_text):
+    narrow = silo_text(**{"cylinder.diameter": 3.8})
+    (tmp_path / "narrow.toml").write_text(narrow)
+    (tmp_path / "s.toml").write_text('silo = "narrow.toml"\n' + base)
+    spec = load_spec(tmp_path / "s.toml")
+    assert spec.template.silo.cylinder.diameter == 3.8 and spec.template.wall
+    # a comment is not content; a key is
+    (tmp_path / "narrow.toml").write_text("# the same silo\n" + narrow)
+    assert load_spec(tmp_path / "s.toml").digest == spec.digest
+    (tmp_path / "narrow.toml").write_text(silo_text(**{"cylinder.diameter": 3.8, "cylinder.wall_friction": 0.6}))
+    assert load_spec(tmp_path / "s.toml").digest != spec.digest
+    # the built-in silo, named or by default, and free space
+    default, free = spec_from_text(base), spec_from_text("wall = false\n" + base)
+    assert default.template.silo == default_silo() and free.template.silo is None and not free.template.wall
+    (tmp_path / "default.toml").write_text(default_silo().to_toml())
+    (tmp_path / "d.toml").write_text('silo = "default.toml"\n' + base)
+    assert load_spec(tmp_path / "d.toml").digest == default.digest
+    assert len({spec.digest, default.digest, free.digest}) == 3
+
+
+def test_the_default_metrics_include_the_wall_metrics_and_names_select_them(base):
+    assert set(WALL_METRIC_NAMES) <= set(spec_from_text(base).metrics)
+    chosen = spec_from_text(base + '[metrics]\nnames = ["min_wall_clearance", "peak_wall_force"]\n')
+    assert chosen.metrics == ("min_wall_clearance", "peak_wall_force")
 
 
 def test_metrics_and_outputs(base):

@@ -1,7 +1,8 @@
 """The sweep specification (SPEC.toml): what ``siro sweep`` runs, validated.
 
-A SPEC names the robot, the settings every run shares, the swept *axes*, the metrics
-and the output. An axis is an initial condition or any robot key, given as
+A SPEC names the robot, the silo (``silo = "FILE.toml"``, default the built-in silo;
+``wall = false`` for free space), the settings every run shares, the swept *axes*, the
+metrics and the output. An axis is an initial condition or any robot key, given as
 
 * ``grid = [start, stop, n]``: ``n`` evenly spaced values, both ends included;
 * ``values = [...]``: a list (strings for ``contact.model``);
@@ -32,15 +33,16 @@ import json
 import math
 import pathlib
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
-from siro.description import DescriptionError, Robot, default_robot, load_robot
+from siro.description import DescriptionError, Robot, load_robot
 from siro.description.errors import line
 from siro.description.rules import FINITE, POSITIVE, Rule, unknown_key
+from siro.description.silo import load_silo
 from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6
 from siro.simulation import SolverSettings
 from siro.simulation.batch import METRIC_NAMES
@@ -71,7 +73,8 @@ _DEGREE_UNITS = {"theta0": "deg", "psi0": "deg", "alpha0": "deg", "theta_rate0":
 MAX_RUNS = 10_000_000
 MAX_TABLE_BYTES = 4 * 2**30
 
-_TOP_KEYS = ("robot", "arms", "model", "duration", "sample_rate", "solver", "axes", "random", "metrics", "output")
+_TOP_KEYS = ("robot", "silo", "wall", "arms", "model", "duration", "sample_rate", "solver", "axes", "random",
+             "metrics", "output")
 
 
 class SpecError(ValueError):
@@ -129,7 +132,8 @@ class SweepSpec:
     robot : Robot
         The robot every run starts from.
     template : RunSpec
-        What every run shares (arms, model, duration, sample rate, solver).
+        What every run shares (arms, model, duration, sample rate, solver, and the silo:
+        the SPEC's, the built-in one, or None with ``wall = false``).
     axes : tuple of Axis
         Grid and list axes in SPEC order, then the random ones.
     samples : int
@@ -192,7 +196,11 @@ class SweepSpec:
 
     @property
     def digest(self) -> str:
-        """SHA-256 of everything that decides the results (not the checkpointing)."""
+        """SHA-256 of everything that decides the results (not the checkpointing).
+
+        The template carries the wall flag and the silo, every key of it: an edited silo
+        file gives another digest.
+        """
         content = {
             "robot": self.robot.to_toml(),
             "template": asdict(self.template),
@@ -251,19 +259,27 @@ def _table(data: Mapping[str, Any], key: str, prefix: str, known: tuple[str, ...
     return value
 
 
-def _robot(data: Mapping[str, Any], base_dir: pathlib.Path | None) -> Robot:
-    if "robot" not in data:
-        return default_robot()
-    value = data["robot"]
+_Description = TypeVar("_Description")
+
+
+def _description(data: Mapping[str, Any], key: str, base_dir: pathlib.Path | None,
+                 load: Callable[[pathlib.Path | None], _Description]) -> _Description:
+    """The description (robot, silo) of the file the SPEC names at ``key``, relative to ``base_dir``.
+
+    Without ``key``, ``load(None)``: the built-in description.
+    """
+    if key not in data:
+        return load(None)
+    value = data[key]
     if not isinstance(value, str):
-        raise _fail("robot", value, "must be the path of a robot file (TOML)")
+        raise _fail(key, value, f"must be the path of a {key} file (TOML)")
     path = pathlib.Path(value)
     if not path.is_absolute() and base_dir is not None:
         path = base_dir / path
     try:
-        return load_robot(path)
+        return load(path)
     except DescriptionError as error:
-        raise SpecError(f"robot = {_show(value)}: {error}", key="robot") from None
+        raise SpecError(f"{key} = {_show(value)}: {error}", key=key) from None
 
 
 def _solver(table: Mapping[str, Any]) -> SolverSettings:
@@ -423,7 +439,7 @@ def spec_from_text(text: str, *, source: str = "<text>", base_dir: pathlib.Path 
     source : str
         Where it came from (for messages).
     base_dir : path, optional
-        Folder that a relative ``robot`` path is taken from.
+        Folder that relative ``robot`` and ``silo`` paths are taken from.
 
     Raises
     ------
@@ -437,7 +453,13 @@ def spec_from_text(text: str, *, source: str = "<text>", base_dir: pathlib.Path 
     for key in data:
         if key not in _TOP_KEYS:
             raise _fail(key, data[key], unknown_key(_TOP_KEYS))
-    robot = _robot(data, base_dir)
+    robot = _description(data, "robot", base_dir, load_robot)
+    wall = data.get("wall", True)
+    if not isinstance(wall, bool):
+        raise _fail("wall", wall, "must be true (the silo's wall) or false (free space)")
+    if not wall and "silo" in data:
+        raise _fail("silo", data["silo"], "wall = false runs in free space, without a silo: drop one of the two")
+    silo = _description(data, "silo", base_dir, load_silo) if wall else None
     arms, model = data.get("arms", "independent"), data.get("model", "rigid-body")
     if arms not in ARM_MODES:
         raise _fail("arms", arms, f"must be one of {', '.join(ARM_MODES)}")
@@ -447,7 +469,7 @@ def spec_from_text(text: str, *, source: str = "<text>", base_dir: pathlib.Path 
         raise _fail("arms", arms, "the paper's model has symmetric arms: use \"symmetric\" or \"fixed\"")
     template = RunSpec(arms=arms, model=model, duration=_number(data, "duration", "", 20.0),
                        sample_rate=_number(data, "sample_rate", "", 200.0),
-                       solver=_solver(_table(data, "solver", "", None)))
+                       solver=_solver(_table(data, "solver", "", None)), silo=silo, wall=wall)
 
     random = _table(data, "random", "", ("samples", "seed"))
     samples = _integer(random, "samples", "random.", 0, minimum=1) if "samples" in random else 0
@@ -479,7 +501,7 @@ def spec_from_text(text: str, *, source: str = "<text>", base_dir: pathlib.Path 
 
 
 def load_spec(path: str | pathlib.Path) -> SweepSpec:
-    """Read and validate a SPEC file (a relative ``robot`` path is taken from its folder).
+    """Read and validate a SPEC file (relative ``robot`` and ``silo`` paths are taken from its folder).
 
     Raises
     ------

@@ -4,9 +4,9 @@ Layout: one dimension per grid or list axis (its values as the coordinate), then
 ``sample`` for the random axes (each random axis a coordinate along it); one variable
 per selected metric, ``impact_time`` and ``psi_dot_jump`` along a further ``impact``
 dimension, ``completed`` (bool) and ``error`` (``""`` or why the run failed). The
-attributes carry the SPEC, its digest, the robot and the progress (``runs_done``,
-``complete``). Initial conditions are in rad and rad/s, robot keys in the robot file's
-units; every variable has ``units``.
+attributes carry the SPEC, its digest, the robot, the silo (empty in free space) and the
+progress (``runs_done``, ``complete``). Initial conditions are in rad and rad/s, robot
+keys in the robot file's units; every variable has ``units``.
 
 Partial results: while a sweep runs, the file is rewritten every few seconds with the
 runs finished so far (``complete = 0``), always atomically (a temporary beside the
@@ -161,6 +161,7 @@ def to_dataset(spec: SweepSpec, table: SweepTable, *, complete: bool):
         "spec_source": spec.source,
         "spec_digest": spec.digest,
         "robot_toml": spec.robot.to_toml(),
+        "silo_toml": template.silo_toml,
         "arms": template.arms,
         "model": template.model,
         "duration_s": template.duration,
