@@ -60,8 +60,8 @@ def test_bad_input_is_one_line_exit_2_and_no_file(app, spec_text, tmp_path, edit
 @pytest.mark.parametrize("head, line", [
     ("silo = 5", "silo = 5: must be the path of a silo file (TOML)"),
     ('silo = "missing.toml"', 'silo = "missing.toml": {folder}/missing.toml: cannot read silo description'),
-    ('silo = "broken.toml"', 'silo = "broken.toml": {folder}/broken.toml: cylinder.diameter = -3.8: '
-     "must be a positive finite number"),
+    ('silo = "broken.toml"', ('silo = "broken.toml": {folder}/broken.toml: cylinder.diameter = -3.8: '
+                              "must be a positive finite number")),
     ('wall = "no"', 'wall = "no": must be true (the silo\'s wall) or false (free space)'),
     ('silo = "narrow.toml"\nwall = false', 'silo = "narrow.toml": wall = false runs in free space, without a silo'),
 ])
