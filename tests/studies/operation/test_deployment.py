@@ -1,4 +1,4 @@
-"""Deployment: the folded robot in the hole, the lifting arm, the arms opening clear of the silo."""
+"""Deployment: the folded robot in the hole."""
 
 from __future__ import annotations
 
@@ -8,8 +8,7 @@ import pytest
 
 from siro.description import default_robot
 from siro.description.body3d import default_body3d
-from siro.description.silo import default_silo
-from siro.studies.operation.deployment import folded_circles, hole_fit, unfolding
+from siro.studies.operation.deployment import folded_circles, hole_fit
 from siro.studies.operation.layout import layout_of
 
 
@@ -45,19 +44,3 @@ def test_a_robot_too_wide_for_the_hole_has_a_negative_clearance(layout) -> None:
     wide = layout_of(robot, default_body3d(robot))
     fit = hole_fit(wide, "circular", 0.8, 0.8)
     assert fit.clearance == pytest.approx(0.4 - fit.folded_radius, rel=1e-12) and fit.clearance < 0.0
-
-
-def test_calm_opening_clears_the_wall_by_the_open_reach(layout) -> None:
-    # without a swing the widest point is the tip passing the horizontal: 0.3 + 1.5 m from the axis
-    robot, silo = default_robot(), default_silo()
-    calm = unfolding(robot, layout, silo, 0.0)
-    assert calm.wall_clearance == pytest.approx(2.0 - 1.8 - 0.04, abs=2e-4)
-    # the highest point is a folded arm's tip at the start: pivot - cable - hinge depth + L cos 2 deg
-    top = 19.5 - robot.cable.length - 0.6 + 1.5 * math.cos(math.radians(2.0))
-    assert calm.roof_clearance == pytest.approx(20.0 - top - 0.04, abs=1e-9)
-
-
-def test_a_larger_initial_swing_brings_the_arms_nearer_the_wall(layout) -> None:
-    robot, silo = default_robot(), default_silo()
-    clearances = [unfolding(robot, layout, silo, math.radians(theta0)).wall_clearance for theta0 in (0.0, 0.5, 2.5)]
-    assert clearances[0] > clearances[1] > 0.0 > clearances[2]

@@ -103,6 +103,27 @@ def test_a_silo_too_narrow_for_the_arms_fails_without_a_crash() -> None:
     assert math.isinf(narrow.holding.push_force)
 
 
+def test_the_plan_opens_in_its_own_silo_and_says_why_not() -> None:
+    # the pivot 0.1 m right of the axis of a 3.7 m silo: the calm opening's arm tip reaches the right wall
+    data = default_silo().to_dict()
+    data["cylinder"]["diameter"], data["lifting_arm"]["pivot_offset"] = 3.7, 0.1
+    tight = plan_for(silo=silo_from_dict(data))
+    check = check_named(tight, "arms open clear of the wall")
+    assert not check.passed and check.margin == tight.unfolding.wall_clearance < 0.0
+    assert "tip1 hits the right wall" in check.advice and "no initial swing opens clear" in check.advice
+    assert math.isnan(tight.swing_limit.largest_clear)
+    assert tight.unfolding.pivot[0] == 0.1
+
+
+def test_the_default_plan_opens_clear_with_the_engines_clearance(plan) -> None:
+    check = check_named(plan, "arms open clear of the wall")
+    opened = plan.unfolding
+    assert check.passed and opened.wall_contacts == 0 and opened.first_contact is None
+    assert check.margin == min(opened.top_wall_clearance, opened.bottom_wall_clearance)
+    # the largest clear swing is one the plan's own swing does not exceed here
+    assert plan.settings.theta0 <= plan.swing_limit.largest_clear + 1e-15
+
+
 @pytest.mark.parametrize(("changes", "message"), [
     ({"safety_factor": 0.5}, "safety_factor = 0.5: must be a finite number >= 1"),
     ({"theta0": math.radians(95.0)}, "theta0 = 95 deg: must lie in [0, 90) deg"),

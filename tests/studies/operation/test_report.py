@@ -32,7 +32,7 @@ def report(plan, tmp_path_factory):
 def test_the_folder_holds_the_page_the_figures_and_the_plan(report) -> None:
     folder = report.parent
     names = {path.name for path in (folder / "figures").iterdir()}
-    assert names == {"deployment.png", "holding.png", "gait_cycles.png", "job.png", "coverage.png"}
+    assert names == {"deployment.png", "opening.png", "holding.png", "gait_cycles.png", "job.png", "coverage.png"}
     assert all((folder / "figures" / name).read_bytes()[:8] == PNG for name in names)
     # .siro-report marks the folder as siro's, so that the next run may replace it
     assert {path.name for path in folder.iterdir()} == {"figures", "report.html", "report.md", "plan.json",
@@ -42,7 +42,7 @@ def test_the_folder_holds_the_page_the_figures_and_the_plan(report) -> None:
 
 def test_the_page_is_self_contained_with_a_verdict_per_check(report, plan) -> None:
     page = report.read_text()
-    assert page.count("data:image/png;base64,") == 5 and "src=\"figures/" not in page
+    assert page.count("data:image/png;base64,") == 6 and "src=\"figures/" not in page
     for check in plan.checks:
         assert check.name in page
     assert page.count('<td class="yes">yes</td>') == sum(c.passed for c in plan.checks)
@@ -73,6 +73,24 @@ def test_a_failed_report_leaves_the_old_folder(plan, tmp_path, monkeypatch) -> N
         write_report(plan, out)
     assert (out / "report.html").read_text() == before
     assert [path.name for path in tmp_path.iterdir()] == ["out"]  # no staging folder left behind
+
+
+def test_the_report_and_the_plan_file_state_the_opening(report, plan) -> None:
+    opened, swings = plan.unfolding, plan.swing_limit
+    deployment = json.loads((report.parent / "plan.json").read_text())["deployment"]
+    assert deployment["opening"]["top_wall_clearance"] == pytest.approx(opened.top_wall_clearance, rel=1e-15)
+    assert deployment["opening"]["bottom_wall_clearance"] == pytest.approx(opened.bottom_wall_clearance, rel=1e-15)
+    assert deployment["swing_limit"]["largest_clear"] == pytest.approx(swings.largest_clear, rel=1e-15)
+    assert len(deployment["swing_limit"]["openings"]) == len(swings.openings)
+    contact = swings.first_contact.first_contact
+    record = deployment["swing_limit"]["openings"][swings.openings.index(swings.first_contact)]["first_wall_contact"]
+    assert (record["time"], record["point"], record["wall"]) == (contact.time, contact.point, contact.wall)
+    markdown = (report.parent / "report.md").read_text()
+    # the verdict, what lies beyond it, and a row per swing tried with the engine's first wall hit
+    assert swings.describe()[1:] in markdown and swings.beyond() in markdown
+    assert contact.describe() in markdown
+    assert markdown.count("| clear |") == sum(o.opens_clear for o in swings.openings)
+    assert f"{opened.top_wall_clearance * 1000:.0f} mm" in markdown
 
 
 @pytest.mark.parametrize(("value", "unit", "text"), [

@@ -3,7 +3,8 @@
 Each module does one part, on the robot and silo descriptions; none needs MuJoCo:
 
 * :mod:`~siro.studies.operation.layout` what operation reads from the robot descriptions;
-* :mod:`~siro.studies.operation.deployment` through the hole, to the axis, the arms opening;
+* :mod:`~siro.studies.operation.deployment` through the hole and to the axis;
+* :mod:`~siro.studies.operation.opening` the arms opening in the planar engine with the silo's wall;
 * :mod:`~siro.studies.operation.holding` the push force that lets friction carry the robot;
 * :mod:`~siro.studies.operation.gait` the crawling gait as a timed state machine with its invariants;
 * :mod:`~siro.studies.operation.schedule` the working range and the stops of each pass;

@@ -1,4 +1,4 @@
-"""Getting the robot in: through the inspection hole, to the axis, and open without touching.
+"""Getting the robot in: through the inspection hole and to the axis.
 
 * The folded robot seen from above is the body's disc and, for each arm, a capsule
   from its hinge to its tip and the tip's pad, all as circles; it passes the hole if
@@ -7,13 +7,9 @@
   the robot about its axis.
 * The lifting arm carries the robot from the hole to the axis if it reaches the
   hole's offset.
-* The unfolding is the planar dynamic simulation (:func:`siro.simulation.simulate`)
-  from a given initial swing: every arm tip of both platforms must stay inside the
-  wall and below the roof. The top platform moves as the simulated body; the bottom
-  one hangs level on its crawling cables straight below the top body's bottom face
-  (quasi-static: its own swing on the cables is the 3-D model's business). Both
-  platforms' arms open as the simulated pair, which lies in the plane of the swing,
-  the worst case for three arms at 120 deg.
+
+The arms opening at the top, clear of the wall and the roof, is
+:mod:`siro.studies.operation.opening`.
 """
 
 from __future__ import annotations
@@ -23,10 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from siro.description.robot import Robot
 from siro.description.silo import Silo
-from siro.model.kinematics import ArmGeometry, arm_points, body_axes, hook_position
-from siro.simulation import simulate
 from siro.studies.operation.layout import Layout
 
 #: Turns of the robot about its axis tried against a rectangular hole, per arm spacing.
@@ -133,108 +126,3 @@ def other_hole(silo: Silo) -> tuple[str, float, float]:
         return "rectangular", hole.width, hole.width
     side = min(hole.width, hole.length)
     return "circular", side, side
-
-
-@dataclass(frozen=True)
-class Unfolding:
-    """The opening of the arms at the top of the silo, from an initial swing.
-
-    Attributes
-    ----------
-    theta0 : float
-        Initial cable angle, rad.
-    time : ndarray, shape (n,)
-        s.
-    tips : ndarray, shape (n, 4, 2)
-        Horizontal distance from the axis and height above the cylinder's bottom of
-        each arm tip (top platform's arms 1 and 2, then the bottom platform's), m.
-    wall_clearance : float
-        Smallest gap between an arm and the wall over the run, m (negative: it hits).
-    roof_clearance : float
-        Smallest gap between an arm and the roof, m.
-    pivot_height : float
-        Height of the suspension pivot (the lifting arm's tip), m.
-    """
-
-    theta0: float
-    time: np.ndarray
-    tips: np.ndarray
-    wall_clearance: float
-    roof_clearance: float
-    pivot_height: float
-
-
-def unfolding(robot: Robot, layout: Layout, silo: Silo, theta0: float, *, duration: float = 10.0,
-              sample_rate: float = 200.0) -> Unfolding:
-    """Simulate the opening from the initial swing ``theta0`` and measure the clearances.
-
-    Parameters
-    ----------
-    robot : Robot
-        The planar description the simulation runs on.
-    layout : Layout
-    silo : Silo
-    theta0 : float
-        Initial cable angle, rad; the body starts upright (``psi0 = 0``), as in the
-        paper's Figs 4-5.
-    duration : float
-        Simulated time, s: the opening and the swing after it.
-    sample_rate : float
-        Hz.
-
-    Returns
-    -------
-    Unfolding
-    """
-    run = simulate(robot, theta0=theta0, psi0=0.0, duration=duration, sample_rate=sample_rate)
-    hook = hook_position(robot.cable.length, run["theta"])
-    down, side = body_axes(run["psi"])
-    # the bottom platform hangs level on its crawling cables, straight below the top body's bottom face
-    bottom_face = hook + layout.body_height * down + np.array([0.0, layout.body_height - layout.step])
-    upright = (np.broadcast_to([0.0, -1.0], down.shape), np.broadcast_to([1.0, 0.0], side.shape))
-    geometry = ArmGeometry(layout.hinge_depth, layout.hinge_radius, layout.arm_length)
-    tips = []
-    for top_face, (axis, across) in ((hook, (down, side)), (bottom_face, upright)):
-        points = arm_points(top_face, axis, across, run["alpha1"], run["alpha2"], geometry)
-        tips += [points["tip1"], points["tip2"]]
-    pivot_height = silo.cylinder.height - silo.lifting_arm.depth
-    world = np.stack(tips, axis=1) + np.array([0.0, pivot_height])
-    radial = np.abs(world[..., 0])
-    rho = layout.arm_thickness
-    return Unfolding(
-        theta0=theta0, time=run.time, tips=world,
-        wall_clearance=float(silo.radius - radial.max() - rho),
-        roof_clearance=float(np.min(silo.roof_height(radial) - world[..., 1]) - rho),
-        pivot_height=pivot_height,
-    )
-
-
-def largest_safe_swing(robot: Robot, layout: Layout, silo: Silo, *, limit: float = math.radians(5.0),
-                       samples: int = 21, duration: float = 10.0) -> float:
-    """The largest initial swing below which every sampled opening clears the wall and the roof.
-
-    The swing after the opening is not monotonic in ``theta0`` (paper section 4:
-    it turns chaotic), so the answer is read from a grid, not a bisection.
-
-    Parameters
-    ----------
-    robot, layout, silo
-    limit : float
-        Largest initial swing tried, rad.
-    samples : int
-        Grid points from 0 to ``limit``.
-    duration : float
-        Simulated time of each run, s.
-
-    Returns
-    -------
-    float
-        rad; NaN when even the opening without swing touches, ``limit`` when all clear.
-    """
-    safe = math.nan
-    for theta0 in np.linspace(0.0, limit, samples):
-        run = unfolding(robot, layout, silo, float(theta0), duration=duration)
-        if min(run.wall_clearance, run.roof_clearance) < 0.0:
-            break
-        safe = float(theta0)
-    return safe

@@ -23,6 +23,7 @@ from siro.presentation.document import Figure
 from siro.studies.operation.coverage import CLASSES
 from siro.studies.operation.deployment import folded_circles
 from siro.studies.operation.gait import ACTIONS, PLATFORMS, Timeline
+from siro.studies.operation.opening import TIP_NAMES
 from siro.studies.operation.plan import Plan
 
 DPI = 110
@@ -58,34 +59,78 @@ def deployment_figure(plan: Plan, folder: pathlib.Path) -> Figure:
     top.legend(loc="lower left", fontsize=8)
     unfold = plan.unfolding
     radius, roof = plan.silo.radius, plan.silo.cylinder.height
-    names = ("top platform, arm 1", "top platform, arm 2", "bottom platform, arm 1", "bottom platform, arm 2")
-    for k, name in enumerate(names):
+    for k, name in enumerate(TIP_NAMES):
         side.plot(unfold.tips[:, k, 0], unfold.tips[:, k, 1], linewidth=0.9, label=name)
     # the robot hanging still before the release: cable, both bodies, folded arms
-    layout, hook = plan.layout, unfold.pivot_height - plan.robot.cable.length
-    side.plot([0, 0], [unfold.pivot_height, hook], color="black", linewidth=0.8, label="cable (before release)")
+    layout, (pivot_x, pivot_z) = plan.layout, unfold.pivot
+    hook = pivot_z - plan.robot.cable.length
+    side.plot([pivot_x, pivot_x], [pivot_z, hook], color="black", linewidth=0.8, label="cable (before release)")
     for face in (hook, hook - layout.step):
-        side.add_patch(Rectangle((-layout.body_radius, face - layout.body_height), 2 * layout.body_radius,
+        side.add_patch(Rectangle((pivot_x - layout.body_radius, face - layout.body_height), 2 * layout.body_radius,
                                  layout.body_height, color="tab:grey", alpha=0.5))
         hinge = face - layout.hinge_depth  # one column per folded arm, standing up from its hinge
-        side.plot([[-layout.hinge_radius, layout.hinge_radius]] * 2,
+        side.plot([[pivot_x - layout.hinge_radius, pivot_x + layout.hinge_radius]] * 2,
                   [[hinge, hinge], [hinge + layout.arm_length] * 2], color="tab:grey", linewidth=1.5)
     side.axvline(radius, color="black", linewidth=2)
     side.axvline(-radius, color="black", linewidth=2, label="wall")
     r = np.linspace(-radius, radius, 50)
     side.plot(r, plan.silo.roof_height(r), color="black", linewidth=2, linestyle="--", label="roof")
-    side.plot([0], [unfold.pivot_height], "kv", label="cable pivot (lifting arm)")
-    side.set(xlim=(-1.15 * radius, 1.15 * radius), ylim=(float(unfold.tips[..., 1].min()) - 0.8, roof + 0.3),
-             aspect="equal", xlabel="distance from the axis in the swing plane (m)", ylabel="height (m)",
-             title=f"arm tips while opening, initial swing {math.degrees(unfold.theta0):g} deg:\n"
-                   f"{unfold.wall_clearance * 1000:.0f} mm from the wall at the closest")
+    side.plot([pivot_x], [pivot_z], "kv", label="cable pivot (lifting arm)")
+    contact = unfold.first_contact
+    if contact is not None:
+        side.plot(*contact.position, "r*", markersize=12,
+                  label=f"first wall hit ({contact.point}, {contact.time:.2f} s)")
+    # the bottom body's underside bounds the view when the engine returned no run (no tips)
+    lowest = np.min(unfold.tips[..., 1], initial=hook - layout.step - layout.body_height)
+    if unfold.engine_failure:
+        outcome = "the planar engine stopped (see the report)"
+    else:
+        outcome = (f"to the wall: top platform {unfold.top_wall_clearance * 1000:.0f} mm (engine), bottom "
+                   f"{unfold.bottom_wall_clearance * 1000:.0f} mm (geometry)")
+    side.set(xlim=(-1.15 * radius, 1.15 * radius), ylim=(float(lowest) - 0.8, roof + 0.3), aspect="equal",
+             xlabel="distance from the axis in the swing plane (m)", ylabel="height (m)",
+             title=f"arm tips while opening from a {math.degrees(unfold.theta0):g} deg swing;\n{outcome}")
     side.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     figure.suptitle("Deployment: through the inspection hole, then the arms open at the top of the silo",
                     fontsize=11)
     return _save(figure, folder, "deployment",
                  "Left: the folded robot seen from above, centred in the hole at its best turn. Right: the paths of "
-                 "the arm tips of both platforms in the swing plane while the arms open, from the dynamic "
-                 "simulation.")
+                 "the arm tips of both platforms in the swing plane while the arms open: the top platform's from the "
+                 "planar engine run in this silo, the bottom platform's hanging level below it; the clearances in the "
+                 "title are the arms' surfaces', their thickness included.")
+
+
+def opening_figure(plan: Plan, folder: pathlib.Path) -> Figure:
+    """Each platform's clearance to the wall against the initial swing, the engine's wall hits marked."""
+    figure, axis = subplots(figsize=(10, 5.5))
+    swings = plan.swing_limit
+    degrees = np.degrees(swings.theta0)
+    top = np.array([opening.top_wall_clearance for opening in swings.openings]) * 1000.0
+    bottom = np.array([opening.bottom_wall_clearance for opening in swings.openings]) * 1000.0
+    axis.plot(degrees, top, "o-", color=_PLATFORM_COLOURS["top"],
+              label="top platform (planar engine's smallest gap less the arm thickness)")
+    axis.plot(degrees, bottom, "s-", color=_PLATFORM_COLOURS["bottom"],
+              label="bottom platform (geometry, arm thickness included)")
+    hit = np.array([opening.first_contact is not None for opening in swings.openings])
+    axis.plot(degrees[hit], top[hit], "kx", markersize=10, markeredgewidth=2,
+              label="the engine's points hit the wall")
+    axis.axhline(0.0, color="black", linewidth=1)
+    if swings.first_not_clear is not None:
+        largest = swings.largest_clear
+        axis.axvspan(0.0 if math.isnan(largest) else math.degrees(largest), degrees[-1], color="tab:red",
+                     alpha=0.08, label="beyond the largest swing that opens clear")
+    axis.axvline(math.degrees(plan.settings.theta0), color="grey", linestyle="--",
+                 label="the plan's initial swing")
+    roof = min(opening.roof_clearance for opening in swings.openings)
+    axis.set(xlabel="initial cable swing theta0 (deg)", ylabel="smallest clearance to the wall (mm)",
+             title=f"Opening clear of the wall: {swings.describe()}\n(roof clearance at least {roof:.2f} m "
+                   "at every swing)")
+    axis.grid(alpha=0.3)
+    axis.legend(fontsize=8, loc="upper right")
+    return _save(figure, folder, "opening",
+                 "The smallest clearance of each platform's arms to the wall over the 10 s after the release, "
+                 "against the initial swing: the top platform from the planar engine run in this silo (its points "
+                 "less the arm thickness), the bottom platform by geometry; below zero the arm touches the wall.")
 
 
 def holding_figure(plan: Plan, folder: pathlib.Path) -> Figure:
@@ -233,6 +278,7 @@ def coverage_figure(plan: Plan, folder: pathlib.Path) -> Figure:
 #: Every figure of the report, by the name the report refers to it with, in report order.
 FIGURES: dict[str, Callable[[Plan, pathlib.Path], Figure]] = {
     "deployment": deployment_figure,
+    "opening": opening_figure,
     "holding": holding_figure,
     "cycles": cycles_figure,
     "job": job_figure,

@@ -20,7 +20,7 @@ from siro.description.keys import setting, validate_settings
 from siro.description.robot import Robot
 from siro.description.rules import AT_LEAST_ONE, Rule
 from siro.description.silo import Silo
-from siro.studies.operation import deployment, holding, schedule
+from siro.studies.operation import deployment, holding, opening, schedule
 from siro.studies.operation.coverage import (
     CLASSES,
     Coverage,
@@ -103,10 +103,11 @@ class Plan:
     hole, other_hole : deployment.HoleFit
         The folded robot in the silo's hole, and in the other standard shape of
         the same size.
-    unfolding : deployment.Unfolding
-        The opening from ``settings.theta0``.
-    safe_swing : float
-        Largest initial swing that opens without touching, rad (NaN: none).
+    unfolding : opening.Unfolding
+        The opening from ``settings.theta0``, in the planar engine with the silo's wall.
+    swing_limit : opening.SwingLimit
+        The openings from a grid of initial swings: the largest that opens clear, and
+        what happens beyond it.
     holding : holding.Holding
     sweeps : tuple of holding.HoldingSweep
     gait : Gait
@@ -133,8 +134,8 @@ class Plan:
     settings: PlanSettings
     hole: deployment.HoleFit
     other_hole: deployment.HoleFit
-    unfolding: deployment.Unfolding
-    safe_swing: float
+    unfolding: opening.Unfolding
+    swing_limit: opening.SwingLimit
     holding: holding.Holding
     sweeps: tuple[holding.HoldingSweep, ...]
     gait: Gait
@@ -172,6 +173,8 @@ class Plan:
             "robot": self.robot.to_dict(),
             "body3d": self.body.to_dict(),
             "checks": [check.__dict__ for check in self.checks],
+            "deployment": {"hole": self.hole.__dict__, "other_hole": self.other_hole.__dict__,
+                           "opening": self.unfolding.summary(), "swing_limit": self.swing_limit.summary()},
             "holding": dict(self.holding.__dict__),
             "working_range": self.reach.__dict__,
             "travel_time": self.travel_time,
@@ -222,8 +225,8 @@ def make_plan(silo: Silo, robot: Robot, body: Body3D, settings: PlanSettings = P
     hole = silo.hole
     fit = deployment.hole_fit(layout, hole.shape, hole.width, hole.length)
     other = deployment.hole_fit(layout, *deployment.other_hole(silo))
-    opening = deployment.unfolding(robot, layout, silo, settings.theta0)
-    safe_swing = deployment.largest_safe_swing(robot, layout, silo)
+    opened = opening.unfolding(robot, layout, silo, settings.theta0)
+    swings = opening.swing_limit(robot, layout, silo)
     hold = holding.holding(layout, silo, settings.safety_factor)
     gait = gait_of(layout, silo, settings.safety_factor)
     reach = schedule.working_range(robot, layout, silo, hold.contact_angle)
@@ -259,7 +262,7 @@ def make_plan(silo: Silo, robot: Robot, body: Body3D, settings: PlanSettings = P
     first_grip = max(gait.grip_extension, 0.0) / op.screw_speed + 2.0 * op.load_transfer_time
     cover = coverage(layout, silo, stops, hold.contact_angle)
     plan = Plan(silo=silo, robot=robot, body=body, layout=layout, settings=settings, hole=fit, other_hole=other,
-                unfolding=opening, safe_swing=safe_swing, holding=hold,
+                unfolding=opened, swing_limit=swings, holding=hold,
                 sweeps=holding.holding_sweeps(layout, silo, settings.safety_factor), gait=gait, reach=reach,
                 cycles=cycles, travel_time=travel_time, timeline=timeline, segments=tuple(segments),
                 first_grip_time=first_grip, coverage=cover)
@@ -274,12 +277,17 @@ def _check(name: str, value: float, limit: float, margin: float, unit: str, fail
 
 def _checks(plan: Plan) -> tuple[Check, ...]:
     """Every requirement of a plan with its verdict, margin and advice."""
-    settings, layout, silo, fit, opening = plan.settings, plan.layout, plan.silo, plan.hole, plan.unfolding
-    safe_swing, hold, reach, timeline, cover = plan.safe_swing, plan.holding, plan.reach, plan.timeline, plan.coverage
+    settings, layout, silo, fit, opened = plan.settings, plan.layout, plan.silo, plan.hole, plan.unfolding
+    hold, reach, timeline, cover = plan.holding, plan.reach, plan.timeline, plan.coverage
     op = layout.operation
     deg = math.degrees
-    swing = ("no initial swing opens without touching" if math.isnan(safe_swing)
-             else f"the largest initial swing that opens clear is {deg(safe_swing):.2f} deg")
+    swing = plan.swing_limit.describe()
+    # an engine contact leaves the top platform at minus the thickness: the margin fails with it
+    wall_note = (f"top platform {opened.top_wall_clearance * 1000:.0f} mm (planar engine, no wall contact, less "
+                 f"the arm thickness), bottom platform {opened.bottom_wall_clearance * 1000:.0f} mm (geometry); "
+                 f"{swing}")
+    wall_fail = (f"{'; '.join(opened.wall_obstacles())}; {swing}: damp the swing before releasing the arms, a "
+                 "shorter cable or shorter arms")
     stroke_margin = op.stroke - hold.extension if hold.extension >= 0.0 else hold.extension
     stroke_fail = (f"the arms are {-hold.extension:.3f} m too long for this silo: they meet the wall above the "
                    "horizontal, where nothing holds them; shorter arms or a wider silo"
@@ -309,10 +317,9 @@ def _checks(plan: Plan) -> tuple[Check, ...]:
         _check("lifting arm carries the robot to the axis", silo.lifting_arm.reach, silo.hole.offset,
                silo.lifting_arm.reach - silo.hole.offset, "m",
                f"a lifting arm reaching {silo.hole.offset:.2f} m, or a hole nearer the axis"),
-        _check(f"arms open clear of the wall (initial swing {deg(settings.theta0):g} deg)", opening.wall_clearance,
-               0.0, opening.wall_clearance, "m", f"{swing}: damp the swing before releasing the arms, a shorter "
-               "cable or shorter arms", swing),
-        _check("arms open clear of the roof", opening.roof_clearance, 0.0, opening.roof_clearance, "m",
+        _check(f"arms open clear of the wall (initial swing {deg(settings.theta0):g} deg)", opened.wall_clearance,
+               0.0, opened.wall_clearance, "m", wall_fail, wall_note),
+        _check("arms open clear of the roof", opened.roof_clearance, 0.0, opened.roof_clearance, "m",
                "lower the robot further (a longer cable or a deeper lifting arm) before releasing the arms"),
         _check("arms reach the wall within the ball screw stroke", hold.extension, op.stroke, stroke_margin, "m",
                stroke_fail),

@@ -68,6 +68,49 @@ def _hole_text(fit: HoleFit) -> str:
             "its axis)")
 
 
+def _opening_text(plan: Plan) -> Paragraph:
+    """How the opening is computed, how close it comes at the plan's swing, and the largest clear swing."""
+    silo, opened, swings = plan.silo, plan.unfolding, plan.swing_limit
+    beyond = swings.beyond()
+    return Paragraph(
+        f"The arms open on the full {plan.robot.cable.length:g} m cable below the pivot, "
+        f"{silo.lifting_arm.depth:g} m under the roof and {silo.lifting_arm.pivot_offset:g} m off the axis. The "
+        "planar engine runs the opening in this silo: the top platform is its body, whose hook, hinges and arm "
+        "tips meet the wall as points; the arms are "
+        f"{plan.layout.arm_thickness * 1000:.0f} mm thick, so the top platform's clearance is the engine's "
+        "smallest gap less that. What the engine does not model is checked by geometry: the bottom platform, "
+        "hanging level below the top body's bottom face with its arms opening like the simulated pair, and the "
+        "roof, for both platforms' arm tips, each by the arm thickness. An opening is clear when the engine's "
+        "run has no wall contact and these clearances are non-negative. From an initial swing of "
+        f"{math.degrees(opened.theta0):g} deg the top platform stays {quantity(opened.top_wall_clearance, 'm')} "
+        f"from the wall ({opened.wall_contacts} wall hit(s) in the engine), the bottom platform "
+        f"{quantity(opened.bottom_wall_clearance, 'm')} (its {opened.bottom_closest[0]}, from the "
+        f"{opened.bottom_closest[1].replace('_', ' ')}) and the arm tips "
+        f"{quantity(opened.roof_clearance, 'm')} from the roof"
+        + (f": {'; '.join(opened.obstacles())}" if opened.obstacles() else "")
+        + f". {_sentence(swings.describe())}" + (f". Beyond it, {beyond}." if beyond else "."))
+
+
+def _sentence(clause: str) -> str:
+    """``clause`` with its first letter in capitals (``str.capitalize`` lowers the rest)."""
+    return clause[:1].upper() + clause[1:]
+
+
+def _swing_table(plan: Plan) -> Table:
+    """Every initial swing tried: each clearance, the engine's wall hits, the verdict."""
+    rows = []
+    for opened in plan.swing_limit.openings:
+        contact = opened.first_contact
+        rows.append((f"{math.degrees(opened.theta0):.2f}", quantity(opened.top_wall_clearance, "m"),
+                     quantity(opened.bottom_wall_clearance, "m"), quantity(opened.roof_clearance, "m"),
+                     f"{opened.wall_contacts}", "" if contact is None else contact.describe(),
+                     "clear" if opened.opens_clear else "not clear"))
+    return Table(("initial swing (deg)", "top platform to the wall (engine, less the thickness)",
+                  "bottom platform to the wall (geometry)", "arm tips to the roof", "engine wall hits",
+                  "first wall hit (top platform)", "opening"), tuple(rows),
+                 "The openings of the grid that gives the largest clear swing (planar engine in this silo).")
+
+
 def _minutes(seconds: float) -> str:
     return f"{seconds / 60.0:.1f} min"
 
@@ -90,16 +133,10 @@ def build_document(plan: Plan, folder: pathlib.Path) -> Document:
                   f"{fit.clearance * 1000:.0f} mm of clearance; in a {_hole_text(other)} it would have "
                   f"{other.clearance * 1000:.0f} mm. The lifting arm reaches {silo.lifting_arm.reach:g} m from the "
                   f"hole, which is {silo.hole.offset:g} m off the axis."),
-        Paragraph(f"The arms open on the full {plan.robot.cable.length:g} m cable below the pivot, "
-                  f"{silo.lifting_arm.depth:g} m under the roof. From an initial swing of "
-                  f"{deg(plan.settings.theta0):g} deg the dynamic simulation keeps every arm tip "
-                  f"{plan.unfolding.wall_clearance * 1000:.0f} mm from the wall and "
-                  f"{plan.unfolding.roof_clearance:.2f} m from the roof; "
-                  + ("no initial swing opens clear" if math.isnan(plan.safe_swing) else
-                     f"the largest initial swing that opens clear is {deg(plan.safe_swing):.2f} deg")
-                  + f". Open at {deg(hold.contact_angle):.0f} deg, each ball screw extends "
-                  f"{hold.extension * 1000:.0f} mm of its {op.stroke * 1000:.0f} mm stroke to reach the wall."),
-        figures["deployment"]))
+        _opening_text(plan),
+        Paragraph(f"Open at {deg(hold.contact_angle):.0f} deg, each ball screw extends {hold.extension * 1000:.0f} mm "
+                  f"of its {op.stroke * 1000:.0f} mm stroke to reach the wall."),
+        figures["deployment"], figures["opening"], _swing_table(plan)))
     holding = Section("Holding on the wall", (
         Paragraph(f"One platform's {layout.arm_count} arms press on the wall at {deg(hold.contact_angle):.0f} deg "
                   f"from the vertical (pointing down and out) and must hold the whole robot, {hold.weight:.0f} N "
