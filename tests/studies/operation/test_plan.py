@@ -100,7 +100,11 @@ def test_a_silo_too_narrow_for_the_arms_fails_without_a_crash() -> None:
     failed = {name for name, passed in verdicts(narrow).items() if not passed}
     assert "arms reach the wall within the ball screw stroke" in failed
     assert "one platform holds the robot (friction 0.5, safety factor 2)" in failed
+    assert "arms open clear of the wall (initial swing 0.5 deg)" in failed
     assert math.isinf(narrow.holding.push_force)
+    # the arms open onto both walls 3 m apart: the plan says so (or that the engine stopped there) and writes
+    json.dumps(narrow.to_dict(), allow_nan=False)
+    assert narrow.unfolding.obstacles() and math.isnan(narrow.swing_limit.largest_clear)
 
 
 def test_the_plan_opens_in_its_own_silo_and_says_why_not() -> None:

@@ -102,7 +102,7 @@ def deployment_figure(plan: Plan, folder: pathlib.Path) -> Figure:
 
 def opening_figure(plan: Plan, folder: pathlib.Path) -> Figure:
     """Each platform's clearance to the wall against the initial swing, the engine's wall hits marked."""
-    figure, axis = subplots(figsize=(10, 5.5))
+    figure, axis = subplots(figsize=(10, 6.5))
     swings = plan.swing_limit
     degrees = np.degrees(swings.theta0)
     top = np.array([opening.top_wall_clearance for opening in swings.openings]) * 1000.0
@@ -114,6 +114,10 @@ def opening_figure(plan: Plan, folder: pathlib.Path) -> Figure:
     hit = np.array([opening.first_contact is not None for opening in swings.openings])
     axis.plot(degrees[hit], top[hit], "kx", markersize=10, markeredgewidth=2,
               label="the engine's points hit the wall")
+    stopped = np.array([bool(opening.engine_failure) for opening in swings.openings])
+    if stopped.any():
+        axis.plot(degrees[stopped], np.zeros(stopped.sum()), "|", color="tab:grey", markersize=25,
+                  markeredgewidth=2, label="the planar engine stopped early (clearances of the run so far, or none)")
     axis.axhline(0.0, color="black", linewidth=1)
     if swings.first_not_clear is not None:
         largest = swings.largest_clear
@@ -121,12 +125,12 @@ def opening_figure(plan: Plan, folder: pathlib.Path) -> Figure:
                      alpha=0.08, label="beyond the largest swing that opens clear")
     axis.axvline(math.degrees(plan.settings.theta0), color="grey", linestyle="--",
                  label="the plan's initial swing")
-    roof = min(opening.roof_clearance for opening in swings.openings)
+    roofs = [opening.roof_clearance for opening in swings.openings if math.isfinite(opening.roof_clearance)]
+    roof = f"roof clearance at least {min(roofs):.2f} m at every swing run" if roofs else "no run, no roof clearance"
     axis.set(xlabel="initial cable swing theta0 (deg)", ylabel="smallest clearance to the wall (mm)",
-             title=f"Opening clear of the wall: {swings.describe()}\n(roof clearance at least {roof:.2f} m "
-                   "at every swing)")
+             title=f"Opening clear of the wall: {swings.describe()}\n({roof})")
     axis.grid(alpha=0.3)
-    axis.legend(fontsize=8, loc="upper right")
+    axis.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
     return _save(figure, folder, "opening",
                  "The smallest clearance of each platform's arms to the wall over the 10 s after the release, "
                  "against the initial swing: the top platform from the planar engine run in this silo (its points "

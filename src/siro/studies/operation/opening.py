@@ -11,8 +11,11 @@ and contacts are the engine's swing metrics (:func:`siro.analysis.metrics.swing_
 The engine's points have no thickness; an arm is a capsule of radius
 ``arm_thickness`` around its axis, so the top platform's clearance is the engine's
 less that radius (the nearest point of a capsule to a straight wall lies on the
-circle about the axis' nearest end). Geometry checks only what the engine does not
-model:
+circle about the axis' nearest end; the hook and the hinges get the same margin,
+which only errs on the safe side). The top platform's arms are the planar
+description's, which the engine runs; the bottom platform's are the 3-D
+description's (one length unless a robot file sets ``arms3d.length`` apart).
+Geometry checks only what the engine does not model:
 
 * the bottom platform, which hangs level on its crawling cables straight below the
   top body's bottom face (quasi-static: its own swing on those cables is the 3-D
@@ -181,6 +184,10 @@ class Unfolding:
 def unfolding(robot: Robot, layout: Layout, silo: Silo, theta0: float, *, duration: float = 10.0,
               sample_rate: float = 200.0) -> Unfolding:
     """Simulate the opening from the initial swing ``theta0`` in ``silo`` and measure the clearances.
+
+    The top platform's wall clearance and contacts are the engine's swing metrics,
+    the clearance less the arm thickness; geometry adds only the bottom platform and
+    the roof, which the engine does not model (see the module's docstring).
 
     Parameters
     ----------

@@ -286,6 +286,9 @@ def _checks(plan: Plan) -> tuple[Check, ...]:
     wall_note = (f"top platform {opened.top_wall_clearance * 1000:.0f} mm (planar engine, no wall contact, less "
                  f"the arm thickness), bottom platform {opened.bottom_wall_clearance * 1000:.0f} mm (geometry); "
                  f"{swing}")
+    roof_fail = ("not known: the planar engine returned no run of the opening (see the wall check)"
+                 if math.isnan(opened.roof_clearance) else
+                 "lower the robot further (a longer cable or a deeper lifting arm) before releasing the arms")
     wall_fail = (f"{'; '.join(opened.wall_obstacles())}; {swing}: damp the swing before releasing the arms, a "
                  "shorter cable or shorter arms")
     stroke_margin = op.stroke - hold.extension if hold.extension >= 0.0 else hold.extension
@@ -319,8 +322,7 @@ def _checks(plan: Plan) -> tuple[Check, ...]:
                f"a lifting arm reaching {silo.hole.offset:.2f} m, or a hole nearer the axis"),
         _check(f"arms open clear of the wall (initial swing {deg(settings.theta0):g} deg)", opened.wall_clearance,
                0.0, opened.wall_clearance, "m", wall_fail, wall_note),
-        _check("arms open clear of the roof", opened.roof_clearance, 0.0, opened.roof_clearance, "m",
-               "lower the robot further (a longer cable or a deeper lifting arm) before releasing the arms"),
+        _check("arms open clear of the roof", opened.roof_clearance, 0.0, opened.roof_clearance, "m", roof_fail),
         _check("arms reach the wall within the ball screw stroke", hold.extension, op.stroke, stroke_margin, "m",
                stroke_fail),
         _check(f"one platform holds the robot (friction {hold.friction:g}, safety factor {hold.safety:g})",
