@@ -25,6 +25,7 @@ ONE_THING = {
     "description/silo.py": "the silo description: its sections, their keys, the wall lines, loading and writing",
     "simulation/engine/records.py": "the compiled engine's vocabulary: its flags, records and the event log's writers",
     "simulation/result.py": "a run's result: its states, events, summary and the files behind them",
+    "simulation/engine/wall_events.py": "the wall's transitions: impacts, resting contact, stick and slip, episodes",
 }
 
 
