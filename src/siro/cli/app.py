@@ -26,3 +26,7 @@ for _module in (params, simulate, plot, paper, animate, render, sweep, plan):
     # the command's name is its module's: siro.cli.plan is `siro plan`
     app.command(_module.__name__.rpartition(".")[2], context_settings=getattr(_module, "CONTEXT_SETTINGS", None))(
         interruptible(_module.command))
+
+
+if __name__ == "__main__":  # python -m siro.cli.app
+    app()

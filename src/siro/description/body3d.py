@@ -319,7 +319,9 @@ def check_fits(body: Body3D, planar: Robot, silo: Silo, *, source: str = "<silo>
     DescriptionError
         One line naming the key that does not fit, its value and the rule.
     """
-    reach = max(body.arms.reach(), body.radius, abs(body.attachment.x) + body.radius)
+    # from the silo axis: the cable's pivot hangs pivot_offset from it
+    reach = max(body.arms.reach(), body.radius, abs(body.attachment.x) + body.radius) \
+        + abs(silo.lifting_arm.pivot_offset)
     radius = silo.cylinder.diameter / 2.0
     if reach >= radius:
         raise fail(source, "arms3d.length", f"{format_value(body.arms.length)} m",

@@ -156,7 +156,9 @@ def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray,
     duration, sample_rate, solver, wall_time = run["duration"], run["sample_rate"], run["solver"], run["wall_time"]
     require(isinstance(run["wall"], bool), "wall", run["wall"], "must be true or false")
     require(run["silo"] is None or isinstance(run["silo"], Silo), "silo", run["silo"],
-            "must be a Silo (siro.load_silo) or None for the default silo")
+            "must be a Silo (siro.load_silo(path)) or None for the default silo")
+    require(run["silo"] is None or run["wall"], "silo", "a Silo",
+            "wall=False runs in free space, without a silo: give one or the other")
     silo = (run["silo"] or default_silo()) if run["wall"] else None
     require(arms in ARM_MODES, "arms", arms, f"must be one of {sorted(ARM_MODES)}")
     require(model in MODEL_IDS, "model", model, f"must be one of {sorted(MODEL_IDS)}")

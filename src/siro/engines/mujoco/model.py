@@ -224,12 +224,14 @@ def _rotation_joint(body: mujoco.MjsBody, name: str, planar: bool, damping: floa
     body.add_joint(name=name, type=kind, axis=(0, -1, 0), damping=damping, pos=pos)
 
 
-def _add_wall(spec: mujoco.MjSpec, radius: float, height: float) -> None:
+def _add_wall(spec: mujoco.MjSpec, radius: float, height: float, offset: float) -> None:
+    """The cylinder's 64 boxes around the silo axis, ``offset`` left of the cable pivot (``lifting_arm.pivot_offset``)."""
     thickness = 0.1
     half_width = (radius + thickness) * math.tan(math.pi / WALL_SEGMENTS)
     for k in range(WALL_SEGMENTS):
         angle = 2 * math.pi * k / WALL_SEGMENTS
         centre = (radius + thickness / 2) * np.array([math.cos(angle), math.sin(angle), 0.0])
+        centre[0] -= offset
         centre[2] = -height / 2
         spec.worldbody.add_geom(
             name=f"wall{k}", type=mujoco.mjtGeom.mjGEOM_BOX, size=(thickness / 2, half_width, height / 2),
@@ -343,8 +345,8 @@ def build_spec(robot: Robot, body: Body3D | None, settings: MujocoSettings,
             crawl.append(tendon.name)
         arms.append(bottom_arms)
         platforms.append("bottom")
-        cylinder = (silo if silo is not None else default_silo()).cylinder
-        _add_wall(spec, cylinder.diameter / 2, cylinder.height)
+        silo = silo if silo is not None else default_silo()
+        _add_wall(spec, silo.radius, silo.cylinder.height, silo.lifting_arm.pivot_offset)
     if settings.cable == "inextensible":
         spec.add_sensor(name="cable_tension", type=mujoco.mjtSensor.mjSENS_JOINTLIMITFRC, objname="cable",
                         objtype=mujoco.mjtObj.mjOBJ_JOINT)

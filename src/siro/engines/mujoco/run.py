@@ -356,7 +356,7 @@ def simulate_mujoco(
     arm_bodies = [reader.bodies.index(arm) for arm in arm_names]
     clearance = np.full(samples, np.nan) if body is None else arm_clearance(
         body_pos[:, arm_bodies], body_quat[:, arm_bodies], length=arms.length, thickness=arms.thickness,
-        radius=silo.cylinder.diameter / 2)
+        radius=silo.cylinder.diameter / 2, offset=silo.lifting_arm.pivot_offset)
     state3d = Result3D(
         time=time, qpos=np.array(recorder.qpos), body_names=reader.bodies, body_pos=body_pos, body_quat=body_quat,
         arm_names=arm_names, arm_angle=np.array(recorder.arm_angle),

@@ -131,7 +131,7 @@ def wall_summary(wall: WallContacts) -> dict[str, Any]:
 
 
 def arm_clearance(hinge: np.ndarray, orientation: np.ndarray, *, length: float, thickness: float,
-                  radius: float) -> np.ndarray:
+                  radius: float, offset: float = 0.0) -> np.ndarray:
     """Smallest distance from any arm's surface to the wall at each sample, m.
 
     Parameters
@@ -143,6 +143,9 @@ def arm_clearance(hinge: np.ndarray, orientation: np.ndarray, *, length: float, 
         The arm's length and the capsule's radius, m.
     radius : float
         The silo's radius, m: the wall's flat inner faces lie this far from the axis.
+    offset : float
+        Where the cable pivot is from the silo axis along ``x``
+        (``lifting_arm.pivot_offset``), m.
 
     Returns
     -------
@@ -152,6 +155,7 @@ def arm_clearance(hinge: np.ndarray, orientation: np.ndarray, *, length: float, 
     w, x, y, z = np.moveaxis(orientation, -1, 0)
     axis = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=-1)
     ends = np.concatenate([hinge, hinge + length * axis], axis=1)
+    ends[..., 0] += offset  # from the silo's axis
     # a point's distance from a face is radius - its projection on the face's normal, largest for the
     # face whose normal azimuth (a multiple of the facet angle) is nearest its own; a segment comes
     # nearest at one of its ends
