@@ -216,3 +216,20 @@ def test_the_wall_contacts_read_back_from_the_3d_file(which, request, tmp_path):
     back = read_state3d(path).wall
     assert back.episodes == run.state3d.wall.episodes
     np.testing.assert_array_equal(back.clearance, run.state3d.wall.clearance)
+
+
+def test_the_wall_stands_round_the_silo_axis_not_the_pivot(robot, body):
+    """A pivot 0.1 m right of the axis brings the right wall 0.1 m nearer: the folded
+    robot's clearance at t = 0 (its arms on the right side of the pivot nearest the
+    wall) drops by exactly that, and the walls' boxes sit round the shifted axis."""
+    data = tomllib.loads(DEFAULT_SILO_PATH.read_text())
+    centred = simulate_mujoco(robot, body, theta0=0.0, duration=0.01, sample_rate=100, silo=silo_from_dict(data))
+    data["lifting_arm"] = {**data["lifting_arm"], "pivot_offset": 0.1}
+    shifted_silo = silo_from_dict(data)
+    shifted = simulate_mujoco(robot, body, theta0=0.0, duration=0.01, sample_rate=100, silo=shifted_silo)
+    drop = centred.state3d.wall.clearance[0] - shifted.state3d.wall.clearance[0]
+    assert drop == pytest.approx(0.1, abs=1e-9)
+    spec, _ = build_spec(robot, body, MujocoSettings(), shifted_silo)
+    model = spec.compile()
+    walls = np.array([model.geom(f"wall{k}").pos for k in range(64)])
+    assert walls[:, 0].mean() == pytest.approx(-0.1, abs=1e-12)
