@@ -193,7 +193,7 @@ def test_an_initial_state_outside_the_silo_is_refused():
 
 
 def test_a_silo_and_free_space_at_once_are_refused():
-    with pytest.raises(ValueError, match="silo = a Silo: wall=False runs in free space, without a silo"):
+    with pytest.raises(ValueError, match="silo = 'a Silo': wall=False runs in free space, without a silo"):
         simulate(default_robot(), theta0=0.01, duration=0.1, silo=default_silo(), wall=False)
     with pytest.raises(ValueError, match=r"silo = 'silo.toml': must be a Silo \(siro.load_silo\(path\)\)"):
         simulate(default_robot(), theta0=0.01, duration=0.1, silo="silo.toml")
