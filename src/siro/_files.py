@@ -142,7 +142,13 @@ def claim_folder(target: str | os.PathLike[str], *, inputs: Inputs = (), force: 
         except OSError as error:
             raise _refuse(target, f"cannot read the folder ({error.strerror or error})") from None
         if not (siro_wrote_it or force or empty):
-            raise _refuse(target, f"a folder siro did not write (no {MARKER}); choose a new folder or add --force")
+            raise _refuse(target, f"a folder siro did not write (no {MARKER}); choose a new folder or add --force "
+                                  "(which replaces it and all it holds)")
+        added = _files_added(target) if siro_wrote_it and not force else []
+        if added:
+            shown = ", ".join(added[:3]) + (f" and {len(added) - 3} more" if len(added) > 3 else "")
+            raise _refuse(target, f"holds files siro did not write ({shown}); move them, choose a new folder or "
+                                  "add --force (which replaces it and all it holds)")
         # an existing folder is swapped out beside itself: its parent must take new names
         _check_writable(target)
         return
@@ -208,8 +214,31 @@ def write_text_atomic(target: str | os.PathLike, text: str) -> None:
         temporary.write_text(text)
 
 
-def _marker(command: str) -> str:
-    return json.dumps({"written_by": command, "host": socket.gethostname(), "pid": os.getpid()})
+def _marker(command: str, files: list[str] | None = None) -> str:
+    record: dict[str, object] = {"written_by": command, "host": socket.gethostname(), "pid": os.getpid()}
+    if files is not None:
+        record["files"] = files
+    return json.dumps(record)
+
+
+def _contents(folder: pathlib.Path) -> list[str]:
+    """Every file under ``folder`` but the marker, as sorted relative POSIX paths."""
+    return sorted(path.relative_to(folder).as_posix() for path in folder.rglob("*")
+                  if not path.is_dir() and path.name != MARKER)
+
+
+def _files_added(folder: pathlib.Path) -> list[str]:
+    """The files of a report folder that its marker does not list (the user's own).
+
+    A marker without a list (an older siro's) vouches for everything.
+    """
+    try:
+        listed = json.loads((folder / MARKER).read_text()).get("files")
+    except (OSError, ValueError, AttributeError):
+        return []
+    if not isinstance(listed, list):
+        return []
+    return [name for name in _contents(folder) if name not in set(listed)]
 
 
 def _is_running(pid: int) -> bool:
@@ -270,6 +299,8 @@ def atomic_folder(target: str | os.PathLike, *, command: str = "siro") -> Iterat
     try:
         (staging / MARKER).write_text(_marker(command))
         yield staging
+        # the marker lists what siro wrote, so a later run can tell the user's files from it
+        (staging / MARKER).write_text(_marker(command, _contents(staging)))
         if os.path.lexists(target):
             retired = target.with_name(f".{target.name}.old-{os.getpid()}")
             os.replace(target, retired)

@@ -71,7 +71,7 @@ def test_a_folder_siro_did_not_write_is_refused(refused, notes, no_computation, 
     before = _contents(notes)
     line = refused(*REPORTS[command], "--out", "my")
     assert line == (f"error: out = 'my': a folder siro did not write (no {MARKER}); "
-                    "choose a new folder or add --force")
+                    "choose a new folder or add --force (which replaces it and all it holds)")
     assert _contents(notes) == before
 
 
@@ -94,6 +94,24 @@ def test_a_folder_siro_wrote_is_replaced_and_marked(siro, in_tmp) -> None:
     assert not (in_tmp / "plan" / "stale.txt").exists()
     assert json.loads((in_tmp / "plan" / MARKER).read_text())["written_by"] == "siro plan"
     assert not [path.name for path in in_tmp.iterdir() if path.name.startswith(".")]
+
+
+def test_a_users_file_in_a_folder_siro_wrote_is_kept(siro, in_tmp) -> None:
+    """main: ``siro plan --out plan`` again deleted the notes a user had put in ``plan/``.
+
+    The marker lists the files siro wrote; anything else stops the run, and only
+    ``--force`` replaces the folder with all it holds.
+    """
+    first = siro("plan", "--out", "plan")
+    assert first.exit_code == 0, first.output
+    (in_tmp / "plan" / "notes.txt").write_text("mine")
+    (in_tmp / "plan" / "figures" / "sketch.png").write_text("mine too")
+    again = siro("plan", "--out", "plan")
+    assert again.exit_code == 2
+    assert "holds files siro did not write (figures/sketch.png, notes.txt); move them" in again.output
+    assert (in_tmp / "plan" / "notes.txt").read_text() == "mine"
+    forced = siro("plan", "--out", "plan", "--force")
+    assert forced.exit_code == 0 and not (in_tmp / "plan" / "notes.txt").exists()
 
 
 def test_an_empty_folder_is_filled(siro, in_tmp) -> None:
