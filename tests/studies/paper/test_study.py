@@ -10,6 +10,7 @@ import pytest
 import xarray as xr
 
 from siro.description import default_robot
+from siro.description.silo import default_silo
 from siro.presentation.document import to_markdown
 from siro.studies.paper.claim_numbers import attenuation_ratio, claim_numbers
 from siro.studies.paper.claims import (
@@ -21,9 +22,10 @@ from siro.studies.paper.claims import (
     check_claims,
     variant_name,
 )
-from siro.studies.paper.figures import maps_figure
+from siro.studies.paper.silo_figures import maps_figure
 from siro.studies.paper.report import build_document
 from siro.studies.paper.study import (
+    ARM_MODES,
     DEG,
     FIGURE_THETA0,
     MAP_AXES,
@@ -40,12 +42,16 @@ def study():
     return run_study(default_robot(), quick_settings())
 
 
-def test_every_figure_case_is_run(study):
+def test_every_figure_case_is_run_in_free_space_and_the_rigid_body_ones_in_the_silo_too(study):
     assert set(study.runs) == set(figure_cases())
-    for case, result in study.runs.items():
-        assert result.arms == case.arms and result.model == case.model
-        assert result.robot.contact.model == case.contact
-        assert result.initial.theta == case.theta0
+    assert set(study.silo_runs) == {case for case in figure_cases() if case.model == "rigid-body"}
+    for runs, silo in ((study.runs, None), (study.silo_runs, study.silo)):
+        for case, result in runs.items():
+            assert result.arms == case.arms and result.model == case.model
+            assert result.robot.contact.model == case.contact
+            assert result.initial.theta == case.theta0
+            assert result.silo == silo
+    assert study.silo == default_silo()
 
 
 def test_claim_numbers_are_read_from_the_runs(study):
@@ -81,9 +87,21 @@ def test_each_claim_is_judged_on_the_papers_variant(study):
 def test_sweeps_and_maps_cover_the_requested_grids(study):
     settings = study.settings
     assert study.theta_sweep.theta0.size == settings.theta0_values.size
-    assert list(study.theta_sweep.arms.values) == ["independent", "symmetric"]
+    assert list(study.theta_sweep.arms.values) == list(ARM_MODES)
+    assert list(study.free_theta_sweep.arms.values) == list(study.psi_sweep.arms.values) == ["independent",
+                                                                                           "symmetric"]
+    # the silo's runs measure a clearance, the free ones none
+    assert np.isfinite(study.theta_sweep.min_wall_clearance.sel(arms="independent")).all()
+    assert np.isnan(study.free_theta_sweep.min_wall_clearance).all()
+    robot = study.robot.to_dict()
     for key, data in study.maps.items():
-        assert data.peak_psi_after_opening.shape == (settings.map_points, settings.map_points)
+        section, _, name = key.rpartition(".")
+        own = robot[section][name]
+        # the map's grid holds the robot's own value beside the requested range
+        expected = np.union1d(np.linspace(*MAP_AXES[key][1], settings.map_points), [own])
+        np.testing.assert_array_equal(data[key].values, expected)
+        assert data.peak_psi_after_opening.shape == (settings.map_points, expected.size)
+        assert own in data[key].values
         assert (data.error == "").all(), key
     assert study.lyapunov.exponent.size == settings.lyapunov_theta0.size
     assert all(math.isfinite(float(v)) for v in study.lyapunov.exponent)
@@ -97,19 +115,20 @@ def test_maps_file_holds_each_map_over_its_two_grids(study, tmp_path):
     maps_figure(study, tmp_path)
     points = study.settings.map_points
     with xr.open_dataset(tmp_path / "data" / "maps.nc") as written:
-        assert len(written.data_vars) == len(MAP_AXES)
+        assert len(written.data_vars) == 2 * len(MAP_AXES)
         np.testing.assert_allclose(written.theta0, np.linspace(0.0, 6.0, points) * DEG, rtol=1e-12)
         assert written.theta0.attrs["units"] == "rad"
-        for key, (_, (low, high)) in MAP_AXES.items():
+        for key in MAP_AXES:
             dim = key.replace(".", "_")
-            peak = written[f"peak_psi_after_opening_by_{dim}"]
-            assert peak.dims == ("theta0", dim) and peak.attrs["units"] == "rad"
-            # the design grid in robot file units: degrees for the release angle, metres, a ratio
-            np.testing.assert_allclose(peak[dim], np.linspace(low, high, points), rtol=1e-12)
-            assert peak[dim].attrs["units"] == {"arms_release_angle": "deg", "cable_length": "m",
-                                                 "contact_restitution": "1"}[dim]
-            computed = study.maps[key].peak_psi_after_opening.transpose("theta0", key)
-            np.testing.assert_array_equal(peak.values, computed.values)
+            for name, unit in (("peak_psi_after_opening", "rad"), ("wall_contacts", "1")):
+                written_map = written[f"{name}_by_{dim}"]
+                assert written_map.dims == ("theta0", dim) and written_map.attrs["units"] == unit
+                # the design grid in robot file units: degrees for the release angle, metres, a ratio
+                np.testing.assert_allclose(written_map[dim], study.maps[key][key], rtol=1e-12)
+                assert written_map[dim].attrs["units"] == {"arms_release_angle": "deg", "cable_length": "m",
+                                                           "contact_restitution": "1"}[dim]
+                computed = study.maps[key][name].transpose("theta0", key)
+                np.testing.assert_array_equal(written_map.values, computed.values)
 
 
 def test_report_text_prints_its_numbers_with_their_units(study, tmp_path):
@@ -144,3 +163,25 @@ def test_a_robot_whose_arms_open_after_the_figure_runs_leaves_their_claims_unjud
         assert claims[text].parts[0].value == "not computed: an arm does not reach its shoulder within the 6 s run"
     # the others are still judged on runs that open
     assert claims["... and attenuates after several periods of oscillations."].parts[0].holds is not None
+
+
+def test_report_opens_with_the_summary_and_names_its_silo(study, tmp_path):
+    from siro.studies.paper.summary import summary_numbers, summary_sentences
+
+    markdown = to_markdown(build_document(study, tmp_path, animation=None, elapsed=0.0))
+    sections = markdown.split("\n## ")[1:]
+    assert sections[0].startswith("1. The answer first")
+    paragraphs = [block.strip() for block in sections[0].split("\n\n")[1:] if block.strip()]
+    assert paragraphs == list(summary_sentences(summary_numbers(study)))
+    silo = study.silo
+    wall = next(section for section in sections if section.startswith("2. The robot against the silo wall"))
+    for words in (f"cylinder.diameter = {silo.cylinder.diameter:g} m",
+                  f"lifting_arm.pivot_offset = {silo.lifting_arm.pivot_offset:g} m",
+                  f"restitution {silo.wall.restitution:g} (wall.restitution)",
+                  f"Coulomb friction {silo.cylinder.wall_friction:g} (cylinder.wall_friction)",
+                  "its ADAMS model had no wall"):
+        assert words in wall, words
+    # the paper's own sections say they are in free space
+    for title in ("Figures 4-7", "The paper's claims", "Chaos", "Damping"):
+        section = next(section for section in sections if title in section.splitlines()[0])
+        assert "In free space, as the paper (its ADAMS model had no wall)" in section, title

@@ -55,11 +55,12 @@ class ClaimNumbers:
     paper_model_opening : float
         Opening time with the paper's eq (6), symmetric arms, theta0 = 0.4 deg, s.
     small_swing_sweep : dict of str to float
-        Largest |psi| after the opening over theta0 < 0.5 deg, per arm mode, the robot's stops.
+        Largest |psi| after the opening over theta0 < 0.5 deg, per arm mode, the robot's stops
+        (free space, as every number here: the paper modelled no wall).
     lyapunov_theta0, exponent, spread : ndarray
         The largest Lyapunov exponent (1/s) and its spread (1/s) against theta0 (rad).
     largest_tilt_beyond : float
-        Largest |psi| after the opening over the sweep's theta0 > 3 deg, independent arms.
+        Largest |psi| after the opening over the free-space sweep's theta0 > 3 deg, independent arms.
     locked_by : float
         When both arms of the independent-arm figure runs are locked on their shoulders
         for good, s; NaN if an arm does not end locked there.
@@ -134,7 +135,7 @@ def _locked_by(results: list[SimulationResult]) -> float:
 
 def claim_numbers(study: PaperStudy) -> ClaimNumbers:
     """Read the numbers every claim rests on from the study."""
-    robot, sweep, stops = study.robot, study.theta_sweep, study.robot.contact.model
+    robot, sweep, stops = study.robot, study.free_theta_sweep, study.robot.contact.model
     below = sweep.theta0 < 0.5 * DEG
     # the sweep's points below 0.5 deg and the figure case at 0.4 deg, whichever of them exist
     small_swing_sweep = {

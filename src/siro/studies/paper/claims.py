@@ -228,7 +228,7 @@ def _chaos(numbers: ClaimNumbers) -> ClaimCheck:
         else "In the figure runs the arms do not both end locked on their shoulders, so the motion stays hybrid.")
     reason = (
         "Largest Lyapunov exponent from the divergence of nearby trajectories (method and spread in the "
-        f"sensitivity section): at most {_n(float(np.nanmax(exponent, initial=-np.inf)), '.3f')} 1/s over "
+        f"chaos section): at most {_n(float(np.nanmax(exponent, initial=-np.inf)), '.3f')} 1/s over "
         f"theta0 = {_n(float(np.nanmin(theta0, initial=np.inf)) / DEG, 'g')}-{_n(reach, 'g')} deg. {after}"
     )
     run = f"independent arms, {numbers.stops} stops, {theta0.size} values of theta0"
@@ -242,7 +242,7 @@ def _stable(numbers: ClaimNumbers) -> ClaimCheck:
     reason = ("Once both arms are locked the robot is a double pendulum that loses no energy (or loses it to "
               "damping): the energy left after the impacts bounds the swing.")
     return ClaimCheck("... but still stable ...", f"independent arms, {numbers.stops} stops, the theta0 "
-                      "sweep", (part,), reason)
+                      "sweep in free space", (part,), reason)
 
 
 _ATTENUATES = "|psi| over the last 5 s below 0.7 of |psi| over the 5 s after the opening (theta0 = 2.5 deg)"

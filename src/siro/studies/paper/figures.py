@@ -1,8 +1,10 @@
-"""The figures of the ``siro paper`` report, each with the data behind it.
+"""The figures of the ``siro paper`` report in the paper's setting (free space), each with its data.
 
 Every function draws one figure from a :class:`~siro.studies.paper.study.PaperStudy`,
-writes it as PNG and its data as netCDF into the report folder, and returns the
-:class:`~siro.presentation.document.Figure` that links both.
+writes it as PNG and its data as netCDF into the report folder
+(:func:`save_figure`), and returns the :class:`~siro.presentation.document.Figure`
+that links both. The figures of the robot in its silo are in
+:mod:`siro.studies.paper.silo_figures`.
 """
 
 from __future__ import annotations
@@ -21,22 +23,20 @@ from siro.presentation.timeplot import mark_impacts
 from siro.studies.paper.study import (
     DEG,
     FIGURE_THETA0,
-    MAP_AXES,
     VARIANTS,
     Case,
     PaperStudy,
-    design_unit,
 )
 
 DPI = 110
 
 
-def _robot_words(robot: Robot, arms: str = "independent", contact: str | None = None) -> str:
-    """The robot a figure shows, in words: its arms, its stops (the file's by default) and its cable."""
-    return f"{arms} arms, {contact or robot.contact.model} stops, {robot.cable.length:g} m cable"
+def robot_words(robot: Robot, arms: str = "independent", contact: str | None = None) -> str:
+    """The robot a figure shows, in words: its arms, its stops (the file's by default), its cable, free space."""
+    return f"{arms} arms, {contact or robot.contact.model} stops, {robot.cable.length:g} m cable, free space"
 
 
-def _save(figure: MplFigure, dataset: xr.Dataset, folder: pathlib.Path, name: str, caption: str) -> Figure:
+def save_figure(figure: MplFigure, dataset: xr.Dataset, folder: pathlib.Path, name: str, caption: str) -> Figure:
     (folder / "figures").mkdir(exist_ok=True)
     (folder / "data").mkdir(exist_ok=True)
     figure.savefig(folder / "figures" / f"{name}.png", dpi=DPI)
@@ -73,11 +73,11 @@ def swing_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
                 axis.set_xlabel("time (s)")
     axes[0, 0].legend(fontsize=8)
     figure.suptitle(f"Figs 4-5 recomputed: cable angle and body tilt during and after the unfolding, "
-                    f"{study.robot.cable.length:g} m cable (vertical lines: impacts, solid on a shoulder, dashed on "
-                    "the body)", fontsize=11)
-    return _save(figure, _runs_dataset(study, cases, ("theta", "psi")), folder, "fig4_5_swing",
-                 "Figs 4-5 recomputed: theta and psi for theta0 = 0.4 and 2.5 deg, psi0 = 0, for independent "
-                 "and symmetric arms and rigid and compliant stops.")
+                    f"{study.robot.cable.length:g} m cable, free space (vertical lines: impacts, solid on a "
+                    "shoulder, dashed on the body)", fontsize=11)
+    return save_figure(figure, _runs_dataset(study, cases, ("theta", "psi")), folder, "fig4_5_swing",
+                        "Figs 4-5 recomputed: theta and psi for theta0 = 0.4 and 2.5 deg, psi0 = 0, for independent "
+                        "and symmetric arms and rigid and compliant stops.")
 
 
 def fixed_arm_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
@@ -95,9 +95,10 @@ def fixed_arm_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
     axes[0].set_ylabel("angle (deg)")
     axes[0].legend(fontsize=8)
     figure.suptitle("Fig 6 recomputed: the same swing with the arms fixed at the stop angle, "
-                    f"{study.robot.cable.length:g} m cable", fontsize=11)
-    return _save(figure, _runs_dataset(study, cases, ("theta", "psi")), folder, "fig6_fixed_arms",
-                 "Fig 6 recomputed: theta and psi with both arms held at the stop angle (no opening, no impact).")
+                    f"{study.robot.cable.length:g} m cable, free space", fontsize=11)
+    return save_figure(figure, _runs_dataset(study, cases, ("theta", "psi")), folder, "fig6_fixed_arms",
+                        "Fig 6 recomputed: theta and psi with both arms held at the stop angle (no opening, no "
+                        "impact).")
 
 
 def psi_rate_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
@@ -115,9 +116,9 @@ def psi_rate_histories(study: PaperStudy, folder: pathlib.Path) -> Figure:
     for axis in axes[-1]:
         axis.set_xlabel("time (s)")
     figure.suptitle(r"Fig 7 recomputed: body rate $\dot\psi$ for $\theta_0$ = 2.5 deg, "
-                    f"{study.robot.cable.length:g} m cable (lines: impacts)", fontsize=11)
-    return _save(figure, _runs_dataset(study, cases, ("psi_dot",)), folder, "fig7_psi_rate",
-                 "Fig 7 recomputed: psi_dot for theta0 = 2.5 deg; the impacts are marked.")
+                    f"{study.robot.cable.length:g} m cable, free space (lines: impacts)", fontsize=11)
+    return save_figure(figure, _runs_dataset(study, cases, ("psi_dot",)), folder, "fig7_psi_rate",
+                        "Fig 7 recomputed: psi_dot for theta0 = 2.5 deg; the impacts are marked.")
 
 
 def paper_model_comparison(study: PaperStudy, folder: pathlib.Path) -> Figure:
@@ -137,44 +138,9 @@ def paper_model_comparison(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axis.legend(fontsize=8)
     axes[-1].set_xlabel("time (s)")
     figure.suptitle("Errata: the paper's Lagrangian (6) as printed against the rigid-body model\n"
-                    f"{_robot_words(study.robot, 'symmetric', 'rigid')}, " r"$\theta_0$ = 2.5 deg", fontsize=11)
-    return _save(figure, _runs_dataset(study, cases, ("alpha1", "psi", "psi_dot")), folder, "errata_paper_model",
-                 "The paper's eq (6) as printed opens the arms far too fast (no arm inertia near alpha = 0).")
-
-
-def theta_sensitivity(study: PaperStudy, folder: pathlib.Path) -> Figure:
-    """Peak tilt, peak cable angle, psi_dot jump and energy lost against theta0 and psi0."""
-    sweep, psi_sweep = study.theta_sweep, study.psi_sweep
-    figure, axes = subplots(2, 2, figsize=(12, 7.5))
-    theta0 = sweep.theta0 / DEG
-    for arms in sweep.arms.values:
-        cut = sweep.sel(arms=arms)
-        axes[0, 0].plot(theta0, cut.peak_psi_after_opening / DEG, label=f"|psi|, {arms} arms")
-        axes[0, 0].plot(theta0, cut.peak_theta_after_opening / DEG, ":", label=f"|theta|, {arms} arms")
-        axes[0, 1].plot(theta0, cut.largest_psi_dot_jump / DEG, label=f"{arms} arms")
-        axes[1, 0].plot(theta0, cut.energy_lost, label=f"{arms} arms")
-        psi_cut = psi_sweep.sel(arms=arms)
-        axes[1, 1].plot(psi_sweep.psi0 / DEG, psi_cut.peak_psi_after_opening / DEG, label=f"{arms} arms")
-    axes[0, 0].axhline(study.settings.tilt_limit / DEG, color="k", linewidth=0.8, linestyle="--",
-                       label="tilt limit")
-    titles = ("largest angle after the opening", r"largest $|\Delta\dot\psi|$ at an impact",
-              "energy lost (impacts)", r"largest $|\psi|$ after the opening against $\psi_0$ ($\theta_0$ = 0)")
-    ylabels = ("angle (deg)", "rate jump (deg/s)", "energy (J)", "angle (deg)")
-    for axis, title, ylabel in zip(axes.flat, titles, ylabels):
-        axis.set_title(title, fontsize=10)
-        axis.set_ylabel(ylabel)
-        axis.grid(alpha=0.3)
-        axis.legend(fontsize=8)
-    for axis in (axes[0, 0], axes[0, 1], axes[1, 0]):
-        axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
-    axes[1, 1].set_xlabel(r"initial body tilt $\psi_0$ (deg)")
-    figure.suptitle(f"Sensitivity to the initial swing ({sweep.theta0.size} values of theta0, "
-                    f"{psi_sweep.psi0.size} of psi0, {study.robot.contact.model} stops, "
-                    f"{study.robot.cable.length:g} m cable, {study.settings.duration:g} s)", fontsize=11)
-    data = xr.merge([sweep.drop_vars("error"), psi_sweep.drop_vars("error").rename(
-        {name: f"psi0_{name}" for name in psi_sweep.data_vars if name != "error"})], compat="override")
-    return _save(figure, data, folder, "sensitivity", "Swing metrics against the initial cable angle theta0 "
-                 "(psi0 = 0) and against the initial tilt psi0 (theta0 = 0).")
+                    f"{robot_words(study.robot, 'symmetric', 'rigid')}, " r"$\theta_0$ = 2.5 deg", fontsize=11)
+    return save_figure(figure, _runs_dataset(study, cases, ("alpha1", "psi", "psi_dot")), folder, "errata_paper_model",
+                        "The paper's eq (6) as printed opens the arms far too fast (no arm inertia near alpha = 0).")
 
 
 def lyapunov_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
@@ -185,10 +151,10 @@ def lyapunov_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     axis.axvline(3.0, color="tab:red", linestyle="--", linewidth=0.8, label="paper: chaotic beyond about 3 deg")
     axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
     axis.set_ylabel("largest Lyapunov exponent (1/s)")
-    axis.set_title(f"Largest Lyapunov exponent, {_robot_words(study.robot)} (bars: spread)", fontsize=10)
+    axis.set_title(f"Largest Lyapunov exponent, {robot_words(study.robot)} (bars: spread)", fontsize=10)
     axis.grid(alpha=0.3)
     axis.legend(fontsize=8)
-    return _save(figure, data, folder, "lyapunov", "Largest Lyapunov exponent against theta0, with its spread.")
+    return save_figure(figure, data, folder, "lyapunov", "Largest Lyapunov exponent against theta0, with its spread.")
 
 
 def poincare_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
@@ -206,9 +172,9 @@ def poincare_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     np.atleast_1d(axes)[0].set_ylabel(r"$\dot\psi$ (deg/s)")
     figure.suptitle(r"Poincare sections: $(\psi, \dot\psi)$ at each maximum of the cable angle "
                     r"($\dot\theta$ = 0, decreasing), after the opening" "\n"
-                    f"{_robot_words(study.robot, contact='rigid')}", fontsize=11)
-    return _save(figure, xr.Dataset(arrays), folder, "poincare", "Poincare sections after the opening: a closed "
-                 "curve means quasi-periodic motion, a scattered cloud chaotic motion.")
+                    f"{robot_words(study.robot, contact='rigid')}", fontsize=11)
+    return save_figure(figure, xr.Dataset(arrays), folder, "poincare", "Poincare sections after the opening: a closed "
+                        "curve means quasi-periodic motion, a scattered cloud chaotic motion.")
 
 
 def modes_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
@@ -243,8 +209,8 @@ def modes_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     length = against.reset_coords()
     length = length.rename({name: f"length_{name}" for name in length.data_vars})
     data = xr.merge([along, length], compat="override", combine_attrs="drop_conflicts")
-    return _save(figure, data, folder, "modes", "Natural frequencies and mode shapes against the opening angle "
-                 "and against the cable length.")
+    return save_figure(figure, data, folder, "modes", "Natural frequencies and mode shapes against the opening angle "
+                        "and against the cable length.")
 
 
 def damping_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
@@ -266,50 +232,13 @@ def damping_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
         axis.legend(fontsize=8)
     damping = study.damped_robot.damping
     figure.suptitle(f"Damping preset (an estimate): pivot {damping.pivot:.3g}, hook {damping.hook:.3g}, "
-                    f"arm hinges {damping.arms:.3g} N m s/rad; {_robot_words(study.robot)}", fontsize=11)
+                    f"arm hinges {damping.arms:.3g} N m s/rad; {robot_words(study.robot)}", fontsize=11)
     time = runs["damped"].time
     data = xr.Dataset({name: ("t", run["psi"], {"units": "rad"}) for name, run in runs.items()},
                       coords={"t": ("t", time, {"units": "s"})})
     data = xr.merge([data, sweep.drop_vars("error").rename({"theta0": "sweep_theta0"})], compat="override")
-    return _save(figure, data, folder, "damping", "Swing with and without the damping preset, and the damped "
-                 "tilt against theta0.")
-
-
-def _map_variable(key: str, data: xr.Dataset) -> xr.DataArray:
-    """One map for the file: the peak tilt over theta0 and the design parameter, both grids kept.
-
-    The parameter's dimension is named without the dot (netCDF names) and takes its unit
-    from the robot description (``"1"``, the netCDF convention, for a ratio).
-    """
-    dim = key.replace(".", "_")
-    peak = data.peak_psi_after_opening.rename({key: dim}).transpose("theta0", dim)
-    label, _ = MAP_AXES[key]
-    peak = peak.assign_coords({dim: peak[dim].assign_attrs(units=design_unit(key) or "1", long_name=label)})
-    return peak.rename(f"peak_psi_after_opening_by_{dim}").assign_attrs(
-        units="rad", long_name=f"largest |psi| after the opening over theta0 and {label}")
-
-
-def maps_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
-    limit = study.settings.tilt_limit / DEG
-    figure, axes = subplots(1, len(study.maps), figsize=(16, 4.8))
-    for axis, (key, data) in zip(axes, study.maps.items()):
-        label, _ = MAP_AXES[key]
-        unit = design_unit(key)
-        peak = data.peak_psi_after_opening.transpose(key, "theta0") / DEG
-        mesh = axis.pcolormesh(data.theta0 / DEG, data[key], peak, shading="nearest", cmap="viridis")
-        axis.contour(data.theta0 / DEG, data[key], peak, levels=[limit], colors="white", linewidths=1.5)
-        figure.colorbar(mesh, ax=axis, label=r"largest $|\psi|$ after opening (deg)")
-        axis.set_xlabel(r"initial cable angle $\theta_0$ (deg)")
-        axis.set_ylabel(f"{label} ({unit})" if unit else label)
-        axis.set_title(f"white line: {limit:g} deg tilt limit", fontsize=10)
-    robot = study.robot
-    figure.suptitle(f"Where the tilt stays below the limit: largest |psi| after opening, independent arms, "
-                    f"{robot.contact.model} stops\neach map varies one parameter, the others as the robot has them: "
-                    f"release angle {robot.arms.release_angle / DEG:g} deg, {robot.cable.length:g} m cable, "
-                    f"restitution {robot.contact.restitution:g}", fontsize=11)
-    peaks = [_map_variable(key, data) for key, data in study.maps.items()]
-    return _save(figure, xr.Dataset({peak.name: peak for peak in peaks}), folder, "maps",
-                 f"Maps of the largest tilt after opening; inside the white contour it stays below {limit:g} deg.")
+    return save_figure(figure, data, folder, "damping", "Swing with and without the damping preset, and the damped "
+                        "tilt against theta0.")
 
 
 #: Every figure of the report, by the name the report refers to it with, in report order.
@@ -318,10 +247,8 @@ FIGURES: dict[str, Callable[[PaperStudy, pathlib.Path], Figure]] = {
     "fixed_arm_histories": fixed_arm_histories,
     "psi_rate_histories": psi_rate_histories,
     "paper_model_comparison": paper_model_comparison,
-    "theta_sensitivity": theta_sensitivity,
     "lyapunov_figure": lyapunov_figure,
     "poincare_figure": poincare_figure,
     "modes_figure": modes_figure,
     "damping_figure": damping_figure,
-    "maps_figure": maps_figure,
 }

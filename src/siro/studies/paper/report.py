@@ -29,6 +29,7 @@ from siro.presentation.document import (
     to_markdown,
 )
 from siro.studies.paper import figures as paper_figures
+from siro.studies.paper import silo_figures
 from siro.studies.paper.claim_numbers import claim_numbers
 from siro.studies.paper.claims import (
     CLEAR_EXPONENT,
@@ -41,6 +42,7 @@ from siro.studies.paper.claims import (
     variant_name,
 )
 from siro.studies.paper.study import (
+    ARM_MODES,
     DEG,
     FIGURE_THETA0,
     MAP_AXES,
@@ -48,11 +50,25 @@ from siro.studies.paper.study import (
     Case,
     PaperStudy,
     design_unit,
+    is_safe,
+    safe_range,
+    silo_words,
 )
+from siro.studies.paper.summary import SummaryNumbers, summary_numbers, summary_sentences
 
 
 def _deg(value: float, digits: int = 1) -> str:
     return "n/a" if not math.isfinite(value) else f"{value / DEG:.{digits}f}"
+
+
+def _in_the_silo(study: PaperStudy, case: Case) -> str:
+    """When the figure case, run again in the silo, first touches the wall, and where."""
+    if case not in study.silo_runs:
+        return "not run: the paper modelled no wall"
+    hit = next((e for e in study.silo_runs[case].events if e.kind == "wall_hit"), None)
+    if hit is None:
+        return "no contact"
+    return f"{hit.time:.2f} s, {hit.point} on the {hit.stop.replace('_', ' ')} at {hit.normal_speed:.2f} m/s"
 
 
 def _run_table(study: PaperStudy) -> Table:
@@ -65,12 +81,13 @@ def _run_table(study: PaperStudy) -> Table:
             case.label, opening(metrics.opening_time_arm1), opening(metrics.opening_time_arm2),
             _deg(metrics.peak_psi_after_opening), _deg(metrics.peak_theta_after_opening),
             _deg(metrics.psi_dot_before_impact, 2), _deg(metrics.psi_dot_after_impact, 2),
-            f"{metrics.energy_lost:.1f}",
+            f"{metrics.energy_lost:.1f}", _in_the_silo(study, case),
         ))
     return Table(("case", "arm 1 opens (s)", "arm 2 opens (s)", "max |psi| after (deg)", "max |theta| after (deg)",
-                  "psi_dot before 1st shoulder hit (deg/s)", "after (deg/s)", "energy lost (J)"), tuple(rows),
-                 "Every time-history case: opening times, swing after the opening, psi_dot across the first "
-                 "shoulder impact.")
+                  "psi_dot before 1st shoulder hit (deg/s)", "after (deg/s)", "energy lost (J)",
+                  "in the silo: first wall contact"), tuple(rows),
+                 "Every time-history case in free space: opening times, swing after the opening, psi_dot across "
+                 f"the first shoulder impact; the last column runs the same case in {silo_words(study.silo)}.")
 
 
 def _cell(part: Part) -> str:
@@ -158,6 +175,18 @@ def _first_chaotic(study: PaperStudy) -> str:
     return f"{int(positive.sum())} of {theta0.size} exponents are {clear}; {where}."
 
 
+def _why_unsafe(point, limit: float) -> str:
+    """Why a run of a map is not safe: its tilt, its wall contacts, or its failure."""
+    if point.error.item():
+        return "the run failed"
+    reasons = []
+    if not float(point.peak_psi_after_opening) < limit:
+        reasons.append(f"tilt {_deg(float(point.peak_psi_after_opening))} deg")
+    if int(point.wall_contacts) > 0:
+        reasons.append(f"wall hit at {float(point.peak_wall_impact_speed):.2f} m/s")
+    return " and ".join(reasons)
+
+
 def _map_table(study: PaperStudy) -> Table:
     rows = []
     limit = study.settings.tilt_limit
@@ -166,15 +195,74 @@ def _map_table(study: PaperStudy) -> Table:
         unit = design_unit(key)
         values = data[key].values
         for value in values[:: max(1, values.size // 6)]:
-            peak = data.peak_psi_after_opening.sel({key: value})
-            safe = data.theta0.where(peak < limit)
-            unsafe = data.theta0.where(peak >= limit)
-            first_unsafe = float(unsafe.min()) if bool(np.isfinite(unsafe).any()) else math.inf
-            largest_safe = float(safe.where(safe < first_unsafe).max()) if bool(np.isfinite(safe).any()) else math.nan
+            cut = data.sel({key: value})
+            largest_safe, first_unsafe = safe_range(cut.theta0.values, is_safe(cut, limit).values)
+            why = "" if math.isinf(first_unsafe) else _why_unsafe(cut.sel(theta0=first_unsafe), limit)
             rows.append((f"{label} = {value:.3g}" + (f" {unit}" if unit else ""), _deg(largest_safe, 2),
-                         "none in range" if math.isinf(first_unsafe) else _deg(first_unsafe, 2)))
-    return Table(("design", "largest safe theta0 (deg)", "first unsafe theta0 (deg)"), tuple(rows),
-                 f"Initial cable angles for which the tilt after opening stays below {limit / DEG:g} deg.")
+                         "none in range" if math.isinf(first_unsafe) else _deg(first_unsafe, 2), why))
+    return Table(("design", "largest safe theta0 (deg)", "first unsafe theta0 (deg)", "there"), tuple(rows),
+                 f"Initial cable angles for which the tilt after opening stays below {limit / DEG:g} deg and the "
+                 "robot does not touch the wall (independent arms, in the silo).")
+
+
+def _wall_law(study: PaperStudy) -> str:
+    """The law by which the robot's points meet the wall, in words with its numbers."""
+    wall, friction = study.silo.wall, study.silo.cylinder.wall_friction
+    if study.robot.contact.model == "rigid":
+        return (f"rigid impacts with restitution {wall.restitution:g} (wall.restitution) and Coulomb friction "
+                f"{friction:g} (cylinder.wall_friction); a point that comes to rest is held on the wall, sticking "
+                "or sliding")
+    return (f"the Hunt-Crossley force k d^n + c d^n d' with k = {wall.stiffness:.3g} N/m^{wall.exponent:g}, "
+            f"n = {wall.exponent:g} and c = {wall.damping:.3g} N s/m^{wall.exponent + 1:g}, and regularised "
+            f"Coulomb friction {friction:g}")
+
+
+def _silo_text(study: PaperStudy) -> str:
+    silo = study.silo
+    right, left = silo.wall_distances()
+    return (f"The robot swings in {silo_words(silo)} (cylinder.diameter = {silo.cylinder.diameter:g} m, "
+            f"lifting_arm.pivot_offset = {silo.lifting_arm.pivot_offset:g} m): the wall lines of the swing plane "
+            f"are {right:g} m to the right of the pivot and {left:g} m to its left (siro paper --silo SILO.toml "
+            "for another; the report folder keeps this one as silo.toml). Five points can touch them "
+            f"(the hook, both hinges and both arm tips), by the robot's contact model ({study.robot.contact.model}): "
+            f"{_wall_law(study)}. The summary, the wall, the sweeps and the maps are computed in this silo. The "
+            "paper's own figures, its claims, its eq (6), the chaos and the damping sections are computed in free "
+            "space, as the paper: its ADAMS model had no wall, and its claims are judged like against like.")
+
+
+def _wall_text(study: PaperStudy, numbers: SummaryNumbers) -> tuple[Paragraph, ...]:
+    """The wall section's numbers, a paragraph per arm mode: its margin at rest, first contact and hardest impact."""
+    sweep = study.theta_sweep
+    parts = []
+    for arms in ARM_MODES:
+        verdict, cut = numbers.arms[arms], sweep.sel(arms=arms)
+        margin = float(cut.min_wall_clearance.isel(theta0=int(np.argmin(cut.theta0.values))))
+        text = (f"{arms.capitalize()} arms keep {margin * 100:.1f} cm from the wall at theta0 = "
+                f"{_deg(numbers.theta0_low, 2)} deg")
+        if math.isfinite(verdict.wall_from):
+            first = cut.sel(theta0=verdict.wall_from)
+            opening = float(first.opening_time)
+            force = float(cut.peak_wall_force.max())
+            text += (f" and first touch it at theta0 = {_deg(verdict.wall_from, 2)} deg, "
+                     f"{float(first.first_wall_contact):.2f} s into the run"
+                     + (f" (the arms open at {opening:.2f} s)" if arms != "fixed" else "")
+                     + f"; the hardest impact is {verdict.fastest_impact:.2f} m/s (theta0 = "
+                     f"{_deg(verdict.fastest_impact_at, 2)} deg)"
+                     # a rigid bounce has an impulse, no force: only a point held on the wall has one
+                     + (f", and the wall holds a resting point with up to {force:.0f} N" if force > 0 else ""))
+            widest = cut.isel(theta0=int(np.argmax(cut.theta0.values)))
+            after = float(widest.first_wall_contact - widest.opening_time)
+            if arms != "fixed" and math.isfinite(after):
+                text += (f"; at theta0 = {_deg(float(widest.theta0), 2)} deg the first contact comes {after:.2f} s "
+                         "after the arms are open")
+        else:
+            text += " and do not touch it over the sweep"
+        if math.isfinite(verdict.starts_in_wall_from):
+            text += f"; from theta0 = {_deg(verdict.starts_in_wall_from, 2)} deg they start in the wall"
+        parts.append(Paragraph(text + "."))
+    return (Paragraph("The smallest clearance between the robot and the wall over each run of the theta0 sweep, the "
+                      "largest speed into the wall at an impact and the time of the first contact, for each arm "
+                      "mode:"), *parts)
 
 
 def _modes_text(study: PaperStudy) -> str:
@@ -203,42 +291,59 @@ def build_document(study: PaperStudy, folder: pathlib.Path, *, animation: Figure
     settings = study.settings
     robot = study.robot
     claims = check_claims(claim_numbers(study))
-    figures = {name: draw(study, folder) for name, draw in paper_figures.FIGURES.items()}
+    numbers = summary_numbers(study)
+    figures = {name: draw(study, folder)
+               for name, draw in {**silo_figures.FIGURES, **paper_figures.FIGURES}.items()}
     damping = study.damped_robot.damping
+    free_space = "In free space, as the paper (its ADAMS model had no wall): "
     sections = [
-        Section("Figures 4-7 of the paper, recomputed", tuple(
-            [Paragraph("The paper's ADAMS runs (Figs 4-7) on siro's rigid-body model, for independent arms (each "
-                       "arm free) and symmetric arms (the arms coupled, alpha1 = alpha2, the paper's assumption), "
-                       "with rigid plastic stops and with compliant Hunt-Crossley stops."),
-             figures["swing_histories"], figures["fixed_arm_histories"], figures["psi_rate_histories"],
-             _run_table(study)] + ([animation] if animation is not None else []))),
+        Section("The answer first: which initial swings are safe, and what to change",
+                tuple(Paragraph(sentence) for sentence in summary_sentences(numbers))),
+        Section("The robot against the silo wall", tuple(
+            [Paragraph(_silo_text(study)), figures["wall_figure"], *_wall_text(study, numbers)]
+            + ([animation] if animation is not None else []))),
+        Section("Sensitivity to the initial swing, in the silo", (
+            Paragraph("The swing metrics against the initial cable angle for each arm mode and against the initial "
+                      "tilt; a cross marks a run in which the robot touches the wall, and the grey line is the "
+                      "independent arms' tilt in free space, the paper's setting."),
+            figures["theta_sensitivity"])),
+        Section("What would avoid the dangerous swing", (
+            Paragraph(f"Maps of the largest tilt after the opening over the initial cable angle and one design "
+                      f"parameter at a time, in the silo; a run is safe when the tilt stays below "
+                      f"{settings.tilt_limit / DEG:g} deg (siro paper --tilt-limit) and the robot does not touch "
+                      "the wall. Each map's grid holds the robot's own value."),
+            figures["maps_figure"], _map_table(study))),
+        Section("Figures 4-7 of the paper, recomputed", (
+            Paragraph(free_space + "the paper's ADAMS runs (Figs 4-7) on siro's rigid-body model, for "
+                      "independent arms (each arm free) and symmetric arms (the arms coupled, alpha1 = alpha2, the "
+                      "paper's assumption), with rigid plastic stops and with compliant Hunt-Crossley stops. The "
+                      "table's last column says when each case, run in the silo, first touches the wall."),
+            figures["swing_histories"], figures["fixed_arm_histories"], figures["psi_rate_histories"],
+            _run_table(study))),
         Section("The paper's claims, side by side", (
-            Paragraph("Each quantitative statement of the paper's §4 against what siro computes on this robot. "
-                      "Every number is computed by this run; the criterion says what counts as agreement."),
+            Paragraph(free_space + "each quantitative statement of the paper's §4 against what siro computes on "
+                      "this robot. Every number is computed by this run; the criterion says what counts as "
+                      "agreement."),
             _claims_table(claims), _variants_table(claims))),
         _errata_section(study, figures["paper_model_comparison"]),
-        Section("Sensitivity to the initial swing", (
-            figures["theta_sensitivity"],
-            Paragraph(str(study.lyapunov.attrs.get("method", "")) + " " + _first_chaotic(study)),
+        Section("Chaos: Lyapunov exponents and Poincare sections", (
+            Paragraph(free_space + str(study.lyapunov.attrs.get("method", "")) + " " + _first_chaotic(study)),
             figures["lyapunov_figure"], figures["poincare_figure"])),
         Section("Modes along the opening", (Paragraph(_modes_text(study)), figures["modes_figure"])),
         Section("Damping", (
-            Paragraph("The paper's swinging attenuates after several periods, so its ADAMS model had losses; "
-                      "siro's default robot has none. The damping preset is an estimate, not a measurement: "
+            Paragraph(free_space + "the paper's swinging attenuates after several periods, so its ADAMS model had "
+                      "losses; siro's default robot has none. The damping preset is an estimate, not a measurement: "
                       f"viscous damping at the pivot ({damping.pivot:.3g} N m s/rad), the hook "
                       f"({damping.hook:.3g} N m s/rad) and the arm hinges ({damping.arms:.3g} N m s/rad) chosen to "
                       f"give each linear mode of the open robot a damping ratio of {settings.damping_ratio:g}."),
             figures["damping_figure"])),
-        Section("What would avoid the dangerous swing", (
-            Paragraph(f"Maps of the largest tilt after the opening over the initial cable angle and one design "
-                      f"parameter at a time; the tilt limit is {settings.tilt_limit / DEG:g} deg "
-                      "(siro paper --tilt-limit)."),
-            figures["maps_figure"], _map_table(study))),
     ]
     subtitle = (f"Robot: {robot.platform.mass + 2 * robot.arms.mass:g} kg body on a {robot.cable.length:g} m cable, "
-                f"{robot.contact.model} stops by default; {settings.theta0_values.size} values of theta0, "
-                f"{settings.workers} worker(s), computed in {elapsed:.0f} s by siro.")
-    return Document("SIRO unfolding: the paper's dynamic study, reproduced and extended", subtitle, tuple(sections))
+                f"{robot.contact.model} stops by default, in {silo_words(study.silo)}; "
+                f"{settings.theta0_values.size} values of theta0, {settings.workers} worker(s), computed in "
+                f"{elapsed:.0f} s by siro.")
+    return Document("SIRO unfolding: the paper's dynamic study, reproduced and extended to the silo", subtitle,
+                    tuple(sections))
 
 
 def write_report(study: PaperStudy, out: str | os.PathLike, *, elapsed: float = 0.0,
@@ -255,14 +360,16 @@ def write_report(study: PaperStudy, out: str | os.PathLike, *, elapsed: float = 
     with atomic_folder(out, command="siro paper") as staging:
         if progress is not None:
             progress("animation")
-        run = study.runs[Case(FIGURE_THETA0[1], "independent", "rigid")]
-        animate(run, staging / "animation.gif", fps=animation_fps)
-        movie = Figure(path="animation.gif", caption="The theta0 = 2.5 deg case (independent arms, rigid stops) "
-                       "in the silo, with theta and psi beside it.")
+        case = Case(FIGURE_THETA0[1], "independent", "rigid")
+        animate(study.silo_runs[case], staging / "animation.gif", silo_diameter=study.silo.cylinder.diameter,
+                fps=animation_fps)
+        movie = Figure(path="animation.gif", caption=f"The {case.label} case in {silo_words(study.silo)}, with "
+                       "theta and psi beside it.")
         if progress is not None:
             progress("figures")
         document = build_document(study, staging, animation=movie, elapsed=elapsed)
         (staging / "report.md").write_text(to_markdown(document))
         (staging / "report.html").write_text(to_html(document, staging))
         (staging / "robot.toml").write_text(study.robot.to_toml())
+        (staging / "silo.toml").write_text(study.silo.to_toml())
     return out / "report.html"

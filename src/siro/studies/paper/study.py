@@ -1,15 +1,18 @@
-"""The paper's dynamic study (§4), reproduced on a robot description and extended.
+"""The paper's dynamic study (§4), reproduced on a robot description and extended to its silo.
 
-:func:`run_study` computes everything the report of ``siro paper`` shows: the time
-histories of the paper's Figs 4-7 for each arm mode and contact model, the paper's
-model against the rigid-body one, sweeps of the initial swing, Lyapunov exponents and
-Poincare sections, modes along the opening, a damping preset, and maps of the
-conditions that keep the tilt below a limit. It returns data only; the presentation
-layer draws it.
+:func:`run_study` computes everything the report of ``siro paper`` shows. In the silo,
+where the robot works: sweeps of the initial swing for each arm mode with the wall's
+clearance and impacts, and maps of the conditions that keep the tilt below a limit and
+the robot off the wall. In free space, as the paper (its ADAMS model had no wall): the
+time histories of its Figs 4-7 for each arm mode and contact model, its eq (6) against
+the rigid-body model, Lyapunov exponents and Poincare sections, a damping preset; the
+claims are judged there, like against like. Modes along the opening are linear and
+touch nothing. It returns data only; the presentation layer draws it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Callable
@@ -21,8 +24,11 @@ from siro.analysis import damping, modes, poincare, swing_lyapunov
 from siro.analysis.metrics import SwingMetrics, swing_metrics
 from siro.description import Robot
 from siro.description.keys import tables_of
+from siro.description.silo import Silo, default_silo
+from siro.model.contact_points import contact_positions
+from siro.model.parameters import parameter_vector
 from siro.simulation import SimulationResult, simulate
-from siro.sweeps.backends import default_workers, map_parallel
+from siro.sweeps.backends import Progress, default_workers, map_parallel
 from siro.sweeps.grid import RunSpec
 from siro.sweeps.in_memory import sweep
 
@@ -87,31 +93,46 @@ class PaperStudy:
 
     Attributes
     ----------
-    robot, settings
-        What was studied and how.
+    robot, silo, settings
+        What was studied, in which silo, and how.
     runs : dict of Case to SimulationResult
-        The figures' time histories (and the paper-model runs).
+        The figures' time histories (and the paper-model runs), in free space.
     run_metrics : dict of Case to SwingMetrics
-    theta_sweep, psi_sweep : xarray.Dataset
-        Swing metrics against theta0 (and psi0), dimension ``arms`` too.
+    silo_runs : dict of Case to SimulationResult
+        The rigid-body figure cases again, in the silo.
+    theta_sweep : xarray.Dataset
+        Swing metrics against theta0 in the silo, dimension ``arms`` (:data:`ARM_MODES`)
+        too; NaN and an ``error`` where a run fails or starts in the wall.
+    start_clearance : xarray.DataArray
+        The robot's clearance to the wall at the start of each run of ``theta_sweep``,
+        m (negative: it starts in the wall, which only fixed arms, held open, can).
+    free_theta_sweep : xarray.Dataset
+        Against theta0 in free space, independent and symmetric arms (the claims').
+    psi_sweep : xarray.Dataset
+        Against psi0 in the silo, independent and symmetric arms.
     lyapunov : xarray.Dataset
-        Largest exponent against theta0 with its spread.
+        Largest exponent against theta0 with its spread (free space).
     sections : dict of float to poincare section
     modes_alpha, modes_length : xarray.Dataset
     damped_robot : Robot
         The robot with the damping preset.
     damped_runs : dict of str to SimulationResult
-        ``"undamped"`` and ``"damped"`` at theta0 = 2.5 deg.
+        ``"undamped"`` and ``"damped"`` at theta0 = 2.5 deg (free space).
     damped_sweep : xarray.Dataset
     maps : dict of str to xarray.Dataset
-        Peak tilt after opening over theta0 and one design parameter each.
+        Swing and wall metrics in the silo over theta0 and one design parameter each,
+        whose grid holds the robot's own value.
     """
 
     robot: Robot
+    silo: Silo
     settings: StudySettings
     runs: dict
     run_metrics: dict
+    silo_runs: dict
     theta_sweep: object
+    start_clearance: object
+    free_theta_sweep: object
     psi_sweep: object
     lyapunov: object
     sections: dict
@@ -124,6 +145,9 @@ class PaperStudy:
 
 
 FIGURE_THETA0 = (0.4 * DEG, 2.5 * DEG)
+#: The arm modes of the theta0 sweep and the wall: each arm free (the robot as built),
+#: coupled (the paper's assumption) and held open (its Fig 6).
+ARM_MODES: tuple[str, ...] = ("independent", "symmetric", "fixed")
 #: The arm modes and stop models of the figures, (arms, contact).
 VARIANTS: tuple[tuple[str, str], ...] = (
     ("independent", "rigid"), ("independent", "compliant"), ("symmetric", "rigid"), ("symmetric", "compliant"),
@@ -142,6 +166,37 @@ def design_unit(key: str) -> str:
     return tables_of(Robot)[section][name].unit
 
 
+def silo_words(silo: Silo) -> str:
+    """The silo in a few words: ``"the 4 m silo, the cable's pivot on its axis"``."""
+    offset = silo.lifting_arm.pivot_offset
+    where = ("on its axis" if offset == 0.0 else
+             f"{abs(offset):g} m off its axis towards the {'right' if offset > 0 else 'left'} wall")
+    return f"the {silo.cylinder.diameter:g} m silo, the cable's pivot {where}"
+
+
+def is_safe(data: object, tilt_limit: float) -> object:
+    """Where a run is safe: the largest tilt after the opening below ``tilt_limit`` (rad) and no wall contact.
+
+    ``data`` holds swing metrics (a sweep's dataset); a run that failed, started in the
+    wall or never opened has NaN metrics and is not safe.
+    """
+    return (data.peak_psi_after_opening < tilt_limit) & (data.wall_contacts == 0)
+
+
+def safe_range(theta0: np.ndarray, safe: np.ndarray) -> tuple[float, float]:
+    """``(largest_safe, first_unsafe)``: the safe range of initial swings from the smallest one, rad.
+
+    ``largest_safe`` is the last theta0 before the first unsafe one (NaN when the
+    smallest is unsafe); ``first_unsafe`` is inf when every theta0 is safe.
+    """
+    order = np.argsort(theta0)
+    angles, ok = np.asarray(theta0, dtype=float)[order], np.asarray(safe, dtype=bool)[order]
+    unsafe = np.flatnonzero(~ok)
+    first = int(unsafe[0]) if unsafe.size else angles.size
+    return (float(angles[first - 1]) if first else math.nan,
+            float(angles[first]) if first < angles.size else math.inf)
+
+
 def figure_cases() -> list[Case]:
     """The paper's Figs 4-7 cases for each arm mode and contact model, and eq (6)'s."""
     cases = [Case(theta0, arms, contact) for theta0 in FIGURE_THETA0 for arms, contact in VARIANTS]
@@ -150,17 +205,34 @@ def figure_cases() -> list[Case]:
     return cases
 
 
-def _case_run(robot: Robot, duration: float, case: Case) -> SimulationResult:
+def starting_angle(robot: Robot, arms: str) -> float:
+    """The arms' initial opening angle, rad: fixed arms are held open at the stop, others start released."""
+    return robot.arms.stop_angle if arms == "fixed" else robot.arms.release_angle
+
+
+def _case_run(robot: Robot, duration: float, silo: Silo | None, case: Case) -> SimulationResult:
+    """One figure case, in ``silo`` (None: free space)."""
     variant = robot.replace(**{"contact.model": case.contact})
-    alpha0 = robot.arms.stop_angle if case.arms == "fixed" else None
-    return simulate(variant, theta0=case.theta0, arms=case.arms, model=case.model, alpha0=alpha0,
-                    duration=duration, sample_rate=500.0)
+    return simulate(variant, theta0=case.theta0, arms=case.arms, model=case.model,
+                    alpha0=starting_angle(robot, case.arms), duration=duration, sample_rate=500.0, silo=silo,
+                    wall=silo is not None)
+
+
+def start_clearance(robot: Robot, silo: Silo, theta0: float, alpha0: float) -> float:
+    """The robot's smallest gap to the wall at rest at ``theta0`` with both arms at ``alpha0``, m.
+
+    Negative when a point starts beyond a wall line (the engine refuses that start).
+    """
+    x = contact_positions(np.array([theta0, 0.0, alpha0, alpha0]), parameter_vector(robot))[:, 0]
+    right, left = silo.wall_distances()
+    return float(min(np.min(right - x), np.min(x + left)))
 
 
 def _lyapunov_point(robot: Robot, settings: StudySettings, theta0: float) -> dict[str, float]:
+    # free space: the paper's chaos claim is on a robot without a wall
     estimate = swing_lyapunov.swing_lyapunov(robot, theta0=theta0, duration=settings.lyapunov_duration,
-                                       interval=settings.lyapunov_interval,
-                                       perturbation=settings.lyapunov_perturbation)
+                                             interval=settings.lyapunov_interval,
+                                             perturbation=settings.lyapunov_perturbation, wall=False)
     return {"exponent": estimate.exponent, "spread": estimate.spread}
 
 
@@ -177,7 +249,31 @@ def lyapunov_method(settings: StudySettings) -> str:
     )
 
 
-def run_study(robot: Robot, settings: StudySettings = StudySettings(), *,
+def _over_arms(robot: Robot, axes: dict, arm_modes: tuple[str, ...], spec: RunSpec, workers: int,
+               stage: Callable[[str], Progress | None]) -> object:
+    """The sweep of ``axes`` for each arm mode, stacked along ``arms``."""
+    import xarray as xr
+
+    where = "in free space" if not spec.wall else "in the silo"
+    name = "/".join(axes)
+    runs = [sweep(robot, axes, spec=dataclasses.replace(spec, arms=arms, alpha0=starting_angle(robot, arms)),
+                  workers=workers, progress=stage(f"{name} sweep, {arms} arms, {where}")) for arms in arm_modes]
+    return xr.concat(runs, dim=xr.DataArray(list(arm_modes), dims="arms", name="arms"))
+
+
+def map_grid(robot: Robot, key: str, points: int) -> np.ndarray:
+    """The design values of a map: :data:`MAP_AXES`' range in ``points`` values and the robot's own value.
+
+    In the robot file's units, sorted; the robot's value is kept so that the map says
+    what its design gives and what a change would.
+    """
+    _, (low, high) = MAP_AXES[key]
+    section, _, name = key.rpartition(".")
+    own = robot.to_dict()[section][name]
+    return np.union1d(np.linspace(low, high, points), [own])
+
+
+def run_study(robot: Robot, settings: StudySettings = StudySettings(), *, silo: Silo | None = None,
               progress: StageProgress | None = None) -> PaperStudy:
     """Compute the whole study.
 
@@ -185,35 +281,42 @@ def run_study(robot: Robot, settings: StudySettings = StudySettings(), *,
     ----------
     robot : Robot
     settings : StudySettings
+    silo : Silo, optional
+        Where the robot swings (default :func:`siro.description.silo.default_silo`).
     progress : callable, optional
         ``progress(stage, done, total)`` after each unit of work.
     """
     import xarray as xr
 
-    def stage(name: str):
+    def stage(name: str) -> Progress | None:
         return None if progress is None else functools.partial(progress, name)
 
+    silo = default_silo() if silo is None else silo
     workers = settings.workers
     cases = figure_cases()
-    results = map_parallel(functools.partial(_case_run, robot, settings.figure_duration), cases, workers=workers,
-                           progress=stage("time histories (Figs 4-7)"))
+    results = map_parallel(functools.partial(_case_run, robot, settings.figure_duration, None), cases,
+                           workers=workers, progress=stage("time histories (Figs 4-7), free space"))
     runs = dict(zip(cases, results))
     run_metrics: dict[Case, SwingMetrics] = {case: swing_metrics(result) for case, result in runs.items()}
+    # the paper's eq (6) stays in free space, as the paper: it modelled no wall
+    rigid_body = [case for case in cases if case.model == "rigid-body"]
+    silo_runs = dict(zip(rigid_body, map_parallel(
+        functools.partial(_case_run, robot, settings.figure_duration, silo), rigid_body, workers=workers,
+        progress=stage("time histories in the silo"))))
 
-    arms_modes = ("independent", "symmetric")
-    theta_sweep = xr.concat(
-        [sweep(robot, {"theta0": settings.theta0_values}, spec=RunSpec(arms=arms, duration=settings.duration),
-               workers=workers, progress=stage(f"theta0 sweep, {arms} arms")) for arms in arms_modes],
-        dim=xr.DataArray(list(arms_modes), dims="arms", name="arms"),
-    )
-    psi_sweep = xr.concat(
-        [sweep(robot, {"psi0": settings.psi0_values}, spec=RunSpec(arms=arms, duration=settings.duration),
-               workers=workers, progress=stage(f"psi0 sweep, {arms} arms")) for arms in arms_modes],
-        dim=xr.DataArray(list(arms_modes), dims="arms", name="arms"),
-    )
+    in_silo = RunSpec(duration=settings.duration, silo=silo)
+    theta_sweep = _over_arms(robot, {"theta0": settings.theta0_values}, ARM_MODES, in_silo, workers, stage)
+    clearance = [[start_clearance(robot, silo, theta0, starting_angle(robot, arms))
+                  for theta0 in settings.theta0_values] for arms in ARM_MODES]
+    start = xr.DataArray(clearance, coords={"arms": list(ARM_MODES), "theta0": theta_sweep.theta0},
+                         dims=("arms", "theta0"), name="start_clearance", attrs={"units": "m"})
+    free_theta_sweep = _over_arms(robot, {"theta0": settings.theta0_values}, ARM_MODES[:2],
+                                  RunSpec(duration=settings.duration, wall=False), workers, stage)
+    psi_sweep = _over_arms(robot, {"psi0": settings.psi0_values}, ARM_MODES[:2], in_silo, workers, stage)
 
     exponents = map_parallel(functools.partial(_lyapunov_point, robot, settings),
-                             list(settings.lyapunov_theta0), workers=workers, progress=stage("Lyapunov exponents"))
+                             list(settings.lyapunov_theta0), workers=workers,
+                             progress=stage("Lyapunov exponents, free space"))
     lyapunov_data = xr.Dataset(
         {
             "exponent": ("theta0", [e["exponent"] for e in exponents], {"units": "1/s"}),
@@ -224,9 +327,9 @@ def run_study(robot: Robot, settings: StudySettings = StudySettings(), *,
     lyapunov_data.attrs["method"] = lyapunov_method(settings)
 
     long_runs = map_parallel(
-        functools.partial(_case_run, robot, settings.poincare_duration),
+        functools.partial(_case_run, robot, settings.poincare_duration, None),
         [Case(theta0, "independent", "rigid") for theta0 in settings.poincare_theta0],
-        workers=workers, progress=stage("Poincare sections"))
+        workers=workers, progress=stage("Poincare sections, free space"))
     sections = {theta0: poincare.poincare_section(result)
                 for theta0, result in zip(settings.poincare_theta0, long_runs)}
 
@@ -239,23 +342,23 @@ def run_study(robot: Robot, settings: StudySettings = StudySettings(), *,
     damped_cases = {"undamped": robot, "damped": damped_robot}
     damped_results = map_parallel(
         functools.partial(_damped_run, settings.damped_duration), list(damped_cases.values()), workers=workers,
-        progress=stage("damping preset"))
+        progress=stage("damping preset, free space"))
     damped_runs = dict(zip(damped_cases, damped_results))
     damped_sweep = sweep(damped_robot, {"theta0": settings.theta0_values[::4]},
-                         spec=RunSpec(duration=settings.damped_duration), workers=workers,
-                         progress=stage("theta0 sweep with damping"))
+                         spec=RunSpec(duration=settings.damped_duration, wall=False), workers=workers,
+                         progress=stage("theta0 sweep with damping, free space"))
 
     maps = {}
     theta_grid = np.linspace(0.0, 6.0, settings.map_points) * DEG
-    for key, (_, (low, high)) in MAP_AXES.items():
-        maps[key] = sweep(robot, {"theta0": theta_grid, key: np.linspace(low, high, settings.map_points)},
-                          spec=RunSpec(duration=settings.duration), workers=workers,
-                          progress=stage(f"map: theta0 x {key}"))
-    return PaperStudy(robot=robot, settings=settings, runs=runs, run_metrics=run_metrics, theta_sweep=theta_sweep,
-                      psi_sweep=psi_sweep, lyapunov=lyapunov_data, sections=sections, modes_alpha=modes_alpha,
-                      modes_length=modes_length, damped_robot=damped_robot, damped_runs=damped_runs,
-                      damped_sweep=damped_sweep, maps=maps)
+    for key in MAP_AXES:
+        maps[key] = sweep(robot, {"theta0": theta_grid, key: map_grid(robot, key, settings.map_points)},
+                          spec=in_silo, workers=workers, progress=stage(f"map in the silo: theta0 x {key}"))
+    return PaperStudy(robot=robot, silo=silo, settings=settings, runs=runs, run_metrics=run_metrics,
+                      silo_runs=silo_runs, theta_sweep=theta_sweep, start_clearance=start,
+                      free_theta_sweep=free_theta_sweep, psi_sweep=psi_sweep, lyapunov=lyapunov_data,
+                      sections=sections, modes_alpha=modes_alpha, modes_length=modes_length,
+                      damped_robot=damped_robot, damped_runs=damped_runs, damped_sweep=damped_sweep, maps=maps)
 
 
 def _damped_run(duration: float, robot: Robot) -> SimulationResult:
-    return simulate(robot, theta0=2.5 * DEG, duration=duration, sample_rate=200.0)
+    return simulate(robot, theta0=2.5 * DEG, duration=duration, sample_rate=200.0, wall=False)
