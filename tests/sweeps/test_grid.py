@@ -9,6 +9,7 @@ import numpy as np
 from siro.analysis.metrics import METRIC_UNITS, swing_metrics
 from siro.description import default_robot
 from siro.simulation import simulate
+from siro.simulation.batch import METRIC_NAMES
 from siro.sweeps.grid import RunSpec, default_chunk_size, in_chunks
 from siro.sweeps.in_memory import sweep
 
@@ -76,3 +77,30 @@ def test_chunks_cover_every_point_once():
     assert default_chunk_size(1681, 2) == 64 and default_chunk_size(13, 2) == 1
     pieces = in_chunks(np.arange(10), 4)
     assert [p.tolist() for p in pieces] == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9]]
+
+
+def test_a_run_that_raises_fails_alone_and_the_others_are_not_run_again(monkeypatch):
+    from siro.sweeps import grid
+
+    theta0 = np.array([0.5, 1.0, 1.5, 2.0]) * DEG
+    runs: list[int] = []
+    real = grid.run_batch
+
+    def raising(cases, **options):
+        runs.append(len(cases))
+        if any(case.y0[0] == theta0[2] for case in cases):  # as a mass matrix with NaN in it would
+            raise np.linalg.LinAlgError("Array must not contain infs or NaNs.")
+        return real(cases, **options)
+
+    monkeypatch.setattr(grid, "run_batch", raising)
+    specs = [RunSpec(duration=2.0, theta0=value) for value in theta0]
+    chunk = grid.run_chunk(default_robot(), grid.RunOutputs(), (np.arange(4), specs))
+    assert chunk.errors == ("", "", "LinAlgError: Array must not contain infs or NaNs.", "")
+    # the whole chunk once, then each run alone, and the three good ones kept from there
+    assert runs == [4, 1, 1, 1, 1]
+    peak, clearance = (METRIC_NAMES.index(name) for name in ("peak_psi_after_opening", "min_wall_clearance"))
+    assert np.isnan(chunk.metrics[2]).all()
+    for i in (0, 1, 3):
+        direct = swing_metrics(simulate(default_robot(), theta0=theta0[i], duration=2.0, sample_rate=200.0))
+        assert chunk.metrics[i, peak] == direct.peak_psi_after_opening
+        assert chunk.metrics[i, clearance] == direct.min_wall_clearance

@@ -29,7 +29,7 @@ from siro.analysis import lyapunov, swing_lyapunov
 from siro.description import Robot
 from siro.description.silo import Silo, default_silo
 from siro.simulation import SimulationError, SimulationResult, SolverSettings, simulate
-from siro.simulation.batch import BatchCase, batch_case, run_batch
+from siro.simulation.batch import BatchCase, BatchResult, batch_case, run_batch
 from siro.simulation.simulate import sample_times
 
 #: Initial conditions a sweep can vary, and their units.
@@ -216,18 +216,28 @@ def _reason(error: BaseException) -> str:
     return f"{type(error).__name__}: {' '.join(str(error).split())}"
 
 
-def _run_batch_or_each(cases: list[BatchCase], outputs: RunOutputs) -> tuple[Any, dict[int, str]]:
+def _stacked(results: list[BatchResult]) -> BatchResult:
+    """Batches of the same outputs as one, their rows in order."""
+    trajectories = None if results[0].trajectories is None else np.concatenate([r.trajectories for r in results])
+    return BatchResult(metrics=np.concatenate([r.metrics for r in results]),
+                       impact_times=np.concatenate([r.impact_times for r in results]),
+                       psi_dot_jumps=np.concatenate([r.psi_dot_jumps for r in results]),
+                       statistics=np.concatenate([r.statistics for r in results]),
+                       errors=tuple(error for r in results for error in r.errors), trajectories=trajectories)
+
+
+def _run_batch_or_each(cases: list[BatchCase], outputs: RunOutputs) -> tuple[BatchResult, dict[int, str]]:
     """The batch of ``cases``; where one run raises in the compiled engine, each case alone.
 
     The compiled loop records the failures it foresees (step size, events, step limit) in
     the batch's errors; one it does not (a mass matrix that is not positive definite)
     raises out of the whole batch. Each case is then run alone, so that the run that
-    raised fails with its reason and the others keep their numbers, which do not depend
-    on the batch they are in. Returns the batch of the cases that ran and
-    ``{position: reason}`` for those that raised.
+    raised fails with its reason and the others keep the numbers of their own run, which
+    are those of any batch they are in (so none is run a third time). Returns the batch
+    of the cases that ran and ``{position: reason}`` for those that raised.
     """
 
-    def run(some: list[BatchCase]) -> Any:
+    def run(some: list[BatchCase]) -> BatchResult:
         return run_batch(some, final_window=outputs.final_window, impacts=outputs.impacts,
                          keep_samples=outputs.trajectories)
 
@@ -237,12 +247,13 @@ def _run_batch_or_each(cases: list[BatchCase], outputs: RunOutputs) -> tuple[Any
         if len(cases) == 1:
             return run([]), {0: _reason(error)}
     failed: dict[int, str] = {}
+    alone: list[BatchResult] = []
     for position, case in enumerate(cases):
         try:
-            run([case])
+            alone.append(run([case]))
         except Exception as error:  # noqa: BLE001 - the run that raised
             failed[position] = _reason(error)
-    return run([case for position, case in enumerate(cases) if position not in failed]), failed
+    return (_stacked(alone) if alone else run([])), failed
 
 
 def run_chunk(base: Robot, outputs: RunOutputs, chunk: tuple[np.ndarray, Sequence[RunSpec]]) -> ChunkResult:
