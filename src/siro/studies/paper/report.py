@@ -194,12 +194,16 @@ def _map_table(study: PaperStudy) -> Table:
         label, _ = MAP_AXES[key]
         unit = design_unit(key)
         values = data[key].values
-        for value in values[:: max(1, values.size // 6)]:
+        section, _, name = key.rpartition(".")
+        own = study.robot.to_dict()[section][name]
+        for value in np.union1d(values[:: max(1, values.size // 6)], [own]):
             cut = data.sel({key: value})
             largest_safe, first_unsafe = safe_range(cut.theta0.values, is_safe(cut, limit).values)
             why = "" if math.isinf(first_unsafe) else _why_unsafe(cut.sel(theta0=first_unsafe), limit)
-            rows.append((f"{label} = {value:.3g}" + (f" {unit}" if unit else ""), _deg(largest_safe, 2),
-                         "none in range" if math.isinf(first_unsafe) else _deg(first_unsafe, 2), why))
+            rows.append((f"{label} = {value:.3g}" + (f" {unit}" if unit else "") + (" (this robot)" if value == own
+                                                                                   else ""),
+                         _deg(largest_safe, 2), "none in range" if math.isinf(first_unsafe) else _deg(first_unsafe, 2),
+                         why))
     return Table(("design", "largest safe theta0 (deg)", "first unsafe theta0 (deg)", "there"), tuple(rows),
                  f"Initial cable angles for which the tilt after opening stays below {limit / DEG:g} deg and the "
                  "robot does not touch the wall (independent arms, in the silo).")

@@ -116,8 +116,10 @@ def wall_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
         if bool(inside.any()):
             axes[0].plot(theta0.where(inside), start.sel(arms=arms).where(inside) * 100.0, "--", color=colour,
                          label=f"{arms} arms: at the start, in the wall")
-        axes[1].plot(theta0, cut.peak_wall_impact_speed, color=colour, label=f"{arms} arms")
-        axes[2].plot(theta0, cut.first_wall_contact, color=colour, label=f"first contact, {arms} arms")
+        # dots as well as lines: a mode may touch at a single theta0 before it cannot start
+        axes[1].plot(theta0, cut.peak_wall_impact_speed, ".-", markersize=3, color=colour, label=f"{arms} arms")
+        axes[2].plot(theta0, cut.first_wall_contact, ".-", markersize=3, color=colour,
+                     label=f"first contact, {arms} arms")
         if arms != "fixed":
             axes[2].plot(theta0, cut.opening_time, ":", color=colour, label=f"arms open, {arms} arms")
     axes[0].axhline(0.0, color="k", linewidth=1.2, label="the wall")

@@ -12,11 +12,11 @@ touch nothing. It returns data only; the presentation layer draws it.
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +31,9 @@ from siro.simulation import SimulationResult, simulate
 from siro.sweeps.backends import Progress, default_workers, map_parallel
 from siro.sweeps.grid import RunSpec
 from siro.sweeps.in_memory import sweep
+
+if TYPE_CHECKING:
+    import xarray
 
 DEG = math.pi / 180
 
@@ -174,7 +177,7 @@ def silo_words(silo: Silo) -> str:
     return f"the {silo.cylinder.diameter:g} m silo, the cable's pivot {where}"
 
 
-def is_safe(data: object, tilt_limit: float) -> object:
+def is_safe(data: xarray.Dataset, tilt_limit: float) -> xarray.DataArray:
     """Where a run is safe: the largest tilt after the opening below ``tilt_limit`` (rad) and no wall contact.
 
     ``data`` holds swing metrics (a sweep's dataset); a run that failed, started in the
@@ -256,7 +259,7 @@ def _over_arms(robot: Robot, axes: dict, arm_modes: tuple[str, ...], spec: RunSp
 
     where = "in free space" if not spec.wall else "in the silo"
     name = "/".join(axes)
-    runs = [sweep(robot, axes, spec=dataclasses.replace(spec, arms=arms, alpha0=starting_angle(robot, arms)),
+    runs = [sweep(robot, axes, spec=replace(spec, arms=arms, alpha0=starting_angle(robot, arms)),
                   workers=workers, progress=stage(f"{name} sweep, {arms} arms, {where}")) for arms in arm_modes]
     return xr.concat(runs, dim=xr.DataArray(list(arm_modes), dims="arms", name="arms"))
 
