@@ -365,8 +365,8 @@ def write_report(study: PaperStudy, out: str | os.PathLike, *, elapsed: float = 
         if progress is not None:
             progress("animation")
         case = Case(FIGURE_THETA0[1], "independent", "rigid")
-        animate(study.silo_runs[case], staging / "animation.gif", silo_diameter=study.silo.cylinder.diameter,
-                fps=animation_fps)
+        # the run carries its silo, and the animation draws it there
+        animate(study.silo_runs[case], staging / "animation.gif", fps=animation_fps)
         movie = Figure(path="animation.gif", caption=f"The {case.label} case in {silo_words(study.silo)}, with "
                        "theta and psi beside it.")
         if progress is not None:
