@@ -194,6 +194,7 @@ def maps_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     limit = study.settings.tilt_limit / DEG
     robot = study.robot
     figure, axes = subplots(1, len(study.maps), figsize=(16, 5.6))
+    any_failed = False
     for axis, (key, data) in zip(axes, study.maps.items()):
         label, _ = MAP_AXES[key]
         unit = design_unit(key)
@@ -211,6 +212,7 @@ def maps_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
         _outline_cells(axis, x_edges, y_edges, is_safe(data, study.settings.tilt_limit).values, colors="tab:red",
                        linewidths=2.2)
         failed = (data.error != "").values
+        any_failed |= bool(failed.any())
         grid_theta, grid_value = np.meshgrid(data.theta0 / DEG, data[key])
         axis.plot(grid_theta[failed], grid_value[failed], "rx", markersize=5)
         section, _, name = key.rpartition(".")
@@ -222,7 +224,8 @@ def maps_figure(study: PaperStudy, folder: pathlib.Path) -> Figure:
     key_axis.fill_between([], [], facecolor="none", hatch="////", edgecolor="black", label="touches the wall")
     key_axis.plot([], [], color="white", linewidth=1.0, label=f"edge of tilt < {limit:g} deg")
     key_axis.plot([], [], color="tab:red", linewidth=2.2, label="edge of the safe region (tilt and no wall contact)")
-    key_axis.plot([], [], "rx", label="the run failed")
+    if any_failed:
+        key_axis.plot([], [], "rx", label="the run failed")
     key_axis.plot([], [], color="0.5", linestyle=":", label="this robot's value")
     figure.legend(*key_axis.get_legend_handles_labels(), loc="outside lower center", ncol=5, fontsize=9,
                   facecolor="0.85")
