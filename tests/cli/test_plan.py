@@ -92,3 +92,12 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(run, tmp_path, args, m
     assert result.stderr.strip().count("\n") == 0
     assert result.stderr.startswith(message.format(tmp=tmp_path))
     assert not out.exists()
+
+
+def test_an_initial_swing_outside_the_silo_is_refused_before_any_work(run, tmp_path, error_line) -> None:
+    result = run("plan", "--theta0", "40", "--out", tmp_path / "p")
+    assert result.exit_code == 2
+    line = error_line(result)
+    assert line.startswith("error: theta0 = 40 deg: initial state = hook at x = ")
+    assert "must lie between the walls at x = -2 and 2 m" in line
+    assert not (tmp_path / "p").exists()

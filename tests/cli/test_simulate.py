@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 import siro
-
 from siro.description import DEFAULT_ROBOT_PATH
 from siro.description.silo import DEFAULT_SILO_PATH
 

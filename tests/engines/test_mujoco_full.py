@@ -10,7 +10,12 @@ import pytest
 import siro
 from siro.description.body3d import body3d_from_dict, default_body3d
 from siro.description.silo import default_silo
-from siro.engines.mujoco import first_wall_contact, read_state3d, simulate_mujoco, write_run
+from siro.engines.mujoco import (
+    first_wall_contact,
+    read_state3d,
+    simulate_mujoco,
+    write_run,
+)
 
 DURATION = 2.5
 

@@ -11,7 +11,7 @@ form is refused with one line saying what to use.
 from __future__ import annotations
 
 import math
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -25,6 +25,10 @@ from siro.cli.common import (
     load_robot3d,
     load_silo,
 )
+
+if TYPE_CHECKING:
+    from siro.description import Robot
+    from siro.description.silo import Silo
 
 #: app.py registers the command with these: a second file lands in ``context.args``, so
 #: that the old form ``siro plan SILO ROBOT`` gets its own one-line error, not click's usage.
@@ -64,6 +68,7 @@ def command(
         fail(str(error))
     silo_description = load_silo(silo)
     planar, body = load_robot3d(robot)
+    check_start(planar, silo_description, theta0)
     result = make_plan(silo_description, planar, body, settings)
     try:
         report = write_report(result, out, force=force)
@@ -79,3 +84,13 @@ def command(
                f"{result.travel_time['up'] / 60:.1f} min up; {cover.fraction:.1%} of the wall cleaned in "
                f"{len(cover.stops)} pass(es); the whole job {result.cleaning_time / 60:.1f} min")
     typer.echo(f"wrote {report} (and report.md, plan.json, figures/)")
+
+
+def check_start(robot: Robot, silo: Silo, theta0: float) -> None:
+    """:func:`fail` on an initial swing (deg) that starts the robot outside the silo, before any work."""
+    from siro.simulation.simulate import prepare_run
+
+    try:
+        prepare_run(robot, theta0=math.radians(theta0), silo=silo, duration=1.0)
+    except ValueError as error:
+        fail(f"theta0 = {theta0:g} deg: {error}")

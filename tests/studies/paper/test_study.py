@@ -22,8 +22,8 @@ from siro.studies.paper.claims import (
     check_claims,
     variant_name,
 )
-from siro.studies.paper.silo_figures import maps_figure
 from siro.studies.paper.report import build_document
+from siro.studies.paper.silo_figures import maps_figure
 from siro.studies.paper.study import (
     ARM_MODES,
     DEG,

@@ -20,8 +20,19 @@ from siro.model.equations import (
     constrained_accelerations,
     mass_and_forcing,
 )
-from siro.simulation.engine.records import BODY, FREE, SHOULDER, ContactLaw, Mode, System
-from siro.simulation.engine.wall import add_compliant_forces, held_accelerations, in_contact
+from siro.simulation.engine.records import (
+    BODY,
+    FREE,
+    SHOULDER,
+    ContactLaw,
+    Mode,
+    System,
+)
+from siro.simulation.engine.wall import (
+    add_compliant_forces,
+    held_accelerations,
+    in_contact,
+)
 
 
 @numba.njit(cache=True)

@@ -23,7 +23,12 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
-from siro.model.contact_points import N_POINTS, contact_kinematics, contact_positions, reach
+from siro.model.contact_points import (
+    N_POINTS,
+    contact_kinematics,
+    contact_positions,
+    reach,
+)
 from siro.model.equations import constrained_accelerations, mass_and_forcing
 from siro.simulation.engine.records import (
     AWAY,

@@ -29,7 +29,13 @@ import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.contact_points import N_POINTS, contact_kinematics, contact_positions
-from siro.model.equations import FIXED, SYMMETRIC, arm_column, mass_and_forcing, total_energy
+from siro.model.equations import (
+    FIXED,
+    SYMMETRIC,
+    arm_column,
+    mass_and_forcing,
+    total_energy,
+)
 from siro.simulation.engine.dynamics import accelerations, active_columns
 from siro.simulation.engine.records import (
     AWAY,

@@ -54,7 +54,11 @@ from siro.studies.paper.study import (
     safe_range,
     silo_words,
 )
-from siro.studies.paper.summary import SummaryNumbers, summary_numbers, summary_sentences
+from siro.studies.paper.summary import (
+    SummaryNumbers,
+    summary_numbers,
+    summary_sentences,
+)
 
 
 def _deg(value: float, digits: int = 1) -> str:
