@@ -31,7 +31,7 @@ FACADES: frozenset[tuple[str, str]] = frozenset({
 
 #: Third-party packages held to one place: package -> module prefixes that may import it.
 CONFINED: dict[str, tuple[str, ...]] = {
-    "sympy": ("siro.model.derivation",),
+    "sympy": ("siro.model.derivation", "siro.model.codegen"),
     "mujoco": ("siro.engines.mujoco",),
     "matplotlib": ("siro.presentation", "siro.studies.paper.figures", "siro.studies.operation.figures"),
 }

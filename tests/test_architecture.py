@@ -78,5 +78,5 @@ def test_every_compiled_module_keys_the_numba_cache():
     from siro._numba_cache import COMPILED_SOURCES
 
     compiled = {str(path.relative_to(PACKAGE)) for path in PACKAGE.rglob("*.py")
-                if "@numba.njit" in path.read_text() and path.name != "derivation.py"}
+                if "@numba.njit" in path.read_text() and path.name != "codegen.py"}
     assert compiled <= set(COMPILED_SOURCES)

@@ -8,7 +8,7 @@ import pathlib
 import siro
 
 PACKAGE = pathlib.Path(siro.__file__).parent
-#: Written by the derivation (python -m siro.model.derivation), not by hand.
+#: Written by the derivation (python -m siro.model.codegen), not by hand.
 GENERATED = PACKAGE / "model" / "generated"
 MAX_POSITIONAL = 8
 #: A module longer than this must do one thing, named here; none may pass HARD_LIMIT.

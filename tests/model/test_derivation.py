@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 from siro.description import default_robot, mass_properties
-from siro.model import derivation
+from siro.model import codegen, derivation
 from siro.model.equations import (
     FIXED,
     INDEPENDENT,
@@ -50,9 +50,9 @@ def test_lagrange_and_kane_give_the_same_forcing(lagrange, kane):
 
 def test_generated_code_is_up_to_date():
     """Regenerating from the derivation must reproduce the committed files byte for byte."""
-    for file_name, source in derivation.generated_modules().items():
-        committed = (derivation.GENERATED_DIR / file_name).read_text()
-        assert committed == source, f"{file_name} is stale: run python -m siro.model.derivation"
+    for file_name, source in codegen.generated_modules().items():
+        committed = (codegen.GENERATED_DIR / file_name).read_text()
+        assert committed == source, f"{file_name} is stale: run python -m siro.model.codegen"
 
 
 def test_parameter_vector_follows_the_names():

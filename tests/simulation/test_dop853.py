@@ -20,13 +20,16 @@ def _step(h: float):
     """One DOP853 step of y'' = -y from (1, 0): solution (cos t, -sin t)."""
     y = np.array([1.0, 0.0])
     k = np.zeros((dop853.N_STAGES_EXTENDED, 2))
+    stage, y_new = np.empty(2), np.empty(2)
     k[0] = _oscillator(y)
     for s in range(1, dop853.N_STAGES):
-        k[s] = _oscillator(y + dop853.stage_increment(k, s, h))
-    y_new = y + dop853.solution_increment(k, h)
+        dop853.stage_state(k, s, h, y, stage)
+        k[s] = _oscillator(stage)
+    dop853.solution(k, h, y, y_new)
     k[dop853.N_STAGES] = _oscillator(y_new)
     for s in range(dop853.N_STAGES + 1, dop853.N_STAGES_EXTENDED):
-        k[s] = _oscillator(y + dop853.stage_increment(k, s, h))
+        dop853.stage_state(k, s, h, y, stage)
+        k[s] = _oscillator(stage)
     return y, y_new, k
 
 
@@ -47,7 +50,8 @@ def test_dense_output_is_seventh_order_and_exact_at_the_ends():
     errors = []
     for h in (0.8, 0.4):
         y, y_new, k = _step(h)
-        coefficients = dop853.dense_coefficients(k, h, y, y_new)
+        coefficients = np.empty((7, 2))
+        dop853.dense_coefficients(k, h, y, y_new, coefficients)
         assert np.array_equal(dop853.interpolate(coefficients, y, 0.0), y)
         np.testing.assert_allclose(dop853.interpolate(coefficients, y, 1.0), y_new, rtol=0, atol=1e-15)
         errors.append(np.abs(dop853.interpolate(coefficients, y, 0.37) - _exact(0.37 * h)).max())

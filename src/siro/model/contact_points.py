@@ -34,10 +34,10 @@ POINT_NAMES: tuple[str, ...] = ("hook", "hinge1", "hinge2", "tip1", "tip2")
 POINT_ARMS: tuple[int, ...] = (-1, -1, -1, 0, 1)
 
 # parameter vector indices (siro.model.parameters.PARAMETERS)
-_CABLE_LENGTH = 1
+CABLE_LENGTH = 1
 _HINGE_DEPTH = 5
 _HINGE_OFFSET = 6
-_ARM_LENGTH = 9
+ARM_LENGTH = 9
 
 
 @numba.njit(cache=True)
@@ -47,7 +47,7 @@ def _terms(q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Rows: cable ``l r``, depth ``a d``, crossbar ``b e``, arm 1 ``L w1``, arm 2 ``L w2``.
     """
     theta, psi, alpha1, alpha2 = q[0], q[1], q[2], q[3]
-    length, depth, offset, arm = p[_CABLE_LENGTH], p[_HINGE_DEPTH], p[_HINGE_OFFSET], p[_ARM_LENGTH]
+    length, depth, offset, arm = p[CABLE_LENGTH], p[_HINGE_DEPTH], p[_HINGE_OFFSET], p[ARM_LENGTH]
     s_psi, c_psi = np.sin(psi), np.cos(psi)
     vectors = np.empty((5, 2))
     vectors[0, 0], vectors[0, 1] = length * np.sin(theta), -length * np.cos(theta)
@@ -129,4 +129,4 @@ def contact_kinematics(q: np.ndarray, qd: np.ndarray, p: np.ndarray) -> tuple[np
 @numba.njit(cache=True)
 def reach(p: np.ndarray) -> float:
     """The farthest any point gets from the hook O1, m: no point is further from O1 than this."""
-    return np.hypot(p[_HINGE_DEPTH], p[_HINGE_OFFSET]) + p[_ARM_LENGTH]
+    return np.hypot(p[_HINGE_DEPTH], p[_HINGE_OFFSET]) + p[ARM_LENGTH]

@@ -41,6 +41,111 @@ def mass_and_forcing(model: int, q: np.ndarray, qd: np.ndarray, p: np.ndarray):
     return rigid_body.mass_matrix(q, p), rigid_body.forcing(q, qd, p)
 
 
+#: The rows of the work array of :func:`reduced_equations` and :func:`solve_active`
+#: (shape (>= 6, 4)): rows 0-3 the reduced mass matrix, then the reduced forcing, then
+#: the reduced accelerations.
+FORCING_ROW = 4
+ACCELERATION_ROW = 5
+
+
+@numba.njit(cache=True)
+def reduced_equations(model: int, arm_mode: int, y: np.ndarray, p: np.ndarray, work: np.ndarray) -> None:
+    """``J^T M J`` and ``J^T f`` of an arm mode at the state ``y = (q, qd)``, into ``work``:
+    the mass matrix's upper triangle in ``work[:k, :k]``, the forcing in
+    ``work[FORCING_ROW, :k]``, without contact torques.
+
+    The generated ``reduced_*`` functions: reduced at derivation time and allocation
+    free, so this is the engine's right-hand side (the same equations as
+    :func:`mass_and_forcing` restricted to :func:`structural_basis`, with both
+    symmetric arms at one angle and fixed arms at rest).
+    """
+    if model == PAPER_EQ6:
+        if arm_mode == INDEPENDENT:
+            paper_eq6.reduced_independent(y, p, work)
+        elif arm_mode == SYMMETRIC:
+            paper_eq6.reduced_symmetric(y, p, work)
+        else:
+            paper_eq6.reduced_fixed(y, p, work)
+    elif arm_mode == INDEPENDENT:
+        rigid_body.reduced_independent(y, p, work)
+    elif arm_mode == SYMMETRIC:
+        rigid_body.reduced_symmetric(y, p, work)
+    else:
+        rigid_body.reduced_fixed(y, p, work)
+
+
+@numba.njit(cache=True, inline="always")
+def solve_active(work: np.ndarray, active: np.ndarray, residual: np.ndarray) -> None:
+    """Reduced accelerations with the inactive coordinates held (zero acceleration), in place.
+
+    Parameters
+    ----------
+    work : ndarray, shape (>= 6, 4)
+        In: ``J^T M J`` in the upper triangle of ``work[:k, :k]`` and ``J^T f`` plus
+        the applied generalised torques in ``work[FORCING_ROW]`` (:func:`reduced_equations`).
+        Out: the reduced accelerations in ``work[ACCELERATION_ROW]``, zero where
+        inactive; the lower triangle of the active block holds its Cholesky factor.
+    active : ndarray of bool, shape (k,)
+    residual : ndarray, shape (>= k,)
+        Out: zero where active; where inactive the generalised torque that holds the
+        coordinate, ``(J^T M J udd - J^T f)`` (as :func:`constrained_accelerations`).
+    """
+    k = active.shape[0]
+    f, u = FORCING_ROW, ACCELERATION_ROW  # rows, not views: a view costs two atomic reference counts
+    if k == 2 and active[0] and active[1]:
+        # the double pendulum of fixed or locked arms, by Cramer's rule
+        a, b, d = work[0, 0], work[0, 1], work[1, 1]
+        determinant = a * d - b * b
+        if determinant <= 0.0:
+            raise ValueError("mass matrix is not positive definite")
+        work[u, 0] = (d * work[f, 0] - b * work[f, 1]) / determinant
+        work[u, 1] = (a * work[f, 1] - b * work[f, 0]) / determinant
+        residual[0] = residual[1] = 0.0
+        return
+    # Cholesky of the active block into the lower triangle, reading the upper one
+    for i in range(k):
+        if not active[i]:
+            continue
+        for j in range(i + 1):
+            if not active[j]:
+                continue
+            acc = work[j, i]
+            for m in range(j):
+                if active[m]:
+                    acc -= work[i, m] * work[j, m]
+            if i == j:
+                if acc <= 0.0:
+                    raise ValueError("mass matrix is not positive definite")
+                work[i, i] = np.sqrt(acc)
+            else:
+                work[i, j] = acc / work[j, j]
+    for i in range(k):
+        work[u, i] = 0.0
+        if active[i]:
+            acc = work[f, i]
+            for m in range(i):
+                if active[m]:
+                    acc -= work[i, m] * work[u, m]
+            work[u, i] = acc / work[i, i]
+    for i in range(k - 1, -1, -1):
+        if active[i]:
+            acc = work[u, i]
+            for m in range(i + 1, k):
+                if active[m]:
+                    acc -= work[m, i] * work[u, m]
+            work[u, i] = acc / work[i, i]
+    # a held coordinate's row of the mass matrix is untouched (upper triangle, or below
+    # the diagonal in a column the factor skips)
+    for c in range(k):
+        residual[c] = 0.0
+        if not active[c]:
+            acc = -work[f, c]
+            for b in range(k):
+                if active[b]:
+                    acc += (work[c, b] if c <= b else work[b, c]) * work[u, b]
+            residual[c] = acc
+
+
 @numba.njit(cache=True)
 def total_energy(model: int, q: np.ndarray, qd: np.ndarray, p: np.ndarray) -> float:
     """Kinetic plus potential energy of the chosen model, J (zero potential at O0)."""

@@ -25,24 +25,24 @@ MAX_FACTOR = 10.0
 ERROR_EXPONENT = -1.0 / 8.0
 
 
-@numba.njit(cache=True)
-def stage_increment(k: np.ndarray, stage: int, h: float) -> np.ndarray:
-    """``h * sum_j A[stage, j] k[j]`` over the stages already computed."""
-    increment = np.zeros(k.shape[1])
-    for j in range(stage):
-        weight = A[stage, j]
-        if weight != 0.0:
-            increment += weight * k[j]
-    return h * increment
+@numba.njit(cache=True, inline="always")
+def stage_state(k: np.ndarray, stage: int, h: float, y: np.ndarray, out: np.ndarray) -> None:
+    """``out = y + h * sum_j A[stage, j] k[j]`` over the stages already computed."""
+    for i in range(y.shape[0]):
+        acc = 0.0
+        for j in range(stage):
+            acc += A[stage, j] * k[j, i]
+        out[i] = y[i] + h * acc
 
 
 @numba.njit(cache=True)
-def solution_increment(k: np.ndarray, h: float) -> np.ndarray:
-    """The 8th-order step ``h * sum_j B[j] k[j]``."""
-    increment = np.zeros(k.shape[1])
-    for j in range(N_STAGES):
-        increment += B[j] * k[j]
-    return h * increment
+def solution(k: np.ndarray, h: float, y: np.ndarray, out: np.ndarray) -> None:
+    """The 8th-order step ``out = y + h * sum_j B[j] k[j]``."""
+    for i in range(y.shape[0]):
+        acc = 0.0
+        for j in range(N_STAGES):
+            acc += B[j] * k[j, i]
+        out[i] = y[i] + h * acc
 
 
 @numba.njit(cache=True)
@@ -80,40 +80,40 @@ def step_factor(norm: float) -> float:
 
 
 @numba.njit(cache=True)
-def dense_coefficients(
-    k: np.ndarray, h: float, y_old: np.ndarray, y_new: np.ndarray
-) -> np.ndarray:
-    """The 7th-order interpolant's coefficients, shape (7, n).
+def dense_coefficients(k: np.ndarray, h: float, y_old: np.ndarray, y_new: np.ndarray,
+                       coefficients: np.ndarray) -> None:
+    """The 7th-order interpolant's coefficients, into ``coefficients`` (7, n).
 
     ``k`` must hold all ``N_STAGES_EXTENDED`` stages, the three extra ones
     evaluated at ``C[13:]`` with ``A[13:]``.
     """
-    n = y_old.shape[0]
-    coefficients = np.empty((7, n))
-    delta = y_new - y_old
-    coefficients[0] = delta
-    coefficients[1] = h * k[0] - delta
-    coefficients[2] = 2.0 * delta - h * (k[N_STAGES] + k[0])
-    for row in range(4):
-        acc = np.zeros(n)
-        for j in range(N_STAGES_EXTENDED):
-            weight = D[row, j]
-            if weight != 0.0:
-                acc += weight * k[j]
-        coefficients[3 + row] = h * acc
-    return coefficients
+    for i in range(y_old.shape[0]):
+        delta = y_new[i] - y_old[i]
+        coefficients[0, i] = delta
+        coefficients[1, i] = h * k[0, i] - delta
+        coefficients[2, i] = 2.0 * delta - h * (k[N_STAGES, i] + k[0, i])
+        for row in range(4):
+            acc = 0.0
+            for j in range(N_STAGES_EXTENDED):
+                acc += D[row, j] * k[j, i]
+            coefficients[3 + row, i] = h * acc
+
+
+@numba.njit(cache=True)
+def interpolate_into(coefficients: np.ndarray, y_old: np.ndarray, x: float, out: np.ndarray) -> None:
+    """State at the fraction ``x`` in [0, 1] of a step, into ``out`` (nested Horner in x and 1 - x)."""
+    for i in range(y_old.shape[0]):
+        value = 0.0
+        for row in range(6, -1, -1):
+            value += coefficients[row, i]
+            # the interpolant alternates factors x and (1 - x), innermost first
+            value *= x if (6 - row) % 2 == 0 else 1.0 - x
+        out[i] = value + y_old[i]
 
 
 @numba.njit(cache=True)
 def interpolate(coefficients: np.ndarray, y_old: np.ndarray, x: float) -> np.ndarray:
-    """State at the fraction ``x`` in [0, 1] of a step (nested Horner in x and 1 - x)."""
-    value = np.zeros(y_old.shape[0])
-    for i in range(6, -1, -1):
-        value += coefficients[i]
-        # The interpolant alternates factors x and (1 - x), innermost first.
-        if (6 - i) % 2 == 0:
-            value *= x
-        else:
-            value *= 1.0 - x
-    return value + y_old
-
+    """:func:`interpolate_into` in a new array."""
+    out = np.empty(y_old.shape[0])
+    interpolate_into(coefficients, y_old, x, out)
+    return out

@@ -6,9 +6,11 @@ The engine itself lives in :mod:`siro.simulation.engine`, split by concern:
   (:class:`System`, :class:`EngineSettings`, :class:`EventLog`, ...);
 * ``dynamics``: the right-hand side and the compliant stop torque;
 * ``events``: the event functions and their location on a step's interpolant;
+* ``isolation``: the exact isolation of a crossing on a step's interpolant;
 * ``rigid``: rigid impacts with restitution, locking and release;
 * ``compliant``: the episodes of a compliant contact;
 * ``reduction``: the swing metrics folded on the fly (the batch engine);
+* ``stepping``: one DOP853 step, its stages and how long event location lets it be;
 * ``loop``: the integration loop behind :func:`integrate` and ``integrate_reduced``.
 
 This module is the Python side of a compiled call: it runs the loop on the records of

@@ -24,8 +24,11 @@ class SolverSettings:
     rtol, atol : float
         Relative and absolute local error tolerances of DOP853 (states in rad, rad/s).
     first_step, max_step : float
-        Initial and largest step, s. The largest step also bounds how short an
-        excursion between two crossings of a stop can be and still be seen.
+        Initial step, and the largest step where an event function is checked only
+        at a step's ends or sampled inside it (an arm locked on its stop, a point on
+        or near the silo wall), s. Elsewhere the step is bounded by the tolerances
+        alone: an arm's crossings of its stops are isolated exactly on each step's
+        interpolant, however short an excursion past a stop and back.
     max_steps : int
         Accepted plus rejected steps before giving up.
     lock_velocity : float

@@ -13,7 +13,14 @@ from siro.description import Robot
 from siro.description.errors import DescriptionError, line, require
 from siro.description.silo import Silo, default_silo
 from siro.model.contact_points import POINT_NAMES, contact_positions
-from siro.model.equations import ARM_MODES, INDEPENDENT, MODEL_IDS, PAPER_EQ6, SYMMETRIC
+from siro.model.equations import (
+    ARM_MODES,
+    FIXED,
+    INDEPENDENT,
+    MODEL_IDS,
+    PAPER_EQ6,
+    SYMMETRIC,
+)
 from siro.model.parameters import parameter_vector
 from siro.simulation import hybrid
 from siro.simulation.diagnosis import stop_message
@@ -185,6 +192,8 @@ def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray,
             check_between_stops(name, float(value), fold, stop)
         symmetric_ok = ARM_MODES[arms] != SYMMETRIC or (y0[2] == y0[3] and y0[6] == y0[7])
         require(bool(symmetric_ok), "state0", state0, "symmetric arms need equal angles and rates")
+        fixed_ok = ARM_MODES[arms] != FIXED or (y0[6] == 0.0 and y0[7] == 0.0)
+        require(bool(fixed_ok), "state0", state0, "fixed arms need zero arm rates")
     inputs = engine_inputs(robot, arms=arms, model=model, solver=solver, silo=silo)
     if silo is not None:
         check_inside(y0, inputs.system)

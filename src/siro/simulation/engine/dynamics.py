@@ -14,15 +14,20 @@ import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.equations import (
+    ACCELERATION_ROW,
     FIXED,
+    FORCING_ROW,
+    INDEPENDENT,
     SYMMETRIC,
     arm_column,
-    constrained_accelerations,
     mass_and_forcing,
+    reduced_equations,
+    solve_active,
 )
 from siro.simulation.engine.records import (
     BODY,
     FREE,
+    N_FORCES,
     SHOULDER,
     ContactLaw,
     Mode,
@@ -61,41 +66,124 @@ def active_columns(arm_mode: int, phase: np.ndarray) -> np.ndarray:
     return active
 
 
-@numba.njit(cache=True)
-def accelerations(y: np.ndarray, system: System, active: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
-    """``(qdd, forces)`` at state ``y = (q, qd)``, the arms free where ``active`` and the
-    points on the wall as ``mode`` says.
+#: Rows of the scratch array of :func:`rates_into` (shape (WORK_ROWS, 4)): the reduced
+#: mass matrix (rows 0-3, as :func:`~siro.model.equations.reduced_equations` and
+#: :func:`~siro.model.equations.solve_active` lay it out), the reduced forcing, the
+#: reduced accelerations, then an applied generalised force.
+WORK_ROWS = 7
+_FORCING, _UDD, _APPLIED = FORCING_ROW, ACCELERATION_ROW, 6
 
-    ``forces`` is the residual of ``constrained_accelerations`` (the stop torques of the
-    locked arms), followed from WALL_FORCES by the wall's forces on each point while a
-    point rests on it with rigid contact.
+
+@numba.njit(cache=True)
+def new_work() -> np.ndarray:
+    """A scratch array for :func:`rates_into`."""
+    return np.empty((WORK_ROWS, 4))
+
+
+@numba.njit(cache=True, inline="always")
+def reduced_rates(y: np.ndarray, system: System, active: np.ndarray, work: np.ndarray, rates: np.ndarray,
+                  row: int, forces: np.ndarray) -> None:
+    """:func:`rates_into` where nothing but the stops acts (rigid stops, no wall force),
+    the rate into ``rates[row]``: the engine's innermost call.
+
+    Compiled into its caller and making no view: numba counts a reference, atomically,
+    for every array a call or a view brings in, and those counts cost more than these
+    equations. The generated reduced equations
+    (:func:`~siro.model.equations.reduced_equations`) are solved with the held
+    columns in ``work``; nothing is allocated. ``forces`` gets the stop torques on
+    the held columns and zeros elsewhere.
     """
-    q = y[:4]
-    qd = y[4:]
-    mass, forcing = mass_and_forcing(system.model, q, qd, system.p)
-    if system.contact.compliant and system.arm_mode != FIXED:
+    arm_mode = system.arm_mode
+    reduced_equations(system.model, arm_mode, y, system.p, work)
+    solve_active(work, active, forces)
+    _expand(y, arm_mode, work, rates, row)
+    for i in range(active.shape[0], forces.shape[0]):
+        forces[i] = 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _expand(y: np.ndarray, arm_mode: int, work: np.ndarray, rates: np.ndarray, row: int) -> None:
+    """The state's rate ``(qd, J udd)`` into ``rates[row]``, the reduced accelerations ``udd`` in ``work``."""
+    for i in range(4):
+        rates[row, i] = y[4 + i]
+    rates[row, 4] = work[_UDD, 0]
+    rates[row, 5] = work[_UDD, 1]
+    if arm_mode == INDEPENDENT:
+        rates[row, 6] = work[_UDD, 2]
+        rates[row, 7] = work[_UDD, 3]
+    elif arm_mode == SYMMETRIC:
+        rates[row, 6] = rates[row, 7] = work[_UDD, 2]
+    else:
+        rates[row, 6] = rates[row, 7] = 0.0
+
+
+@numba.njit(cache=True)
+def rates_into(y: np.ndarray, system: System, active: np.ndarray, mode: Mode, work: np.ndarray,
+               out: np.ndarray, forces: np.ndarray) -> None:
+    """The state's rate into ``out`` (8,) and the contact forces into ``forces`` (N_FORCES,),
+    the arms free where ``active`` and the points on the wall as ``mode`` says.
+
+    ``forces`` holds the stop torques of the locked arms on the structural columns
+    (``J^T (M qdd - f)``, zero on free columns), then from WALL_FORCES the wall's
+    forces on each point while it rests on it with rigid contact. With rigid stops
+    and no wall force this is :func:`reduced_rates`; compliant stops and a compliant
+    wall add their torques to the reduced forcing; a point resting on the wall is
+    held by the constrained solve of
+    :func:`siro.simulation.engine.wall.held_accelerations` in full coordinates.
+    """
+    rates = out.reshape((1, 8))
+    compliant = system.contact.compliant
+    if system.wall.enabled and not compliant and in_contact(mode):
+        q, qd = y[:4], y[4:]
+        mass, forcing = mass_and_forcing(system.model, q, qd, system.p)
+        qdd, held = held_accelerations(mass, forcing, q, qd, system, active, mode)
+        out[:4] = qd
+        out[4:] = qdd
+        forces[:] = held
+        return
+    if not compliant:
+        reduced_rates(y, system, active, work, rates, 0, forces)
+        return
+    arm_mode = system.arm_mode
+    reduced_equations(system.model, arm_mode, y, system.p, work)
+    forcing = work[_FORCING]
+    if arm_mode != FIXED:
         for arm in range(2):
-            forcing[2 + arm] += contact_torque(q[2 + arm], qd[2 + arm], system.stops, system.contact)
+            forcing[arm_column(arm_mode, arm)] += contact_torque(y[2 + arm], y[6 + arm], system.stops,
+                                                                 system.contact)
     if system.wall.enabled:
-        if system.contact.compliant:
-            add_compliant_forces(q, qd, system, forcing)
-        elif in_contact(mode):
-            return held_accelerations(mass, forcing, q, qd, system, active, mode)
-    return constrained_accelerations(mass, forcing, system.basis, active, np.zeros(system.basis.shape[1]))
+        applied = work[_APPLIED]
+        applied[:] = 0.0
+        add_compliant_forces(y[:4], y[4:], system, applied)
+        # the reduced form J^T Q of the wall's generalised force
+        forcing[0] += applied[0]
+        forcing[1] += applied[1]
+        if arm_mode == INDEPENDENT:
+            forcing[2] += applied[2]
+            forcing[3] += applied[3]
+        elif arm_mode == SYMMETRIC:
+            forcing[2] += applied[2] + applied[3]
+    solve_active(work, active, forces)
+    _expand(y, arm_mode, work, rates, 0)
+    forces[active.shape[0]:] = 0.0
 
 
 @numba.njit(cache=True)
 def derivative_and_forces(y: np.ndarray, system: System, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
-    """``(derivative, forces)``: the state's rate and the contact forces (:func:`accelerations`).
-
-    One solve gives both; the engine uses the forces for the event functions at the
-    points where it needs the derivative anyway.
-    """
-    qdd, residual = accelerations(y, system, mode.active, mode)
+    """``(derivative, forces)`` of :func:`rates_into` in new arrays, the arms as ``mode.active`` says."""
     out = np.empty(8)
-    out[:4] = y[4:]
-    out[4:] = qdd
-    return out, residual
+    forces = np.empty(N_FORCES)
+    rates_into(y, system, mode.active, mode, new_work(), out, forces)
+    return out, forces
+
+
+@numba.njit(cache=True)
+def accelerations(y: np.ndarray, system: System, active: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
+    """``(qdd, forces)`` of :func:`rates_into` in new arrays, the arms free where ``active``."""
+    out = np.empty(8)
+    forces = np.empty(N_FORCES)
+    rates_into(y, system, active, mode, new_work(), out, forces)
+    return out[4:], forces
 
 
 @numba.njit(cache=True)

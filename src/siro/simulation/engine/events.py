@@ -23,9 +23,11 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
+from siro.model.contact_points import ARM_LENGTH, CABLE_LENGTH, reach
 from siro.model.equations import FIXED, SYMMETRIC, arm_column
 from siro.simulation import dop853
 from siro.simulation.engine.dynamics import accelerations
+from siro.simulation.engine.isolation import bernstein, first_root
 from siro.simulation.engine.records import (
     BODY,
     COMPRESSION,
@@ -41,18 +43,65 @@ from siro.simulation.engine.records import (
     Step,
     System,
 )
-from siro.simulation.engine.wall import in_contact, state_only, wall_slot_values
+from siro.simulation.engine.wall import (
+    in_contact,
+    smallest_gap,
+    state_only,
+    wall_slot_values,
+)
 
 NEVER = -1.0  # value of an unused event slot: never rises through zero
 SCAN_POINTS = 8  # interior samples of a step's interpolant for state-only event slots
 DEPARTING = 1e-300  # a slot on zero at a restart counts as just below it
 NO_EVENT = 2.0  # the fraction returned when a step holds no event (past its end)
+#: How far an arm's slot that departs from zero (an arm just released, just bounced)
+#: must rise again to count as a return, in the slot's unit (rad, rad/s): far above the
+#: interpolant's rounding next to zero (1e-16 on angles of order 1), far below anything
+#: physical.
+DEPARTING_LEVEL = 1e-12
 
 
 @numba.njit(cache=True)
 def interpolate_state(step: Step, x: float) -> np.ndarray:
     """Dense-output state at fraction ``x`` of the step."""
     return dop853.interpolate(step.coefficients, step.y_old, x)
+
+
+@numba.njit(cache=True)
+def slot_line(slot: int, system: System, mode: Mode) -> tuple[int, float, float]:
+    """An arm's event slot that is affine in one state component, ``value = scale * y[component] + offset``,
+    as ``(component, scale, offset)``; component -1 for a slot that is not (unused, or
+    a locked arm's stop force).
+
+    These are the slots whose crossings :func:`earliest_event` isolates exactly on a
+    step's interpolant (:func:`~siro.simulation.engine.isolation.first_root`).
+    """
+    arm, sub = slot // 2, slot % 2
+    if system.arm_mode == FIXED or (system.arm_mode == SYMMETRIC and arm == 1):
+        return -1, 0.0, 0.0
+    stops = system.stops
+    angle, rate = 2 + arm, 6 + arm
+    if system.contact.compliant:
+        episode = mode.contact_phase[arm]
+    else:
+        if mode.phase[arm] != FREE:
+            return -1, 0.0, 0.0
+        episode = OUT
+    if episode == OUT:
+        # the shoulder reached (alpha - stop) or the body (fold - alpha)
+        if sub == 0:
+            return angle, 1.0, -stops[SHOULDER]
+        return angle, -1.0, stops[BODY]
+    sign = 1.0 if mode.contact_stop[arm] == SHOULDER else -1.0
+    stop = stops[mode.contact_stop[arm]]
+    if episode == COMPRESSION:
+        # the deepest point: minus the penetration's rate
+        return (rate, -sign, 0.0) if sub == 0 else (-1, 0.0, 0.0)
+    if episode == RESTITUTION and sub == 1:
+        # compressing again: the penetration's rate
+        return rate, sign, 0.0
+    # separation (restitution) or coming off the stop (resting): minus the penetration
+    return (angle, -sign, sign * stop) if sub == 0 else (-1, 0.0, 0.0)
 
 
 @numba.njit(cache=True)
@@ -63,35 +112,17 @@ def slot_values(y: np.ndarray, residual: np.ndarray, system: System, mode: Mode)
         wall_slot_values(y, residual, system, mode, values)
     if system.arm_mode == FIXED:
         return values
-    stops = system.stops
-    n_arms = 1 if system.arm_mode == SYMMETRIC else 2
-    for arm in range(n_arms):
-        alpha = y[2 + arm]
-        alpha_dot = y[6 + arm]
-        slot = 2 * arm
-        if not system.contact.compliant:
-            if mode.phase[arm] == FREE:
-                values[slot] = alpha - stops[SHOULDER]
-                values[slot + 1] = stops[BODY] - alpha
-            elif mode.phase[arm] == LOCKED_SHOULDER:
-                values[slot] = residual[arm_column(system.arm_mode, arm)]
-            else:
-                values[slot] = -residual[arm_column(system.arm_mode, arm)]
-        else:
-            sign = 1.0 if mode.contact_stop[arm] == SHOULDER else -1.0
-            depth = sign * (alpha - stops[mode.contact_stop[arm]])
-            rate = sign * alpha_dot
-            episode = mode.contact_phase[arm]
-            if episode == OUT:
-                values[slot] = alpha - stops[SHOULDER]
-                values[slot + 1] = stops[BODY] - alpha
-            elif episode == COMPRESSION:
-                values[slot] = -rate
-            elif episode == RESTITUTION:
-                values[slot] = -depth
-                values[slot + 1] = rate
-            else:
-                values[slot] = -depth
+    for slot in range(WALL_SLOTS):
+        component, scale, offset = slot_line(slot, system, mode)
+        if component >= 0:
+            values[slot] = scale * y[component] + offset
+    if not system.contact.compliant:
+        for arm in range(1 if system.arm_mode == SYMMETRIC else 2):
+            force = residual[arm_column(system.arm_mode, arm)]
+            if mode.phase[arm] == LOCKED_SHOULDER:
+                values[2 * arm] = force
+            elif mode.phase[arm] != FREE:
+                values[2 * arm] = -force
     return values
 
 
@@ -109,10 +140,8 @@ def _values(y: np.ndarray, system: System, mode: Mode, with_forces: bool) -> np.
 
 @numba.njit(cache=True)
 def _scanned(slot: int, system: System, mode: Mode) -> bool:
-    """Whether a slot depends on the state alone: then it is sampled inside a step."""
-    if slot >= WALL_SLOTS:
-        return state_only(slot, system, mode)
-    return system.contact.compliant or mode.phase[slot // 2] == FREE
+    """Whether a wall slot depends on the state alone: then it is sampled inside a step."""
+    return slot >= WALL_SLOTS and state_only(slot, system, mode)
 
 
 @numba.njit(cache=True)
@@ -142,12 +171,12 @@ def _location_tolerance(step: Step) -> float:
 
 @numba.njit(cache=True)
 def locate(slot: int, bracket: tuple[float, float, float, float], step: Step, system: System,
-           mode: Mode) -> float:
-    """Fraction of the step where event ``slot`` rises through zero (Illinois method).
+           mode: Mode, level: float = 0.0) -> float:
+    """Fraction of the step where event ``slot`` rises through ``level`` (zero by default; Illinois method).
 
     ``bracket`` is ``(low, f_low, high, f_high)``, fractions of the step and the slot's
-    values there. Returns the upper end of the final bracket, so the located state has
-    crossed.
+    values less ``level`` there. Returns the upper end of the final bracket, so the
+    located state has crossed.
     """
     low, f_low, high, f_high = bracket
     tolerance = _location_tolerance(step)
@@ -160,7 +189,7 @@ def locate(slot: int, bracket: tuple[float, float, float, float], step: Step, sy
         x = (low * f_high - high * f_low) / spread if spread > 0.0 else 0.5 * (low + high)
         if not (low < x < high):
             x = 0.5 * (low + high)
-        value = event_values(interpolate_state(step, x), system, mode)[slot]
+        value = event_values(interpolate_state(step, x), system, mode)[slot] - level
         # strictly above zero: a slot that sits on zero where it departs has not crossed
         if value > 0.0:
             high, f_high = x, value
@@ -176,30 +205,81 @@ def locate(slot: int, bracket: tuple[float, float, float, float], step: Step, sy
 
 
 @numba.njit(cache=True)
-def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: System,
-                   mode: Mode) -> tuple[float, int]:
-    """``(fraction, slot)`` of the first event in the step, or ``(NO_EVENT, -1)`` if none.
+def _clear_during(step: Step, system: System, mode: Mode) -> bool:
+    """Whether no point can reach a wall during the step.
 
-    Slots that depend on the state alone (an arm's angle or rate) are also sampled at
-    ``SCAN_POINTS`` interior points of the interpolant, so that an excursion away from
-    a stop and back (a rebound) shorter than the step is not missed; stop-force slots
-    of locked arms vary slowly and are checked at the step's ends only. A crossing
-    that the samples step over before the event found is located too
-    (:func:`_hidden_crossing`).
+    A point's abscissa moves by at most ``l |d theta| + R |d psi| + L (|d alpha1| +
+    |d alpha2|)`` (cable length, :func:`~siro.model.contact_points.reach`, arm length:
+    the largest lever of each coordinate), and each coordinate's excursion from the
+    step's start is bounded by its interpolant's Bernstein coefficients
+    (:func:`~siro.simulation.engine.isolation.bernstein`): while the smallest gap at the start exceeds that, no gap can
+    close inside the step.
+    """
+    if in_contact(mode):
+        return False
+    p = system.p
+    shift = 0.0
+    for c in range(4):
+        b = bernstein(step, c, 1.0, -step.y_old[c])
+        lever = p[CABLE_LENGTH] if c == 0 else (reach(p) if c == 1 else p[ARM_LENGTH])
+        shift += lever * max(b.max(), -b.min())
+    return smallest_gap(step.y_old[:4], p, system.wall.right, system.wall.left) > shift
+
+
+@numba.njit(cache=True)
+def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: System,
+                   mode: Mode) -> tuple[float, int, bool]:
+    """``(fraction, slot, scanned)`` of the first event in the step (``(NO_EVENT, -1)`` if
+    none), and whether a wall slot was sampled inside the step.
+
+    * An arm's slot that is affine in the state (the angle to a stop, the rate in a
+      compliant contact) is a degree-7 polynomial on the step's interpolant: its first
+      crossing is isolated exactly (:func:`~siro.simulation.engine.isolation.first_root`), however short an excursion
+      past zero and back, so these slots need no bound on the step.
+    * A locked arm's stop force and the slots of a point on the wall (forces,
+      accelerations) vary slowly and are checked at the step's ends only.
+    * The other wall slots (the gaps) are not polynomials: unless the step is clear
+      of the walls (:func:`_clear_during`), they are sampled at ``SCAN_POINTS``
+      interior points, which sees every excursion longer than an eighth of the step;
+      the loop bounds the step by ``max_step`` when it does (see
+      :func:`siro.simulation.engine.loop.run`). A crossing that the samples step over
+      before the event found is located too (:func:`_hidden_crossing`).
     """
     fraction, which = NO_EVENT, -1
     scanned = np.zeros(N_SLOTS, dtype=np.bool_)
+    tolerance = _location_tolerance(step)
     for slot in range(N_SLOTS):
         if g_old[slot] == NEVER and g_new[slot] == NEVER:
             continue
-        if _scanned(slot, system, mode):
+        component = -1
+        if slot < WALL_SLOTS:
+            component, scale, offset = slot_line(slot, system, mode)
+        if component >= 0:
+            if g_old[slot] >= 0.0:
+                continue
+            # a slot departing from zero counts as just below it, and returns only once it
+            # is clearly above: the interpolant's rounding there is not a crossing
+            level = DEPARTING_LEVEL if g_old[slot] == -DEPARTING else 0.0
+            b = bernstein(step, component, scale, offset - level)
+            b[0] = g_old[slot] - level
+            low, high = first_root(b, tolerance)
+            if low < fraction:
+                x = low
+                if high > low:
+                    f_low = b[0] if low == 0.0 else _values(interpolate_state(step, low), system, mode,
+                                                             False)[slot] - level
+                    f_high = _values(interpolate_state(step, high), system, mode, False)[slot] - level
+                    x = locate(slot, (low, f_low, high, f_high), step, system, mode, level)
+                if x < fraction:
+                    fraction, which = x, slot
+        elif _scanned(slot, system, mode):
             scanned[slot] = True
         elif g_old[slot] < 0.0 and g_new[slot] >= 0.0:
             x = locate(slot, (0.0, g_old[slot], 1.0, g_new[slot]), step, system, mode)
             if x < fraction:
                 fraction, which = x, slot
-    if not scanned.any():
-        return fraction, which
+    if not scanned.any() or _clear_during(step, system, mode):
+        return fraction, which, False
     # one evaluation per interior point serves every scanned slot
     x_low, f_low = 0.0, g_old
     for j in range(1, SCAN_POINTS + 1):
@@ -219,30 +299,28 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
             break
         x_low, f_low = x_high, f_high
     if which < 0:
-        return fraction, which
+        return fraction, which, True
     # x_low is now the start of the sub-interval that holds the event found
-    return _hidden_crossing(fraction, which, x_low, f_low, scanned, step, system, mode)
+    fraction, which = _hidden_crossing(fraction, which, x_low, f_low, scanned, step, system, mode)
+    return fraction, which, True
 
 
 @numba.njit(cache=True)
 def _hidden_crossing(fraction: float, which: int, x_low: float, f_low: np.ndarray, scanned: np.ndarray,
                      step: Step, system: System, mode: Mode) -> tuple[float, int]:
-    """The earliest crossing of a scanned slot hidden before the event found, else ``(fraction, which)``.
+    """The earliest crossing of a sampled wall slot hidden before the event found, else ``(fraction, which)``.
 
     The scan compares each slot at the ends of its sub-intervals only, so a slot that
-    rises through zero and falls back between two of them goes unseen. With rigid
-    stops that is a free arm reaching its stop soon after a restart: the step is
-    integrated as if the stop were not there, and the arm turns back in the free
-    motion (issue 11: an arm 2.3e-7 rad short of its stop at the start of a 28 ms
-    step). When another event is found later in the same sub-interval, the arm is
-    past its stop there; left so, its slot would start the next step above zero,
-    never rise through it, and the arm would go through the stop. A slot above zero
-    at the lower edge of the event's bracket (``fraction`` less the location
-    tolerance) and below it at ``x_low`` has crossed first: it is located on
-    ``[x_low, edge]``. Slots that cross within the tolerance of the event are one
-    instant and are left to the transition, as before (``SIMULTANEOUS_ANGLE`` in
-    :mod:`siro.simulation.engine.rigid`, the other arm in
-    ``siro.simulation.engine.loop._handle_event``).
+    rises through zero and falls back between two of them goes unseen (issue 11 met
+    it with an arm's stop, whose slots are now isolated exactly; a point's gap to the
+    wall is still sampled). When another event is found later in the same
+    sub-interval, the point is past the wall there; left so, its slot would start the
+    next step above zero, never rise through it, and the point would go through the
+    wall. A slot above zero at the lower edge of the event's bracket (``fraction``
+    less the location tolerance) and below it at ``x_low`` has crossed first: it is
+    located on ``[x_low, edge]``. Slots that cross within the tolerance of the event
+    are one instant and are left to the transition
+    (``siro.simulation.engine.loop._handle_event``).
     """
     edge = fraction - _location_tolerance(step)
     if edge <= x_low:

@@ -19,8 +19,6 @@ from siro.simulation import dop853
 from siro.simulation.engine.compliant import close_open_episodes, compliant_transition
 from siro.simulation.engine.dynamics import (
     active_columns,
-    derivative,
-    derivative_and_forces,
 )
 from siro.simulation.engine.events import (
     departing,
@@ -35,7 +33,6 @@ from siro.simulation.engine.records import (
     N_SLOTS,
     OK,
     REQUEST,
-    STEP_TOO_SMALL,
     TOO_MANY_EVENTS,
     TOO_MANY_STEPS,
     WALL_SLOTS,
@@ -55,6 +52,16 @@ from siro.simulation.engine.reduction import (
     scan_openings,
 )
 from siro.simulation.engine.rigid import initial_phase, release, rigid_impact
+from siro.simulation.engine.stepping import (
+    ACCEPTED,
+    REJECTED,
+    RHS_EVALUATIONS,
+    advance,
+    new_scratch,
+    rate,
+    stages,
+    step_bound,
+)
 from siro.simulation.engine.wall import in_contact
 from siro.simulation.engine.wall_events import (
     close_wall_contacts,
@@ -63,11 +70,6 @@ from siro.simulation.engine.wall_events import (
     rigid_wall_transition,
     settle,
 )
-
-# columns of the statistics counters
-ACCEPTED = 0
-REJECTED = 1
-RHS_EVALUATIONS = 2
 
 
 class Outputs(NamedTuple):
@@ -83,29 +85,6 @@ class Outputs(NamedTuple):
 
     samples: np.ndarray
     reduction: Reduction
-
-
-@numba.njit(cache=True)
-def _advance(y: np.ndarray, t: float, h: float, k: np.ndarray, system: System, mode: Mode,
-             settings: EngineSettings, statistics: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float, int]:
-    """Try steps from ``(t, y)`` until one meets the tolerances; ``k[0]`` holds the rate at ``y``.
-
-    Fills the stages ``k`` and returns ``(y_new, forces at y_new, error norm, h, status)``
-    with ``h`` the accepted step (status STEP_TOO_SMALL if it shrank below 1e-14 s).
-    """
-    while True:
-        for s in range(1, dop853.N_STAGES):
-            k[s] = derivative(y + dop853.stage_increment(k, s, h), system, mode)
-        y_new = y + dop853.solution_increment(k, h)
-        k[dop853.N_STAGES], forces = derivative_and_forces(y_new, system, mode)
-        statistics[RHS_EVALUATIONS] += dop853.N_STAGES
-        norm = dop853.error_norm(k, h, y, y_new, settings.rtol, settings.atol)
-        if np.isfinite(norm) and norm <= 1.0:
-            return y_new, forces, norm, h, OK
-        statistics[REJECTED] += 1
-        h *= dop853.MIN_FACTOR if not np.isfinite(norm) else dop853.step_factor(norm)
-        if h < 1e-14 * max(1.0, t):
-            return y_new, forces, norm, h, STEP_TOO_SMALL
 
 
 @numba.njit(cache=True)
@@ -176,20 +155,20 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     keeping, folding = samples.shape[0] > 0, reduction.row.shape[0] > 0
     log = new_event_log(settings.event_capacity)
     count = 0
-    statistics = np.zeros(3, dtype=np.int64)
     y = y0.copy()
     mode = new_mode(active_columns(system.arm_mode, np.zeros(2, dtype=np.int64)), np.zeros(2, dtype=np.int64))
     mode.phase[:] = initial_phase(y, system, mode)
     if system.arm_mode == SYMMETRIC:
         mode.phase[1] = mode.phase[0]
     mode.active[:] = active_columns(system.arm_mode, mode.phase)
-    max_step = settings.max_step
-    h = min(settings.first_step, max_step)
+    h = min(settings.first_step, step_bound(y, settings.first_step, system, mode, settings))
     t = 0.0
-    k = np.empty((dop853.N_STAGES_EXTENDED, 8))
-    k[0], forces = derivative_and_forces(y, system, mode)
+    scratch = new_scratch()
+    k, statistics = scratch.k, scratch.statistics
+    y_sample, coefficients = np.empty(8), np.empty((7, 8))
+    rate(y, system, mode, scratch, 0, scratch.forces)
     statistics[RHS_EVALUATIONS] += 1
-    g_old = departing(slot_values(y, forces, system, mode))
+    g_old = departing(slot_values(y, scratch.forces, system, mode))
     next_sample = 0
     while next_sample < n_samples and sample_times[next_sample] <= 0.0:
         if keeping:
@@ -206,22 +185,27 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
         if statistics[ACCEPTED] + statistics[REJECTED] >= settings.max_steps:
             status = TOO_MANY_STEPS
             break
-        h = min(h, max_step, t_end - t)
-        y_new, forces, norm, h, status = _advance(y, t, h, k, system, mode, settings, statistics)
+        h = min(h, step_bound(y, h, system, mode, settings), t_end - t)
+        norm, h, status = advance(y, t, h, system, mode, settings, scratch)
         if status != OK:
             break
-        statistics[ACCEPTED] += 1
-        for s in range(dop853.N_STAGES + 1, dop853.N_STAGES_EXTENDED):
-            k[s] = derivative(y + dop853.stage_increment(k, s, h), system, mode)
+        y_new, forces = scratch.y_new, scratch.forces
+        stages(y, h, dop853.N_STAGES + 1, dop853.N_STAGES_EXTENDED, system, mode, scratch)
         statistics[RHS_EVALUATIONS] += dop853.N_STAGES_EXTENDED - dop853.N_STAGES - 1
-        coefficients = dop853.dense_coefficients(k, h, y, y_new)
+        dop853.dense_coefficients(k, h, y, y_new, coefficients)
         step = Step(coefficients, y, h, t)
         g_new = slot_values(y_new, forces, system, mode)
-        fraction, which = earliest_event(g_old, g_new, step, system, mode)
+        fraction, which, sampled = earliest_event(g_old, g_new, step, system, mode)
+        if sampled and h > settings.max_step:
+            # the step came near the wall, whose gaps are sampled, not isolated: again, bounded
+            statistics[REJECTED] += 1
+            h = settings.max_step
+            continue
+        statistics[ACCEPTED] += 1
         step_end = t_end if h >= t_end - t else t + h
         t_next = step_end if which < 0 else t + fraction * h
         while next_sample < n_samples and sample_times[next_sample] <= t_next:
-            y_sample = dop853.interpolate(coefficients, y, (sample_times[next_sample] - t) / h)
+            dop853.interpolate_into(coefficients, y, (sample_times[next_sample] - t) / h, y_sample)
             if keeping:
                 samples[next_sample] = y_sample
             if folding:
@@ -231,7 +215,7 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
             if system.wall.enabled and in_contact(mode):
                 note_peaks(y_new, system, mode, forces)
             t = t_next
-            y = y_new
+            y[:] = y_new
             k[0] = k[dop853.N_STAGES]
             g_old = g_new
             h *= dop853.step_factor(norm)
@@ -242,9 +226,9 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
             status = TOO_MANY_EVENTS
             break
         mode.active[:] = active_columns(system.arm_mode, mode.phase)
-        k[0], forces = derivative_and_forces(y, system, mode)
+        rate(y, system, mode, scratch, 0, scratch.forces)
         statistics[RHS_EVALUATIONS] += 1
-        g_old = departing(slot_values(y, forces, system, mode))
+        g_old = departing(slot_values(y, scratch.forces, system, mode))
     # episodes still open at the end are closed with the final state
     close_open_episodes(log, mode, y, system)
     close_wall_contacts(log, mode, y, system)

@@ -1,0 +1,151 @@
+"""One step of the hybrid system's integration: its DOP853 stages and how long it may be.
+
+:func:`advance` tries steps until one meets the tolerances; :func:`stages` evaluates a
+step's stages; :func:`step_bound` says how long a step event location allows. The loop
+around them (event location, transitions, output) is :mod:`siro.simulation.engine.loop`.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+import siro._numba_cache  # noqa: F401  (before numba compiles anything)
+from siro.model.contact_points import ARM_LENGTH, CABLE_LENGTH, reach
+from siro.model.equations import FIXED
+from siro.simulation import dop853
+from siro.simulation.engine.dynamics import new_work, rates_into, reduced_rates
+from siro.simulation.engine.records import (
+    FREE,
+    N_FORCES,
+    OK,
+    STEP_TOO_SMALL,
+    EngineSettings,
+    Mode,
+    System,
+)
+from siro.simulation.engine.wall import in_contact, smallest_gap
+
+# columns of the statistics counters
+ACCEPTED = 0
+REJECTED = 1
+RHS_EVALUATIONS = 2
+
+
+class Scratch(NamedTuple):
+    """The loop's working arrays, allocated once per run.
+
+    Attributes
+    ----------
+    k : ndarray, shape (N_STAGES_EXTENDED, 8)
+        The stages of a step, ``k[0]`` the rate at its start.
+    stage : ndarray, shape (8,)
+        The state of the stage being evaluated.
+    work : ndarray, shape (WORK_ROWS, 4)
+        The solve of :func:`~siro.simulation.engine.dynamics.rates_into`.
+    stage_forces : ndarray, shape (N_FORCES,)
+        A stage's contact forces (not used).
+    y_new, forces : ndarray, shapes (8,) and (N_FORCES,)
+        The state at a step's end and its contact forces.
+    statistics : ndarray of int64, shape (3,)
+        Accepted and rejected steps, right-hand sides evaluated.
+    """
+
+    k: np.ndarray
+    stage: np.ndarray
+    work: np.ndarray
+    stage_forces: np.ndarray
+    y_new: np.ndarray
+    forces: np.ndarray
+    statistics: np.ndarray
+
+
+@numba.njit(cache=True)
+def new_scratch() -> Scratch:
+    return Scratch(np.empty((dop853.N_STAGES_EXTENDED, 8)), np.empty(8), new_work(), np.empty(N_FORCES),
+                   np.empty(8), np.empty(N_FORCES), np.zeros(3, dtype=np.int64))
+
+
+@numba.njit(cache=True, inline="always")
+def only_stops(system: System, mode: Mode) -> bool:
+    """Whether nothing but rigid stops acts in this mode (the fast right-hand side)."""
+    return not system.contact.compliant and not (system.wall.enabled and in_contact(mode))
+
+
+# Compiled into their callers (``inline``): a call that takes the records costs an
+# atomic reference count for every array they hold, and these run once per stage.
+@numba.njit(cache=True, inline="always")
+def rate(y: np.ndarray, system: System, mode: Mode, scratch: Scratch, row: int, forces: np.ndarray) -> None:
+    """The rate at ``y`` into ``scratch.k[row]`` and the contact forces into ``forces``."""
+    if only_stops(system, mode):
+        reduced_rates(y, system, mode.active, scratch.work, scratch.k, row, forces)
+    else:
+        rates_into(y, system, mode.active, mode, scratch.work, scratch.k[row], forces)
+
+
+@numba.njit(cache=True, inline="always")
+def stages(y: np.ndarray, h: float, first: int, last: int, system: System, mode: Mode, scratch: Scratch) -> None:
+    """The stages ``first`` to ``last - 1`` of a step of ``h`` from ``y`` into ``scratch.k``."""
+    k, stage, work, forces, active = scratch.k, scratch.stage, scratch.work, scratch.stage_forces, mode.active
+    if only_stops(system, mode):
+        for s in range(first, last):
+            dop853.stage_state(k, s, h, y, stage)
+            reduced_rates(stage, system, active, work, k, s, forces)
+        return
+    for s in range(first, last):
+        dop853.stage_state(k, s, h, y, stage)
+        rates_into(stage, system, active, mode, work, k[s], forces)
+
+
+@numba.njit(cache=True)
+def advance(y: np.ndarray, t: float, h: float, system: System, mode: Mode, settings: EngineSettings,
+             scratch: Scratch) -> tuple[float, float, int]:
+    """Try steps from ``(t, y)`` until one meets the tolerances; ``scratch.k[0]`` holds the rate at ``y``.
+
+    Fills the stages, the new state ``scratch.y_new`` and its contact forces
+    ``scratch.forces``, and returns ``(error norm, h, status)`` with ``h`` the accepted
+    step (status STEP_TOO_SMALL if it shrank below 1e-14 s).
+    """
+    k, y_new, statistics = scratch.k, scratch.y_new, scratch.statistics
+    while True:
+        stages(y, h, 1, dop853.N_STAGES, system, mode, scratch)
+        dop853.solution(k, h, y, y_new)
+        rate(y_new, system, mode, scratch, dop853.N_STAGES, scratch.forces)
+        statistics[RHS_EVALUATIONS] += dop853.N_STAGES
+        norm = dop853.error_norm(k, h, y, y_new, settings.rtol, settings.atol)
+        if np.isfinite(norm) and norm <= 1.0:
+            return norm, h, OK
+        statistics[REJECTED] += 1
+        h *= dop853.MIN_FACTOR if not np.isfinite(norm) else dop853.step_factor(norm)
+        if h < 1e-14 * max(1.0, t):
+            return norm, h, STEP_TOO_SMALL
+
+
+@numba.njit(cache=True)
+def step_bound(y: np.ndarray, h: float, system: System, mode: Mode, settings: EngineSettings) -> float:
+    """The longest step event location allows from ``y`` for a proposed step ``h``:
+    ``max_step`` where an event function is only checked at a step's ends or sampled
+    inside it, unbounded elsewhere.
+
+    Bounded: a locked arm (its stop force), a point on the wall, a point that may reach
+    the wall within the step (its gap less twice the distance the largest levers
+    would carry it at the present rates). Unbounded: free arms, compliant stops, far
+    from the wall: the crossings of those slots are isolated exactly on the
+    interpolant (:func:`siro.simulation.engine.events.earliest_event`), and a step
+    that comes near the wall after all is taken again, bounded
+    (:func:`siro.simulation.engine.events._clear_during` decides).
+    """
+    if not system.contact.compliant and system.arm_mode != FIXED:
+        for arm in range(2):
+            if mode.phase[arm] != FREE:
+                return settings.max_step
+    if system.wall.enabled:
+        if in_contact(mode):
+            return settings.max_step
+        p = system.p
+        speed = p[CABLE_LENGTH] * abs(y[4]) + reach(p) * abs(y[5]) + p[ARM_LENGTH] * (abs(y[6]) + abs(y[7]))
+        if smallest_gap(y[:4], p, system.wall.right, system.wall.left) <= 2.0 * speed * h:
+            return settings.max_step
+    return np.inf
