@@ -47,9 +47,8 @@ def _function_source(
     printer = _NumbaPrinter({"standard": "python3", "fully_qualified_modules": True})
     replacements, reduced = sp.cse(outputs, symbols=sp.numbered_symbols("x"))
     q, qd = state_symbols()
-    # the engine's reduced equations are compiled into their caller: a call would cost
-    # an atomic reference count for each array it takes, more than the arithmetic
-    decorator = "@numba.njit(cache=True, inline='always')" if targets is not None else "@numba.njit(cache=True)"
+    # the engine's reduced equations count no references (see siro.model.equations.LEAF)
+    decorator = "@numba.njit(cache=True, _nrt=False)" if targets is not None else "@numba.njit(cache=True)"
     lines = [decorator, f"def {name}({arguments}):", f'    """{doc}"""']
     if arguments.startswith("y,"):  # the whole state (q, qd) in one array
         lines += [f"    {symbol} = y[{i}]" for i, symbol in enumerate(q + qd)]

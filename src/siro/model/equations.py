@@ -27,6 +27,13 @@ RIGID_BODY = 0
 PAPER_EQ6 = 1
 MODEL_IDS: dict[str, int] = {"rigid-body": RIGID_BODY, "paper": PAPER_EQ6}
 
+#: How the engine's innermost functions are compiled: without numba's reference counting.
+#: Every call counts, atomically, a reference for each array it takes (and each view it
+#: makes), and on the engine's right-hand side those counts cost more than the
+#: equations (measured: 60 % of a run's time in ``NRT_incref``/``NRT_decref``). A leaf
+#: function that allocates nothing and keeps no array needs none: its caller holds them.
+LEAF = {"cache": True, "_nrt": False}
+
 INDEPENDENT = 0
 SYMMETRIC = 1
 FIXED = 2
@@ -48,7 +55,7 @@ FORCING_ROW = 4
 ACCELERATION_ROW = 5
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def reduced_equations(model: int, arm_mode: int, y: np.ndarray, p: np.ndarray, work: np.ndarray) -> None:
     """``J^T M J`` and ``J^T f`` of an arm mode at the state ``y = (q, qd)``, into ``work``:
     the mass matrix's upper triangle in ``work[:k, :k]``, the forcing in
@@ -74,7 +81,7 @@ def reduced_equations(model: int, arm_mode: int, y: np.ndarray, p: np.ndarray, w
         rigid_body.reduced_fixed(y, p, work)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(**LEAF)
 def solve_active(work: np.ndarray, active: np.ndarray, residual: np.ndarray) -> None:
     """Reduced accelerations with the inactive coordinates held (zero acceleration), in place.
 
@@ -172,7 +179,7 @@ def structural_basis(arm_mode: int) -> np.ndarray:
     return basis
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def arm_column(arm_mode: int, arm: int) -> int:
     """The structural column that moves ``arm`` (0 or 1); -1 when the arms are fixed."""
     if arm_mode == INDEPENDENT:

@@ -191,7 +191,7 @@ def _run_cases(cases: _Cases, final_window: float, out: _Outputs, control: np.nd
     the batch.
     """
     keep = out.trajectories.shape[0] > 0
-    case = 0
+    case = np.int64(0)  # not Literal[int](0): see loop.run's count
     while case < cases.y0.shape[0]:
         control[CURRENT] = case
         if control[REQUEST] == TIME_BUDGET and control[TARGET] != case:

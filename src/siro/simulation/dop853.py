@@ -17,6 +17,7 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
+from siro.model.equations import LEAF
 from siro.simulation.dop853_tableau import E3, E5, N_STAGES, N_STAGES_EXTENDED, A, B, D
 
 SAFETY = 0.9
@@ -25,7 +26,7 @@ MAX_FACTOR = 10.0
 ERROR_EXPONENT = -1.0 / 8.0
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(**LEAF)
 def stage_state(k: np.ndarray, stage: int, h: float, y: np.ndarray, out: np.ndarray) -> None:
     """``out = y + h * sum_j A[stage, j] k[j]`` over the stages already computed."""
     for i in range(y.shape[0]):
@@ -35,7 +36,7 @@ def stage_state(k: np.ndarray, stage: int, h: float, y: np.ndarray, out: np.ndar
         out[i] = y[i] + h * acc
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def solution(k: np.ndarray, h: float, y: np.ndarray, out: np.ndarray) -> None:
     """The 8th-order step ``out = y + h * sum_j B[j] k[j]``."""
     for i in range(y.shape[0]):
@@ -45,7 +46,7 @@ def solution(k: np.ndarray, h: float, y: np.ndarray, out: np.ndarray) -> None:
         out[i] = y[i] + h * acc
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def error_norm(
     k: np.ndarray, h: float, y: np.ndarray, y_new: np.ndarray, rtol: float, atol: float
 ) -> float:
@@ -71,7 +72,7 @@ def error_norm(
     return abs(h) * err5_sq / np.sqrt((err5_sq + 0.01 * err3_sq) * n)
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def step_factor(norm: float) -> float:
     """Factor for the next step size from the error norm of the current one."""
     if norm == 0.0:
@@ -79,7 +80,7 @@ def step_factor(norm: float) -> float:
     return min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * norm**ERROR_EXPONENT))
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def dense_coefficients(k: np.ndarray, h: float, y_old: np.ndarray, y_new: np.ndarray,
                        coefficients: np.ndarray) -> None:
     """The 7th-order interpolant's coefficients, into ``coefficients`` (7, n).
@@ -99,7 +100,7 @@ def dense_coefficients(k: np.ndarray, h: float, y_old: np.ndarray, y_new: np.nda
             coefficients[3 + row, i] = h * acc
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def interpolate_into(coefficients: np.ndarray, y_old: np.ndarray, x: float, out: np.ndarray) -> None:
     """State at the fraction ``x`` in [0, 1] of a step, into ``out`` (nested Horner in x and 1 - x)."""
     for i in range(y_old.shape[0]):

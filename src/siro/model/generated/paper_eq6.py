@@ -200,7 +200,7 @@ def energy(q, qd, p):
     return cable_length**2*theta_dot**2*((0.5)*hook_mass + x1) + cable_length*gravity*(-hook_mass - x2)*math.cos(theta) + gravity*x2*(-hinge_depth*x3 + x3*x9) + hinge_depth**2*x0*x1 + x0*(arm_inertia + (0.5)*arm_length*arm_mass*hinge_offset*x11 + arm_mass*(hinge_offset**2 + (0.25)*x10) + (0.5)*platform_inertia + (0.5)*x12*(platform_mass*x14 + 2*x13*x6*(x7 - 1))) + x2*(-hinge_depth*x0*x9 + hinge_depth*x16*x17 + (0.5)*x14*(x0*x12 + x11**2*x18**2) + x17*x8*(x11*x18*math.sin(x15) - x16*x5))
 
 
-@numba.njit(cache=True, inline='always')
+@numba.njit(cache=True, _nrt=False)
 def reduced_independent(y, p, work):
     """``J^T M J`` into ``work[:4, :4]`` (upper triangle) and ``J^T f`` into ``work[4, :4]``, independent arms, at the state ``y = (q, qd)``."""
     theta = y[0]
@@ -294,7 +294,7 @@ def reduced_independent(y, p, work):
     work[4, 3] = x52
 
 
-@numba.njit(cache=True, inline='always')
+@numba.njit(cache=True, _nrt=False)
 def reduced_symmetric(y, p, work):
     """``J^T M J`` into ``work[:3, :3]`` (upper triangle) and ``J^T f`` into ``work[4, :3]``, symmetric arms, at the state ``y = (q, qd)``."""
     theta = y[0]
@@ -376,7 +376,7 @@ def reduced_symmetric(y, p, work):
     work[4, 2] = -alpha1_dot*x2*(x37 + x42*x43) - arm_damping*x43 + gravity*x13*math.cos(psi) + theta_dot**2*x23*x26 - theta_dot*x24*x26 + x2*(hinge_depth*x11*x44*x8 + (0.5)*x18*(alpha1_dot**2*x45 - x44*x45) + x25*x36) + x40*x44
 
 
-@numba.njit(cache=True, inline='always')
+@numba.njit(cache=True, _nrt=False)
 def reduced_fixed(y, p, work):
     """``J^T M J`` into ``work[:2, :2]`` (upper triangle) and ``J^T f`` into ``work[4, :2]``, fixed arms, at the state ``y = (q, qd)``."""
     theta = y[0]

@@ -265,7 +265,7 @@ def energy(q, qd, p):
     return -alpha1_dot*x7 + alpha2_dot*x3 - gravity*hook_mass*x5 + gravity*platform_mass*(-cm_depth*x9 - x5) + (0.5)*hook_mass*x8 + (0.5)*platform_inertia*x0 + (0.5)*platform_mass*(cm_depth**2*x0 + 2*cm_depth*psi_dot*x20*x21 + x8) + psi_dot*x3 + psi_dot*x7 + x16*(x11 - x12 + x15*(x10*x13 + x14*x9) - x5) + x16*((0.5)*arm_length*(-x10*x17 + x18*x9) - x11 - x12 - x5) + x34*(x1**2*x22 - x1*x32*(x17*x25 + x18*x20) + x21*(x24 - x27) - x28*x30 + x29*x30 - x30*(x28 - x29) - x31 + x33) + x34*(x21*(x24 + x27) + x22*x6**2 + x31 - x32*x6*(-x13*x25 + x14*x20) + x33 - x35*x37 + x36*x37 - x37*(x35 - x36))
 
 
-@numba.njit(cache=True, inline='always')
+@numba.njit(cache=True, _nrt=False)
 def reduced_independent(y, p, work):
     """``J^T M J`` into ``work[:4, :4]`` (upper triangle) and ``J^T f`` into ``work[4, :4]``, independent arms, at the state ``y = (q, qd)``."""
     theta = y[0]
@@ -401,7 +401,7 @@ def reduced_independent(y, p, work):
     work[4, 3] = -alpha2_dot*arm_damping + (0.5)*arm_mass*((0.5)*arm_length*hinge_depth*psi_dot*x23*x49 + (0.5)*arm_length*hinge_offset*psi_dot*x22*x49 - x51*(x14*x22 - x48) - x81*(-x22*x42 - x23*x46)) - x21*x85 - x71*x94
 
 
-@numba.njit(cache=True, inline='always')
+@numba.njit(cache=True, _nrt=False)
 def reduced_symmetric(y, p, work):
     """``J^T M J`` into ``work[:3, :3]`` (upper triangle) and ``J^T f`` into ``work[4, :3]``, symmetric arms, at the state ``y = (q, qd)``."""
     theta = y[0]
@@ -528,7 +528,7 @@ def reduced_symmetric(y, p, work):
     work[4, 2] = -2*alpha1_dot*arm_damping + (0.5)*arm_mass*((0.5)*arm_length*hinge_depth*psi_dot*x19*x44 + (0.5)*arm_length*hinge_offset*psi_dot*x17*x44 - x44*x90 - x46*(-x43 - x74)) + (0.5)*arm_mass*((0.5)*arm_length*hinge_depth*psi_dot*x19*x47 + (0.5)*arm_length*hinge_offset*psi_dot*x17*x47 - x47*x90 - x48*(-x43 - x56)) - x23*x86 + x23*x88 + x65*x89 - x68*x89
 
 
-@numba.njit(cache=True, inline='always')
+@numba.njit(cache=True, _nrt=False)
 def reduced_fixed(y, p, work):
     """``J^T M J`` into ``work[:2, :2]`` (upper triangle) and ``J^T f`` into ``work[4, :2]``, fixed arms, at the state ``y = (q, qd)``."""
     theta = y[0]

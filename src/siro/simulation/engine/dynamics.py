@@ -18,6 +18,7 @@ from siro.model.equations import (
     FIXED,
     FORCING_ROW,
     INDEPENDENT,
+    LEAF,
     SYMMETRIC,
     arm_column,
     mass_and_forcing,
@@ -80,15 +81,14 @@ def new_work() -> np.ndarray:
     return np.empty((WORK_ROWS, 4))
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(**LEAF)
 def reduced_rates(y: np.ndarray, system: System, active: np.ndarray, work: np.ndarray, rates: np.ndarray,
                   row: int, forces: np.ndarray) -> None:
     """:func:`rates_into` where nothing but the stops acts (rigid stops, no wall force),
     the rate into ``rates[row]``: the engine's innermost call.
 
-    Compiled into its caller and making no view: numba counts a reference, atomically,
-    for every array a call or a view brings in, and those counts cost more than these
-    equations. The generated reduced equations
+    Compiled without reference counting and making no view
+    (:data:`~siro.model.equations.LEAF`). The generated reduced equations
     (:func:`~siro.model.equations.reduced_equations`) are solved with the held
     columns in ``work``; nothing is allocated. ``forces`` gets the stop torques on
     the held columns and zeros elsewhere.
@@ -101,7 +101,7 @@ def reduced_rates(y: np.ndarray, system: System, active: np.ndarray, work: np.nd
         forces[i] = 0.0
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(**LEAF)
 def _expand(y: np.ndarray, arm_mode: int, work: np.ndarray, rates: np.ndarray, row: int) -> None:
     """The state's rate ``(qd, J udd)`` into ``rates[row]``, the reduced accelerations ``udd`` in ``work``."""
     for i in range(4):

@@ -24,7 +24,7 @@ import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.contact_points import ARM_LENGTH, CABLE_LENGTH, reach
-from siro.model.equations import FIXED, SYMMETRIC, arm_column
+from siro.model.equations import FIXED, LEAF, SYMMETRIC, arm_column
 from siro.simulation import dop853
 from siro.simulation.engine.dynamics import accelerations
 from siro.simulation.engine.isolation import bernstein, first_root
@@ -67,7 +67,7 @@ def interpolate_state(step: Step, x: float) -> np.ndarray:
     return dop853.interpolate(step.coefficients, step.y_old, x)
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def slot_line(slot: int, system: System, mode: Mode) -> tuple[int, float, float]:
     """An arm's event slot that is affine in one state component, ``value = scale * y[component] + offset``,
     as ``(component, scale, offset)``; component -1 for a slot that is not (unused, or
@@ -138,7 +138,7 @@ def _values(y: np.ndarray, system: System, mode: Mode, with_forces: bool) -> np.
     return slot_values(y, residual, system, mode)
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def _scanned(slot: int, system: System, mode: Mode) -> bool:
     """Whether a wall slot depends on the state alone: then it is sampled inside a step."""
     return slot >= WALL_SLOTS and state_only(slot, system, mode)
@@ -245,7 +245,7 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
       :func:`siro.simulation.engine.loop.run`). A crossing that the samples step over
       before the event found is located too (:func:`_hidden_crossing`).
     """
-    fraction, which = NO_EVENT, -1
+    fraction, which = NO_EVENT, np.int64(-1)  # not Literal[int](-1): see loop.run's count
     scanned = np.zeros(N_SLOTS, dtype=np.bool_)
     tolerance = _location_tolerance(step)
     for slot in range(N_SLOTS):

@@ -154,7 +154,9 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     samples, reduction = outputs
     keeping, folding = samples.shape[0] > 0, reduction.row.shape[0] > 0
     log = new_event_log(settings.event_capacity)
-    count = 0
+    # np.int64, not the literal 0: numba would compile every callee that takes the
+    # count once for the type Literal[int](0) and once for int64, its whole call tree twice
+    count = np.int64(0)
     y = y0.copy()
     mode = new_mode(active_columns(system.arm_mode, np.zeros(2, dtype=np.int64)), np.zeros(2, dtype=np.int64))
     mode.phase[:] = initial_phase(y, system, mode)
@@ -169,7 +171,7 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     rate(y, system, mode, scratch, 0, scratch.forces)
     statistics[RHS_EVALUATIONS] += 1
     g_old = departing(slot_values(y, scratch.forces, system, mode))
-    next_sample = 0
+    next_sample = np.int64(0)  # not Literal[int](0), as count above
     while next_sample < n_samples and sample_times[next_sample] <= 0.0:
         if keeping:
             samples[next_sample] = y

@@ -137,7 +137,7 @@ def _impact_velocities(y: np.ndarray, system: System, phase: np.ndarray,
     for attempt in range(2):
         columns = np.empty(2, dtype=np.int64)
         targets = np.empty(2)
-        n = 0
+        n = np.int64(0)  # not Literal[int](0): see loop.run's count
         for a in range(n_arms):
             column = arm_column(system.arm_mode, a)
             if hitting[a]:

@@ -14,7 +14,7 @@ import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.contact_points import ARM_LENGTH, CABLE_LENGTH, reach
-from siro.model.equations import FIXED
+from siro.model.equations import FIXED, LEAF
 from siro.simulation import dop853
 from siro.simulation.engine.dynamics import new_work, rates_into, reduced_rates
 from siro.simulation.engine.records import (
@@ -68,7 +68,7 @@ def new_scratch() -> Scratch:
                    np.empty(8), np.empty(N_FORCES), np.zeros(3, dtype=np.int64))
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(**LEAF)
 def only_stops(system: System, mode: Mode) -> bool:
     """Whether nothing but rigid stops acts in this mode (the fast right-hand side)."""
     return not system.contact.compliant and not (system.wall.enabled and in_contact(mode))

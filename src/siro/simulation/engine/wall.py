@@ -29,7 +29,7 @@ from siro.model.contact_points import (
     contact_positions,
     reach,
 )
-from siro.model.equations import constrained_accelerations, mass_and_forcing
+from siro.model.equations import LEAF, constrained_accelerations, mass_and_forcing
 from siro.simulation.engine.records import (
     AWAY,
     COMPRESSION,
@@ -58,13 +58,13 @@ CONTACT_DEPTH = 1e-9
 BAUMGARTE = 20.0
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def inward(wall: int) -> float:
     """The ``x`` component of the wall's inward normal."""
     return -1.0 if wall == RIGHT_WALL else 1.0
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def gap(x: float, wall: int, system: System) -> float:
     """Distance of a point at ``x`` from ``wall``, positive inside the silo, m."""
     return system.wall.right - x if wall == RIGHT_WALL else x + system.wall.left
@@ -82,13 +82,13 @@ def clear_of_walls(q: np.ndarray, system: System) -> float:
     return min(system.wall.right - x_hook, system.wall.left + x_hook) - reach(system.p)
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def on_wall(phase: int) -> bool:
     """Whether a point in ``phase`` is on the wall (sticking or sliding, compressing or restoring)."""
     return phase == STICKING or phase == SLIDING
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def in_contact(mode: Mode) -> bool:
     """Whether any point is on the wall (any law)."""
     for point in range(N_POINTS):
@@ -322,7 +322,7 @@ def wall_slot_values(y: np.ndarray, forces: np.ndarray, system: System, mode: Mo
             values[slot + 1] = -mode.slide[point] * velocity[1]
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def state_only(slot: int, system: System, mode: Mode) -> bool:
     """Whether a wall slot depends on the state alone (then sampled inside a step)."""
     phase = mode.wall_phase[(slot - WALL_SLOTS) // 2]
