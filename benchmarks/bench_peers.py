@@ -17,11 +17,13 @@ angle, 20 s):
 * **W-D** W-C with independent arms, siro only: its cost per run against W-C's.
 
 The error of a run is the largest ``|theta - ref|`` and ``|psi - ref|`` over its
-output samples (W-C, W-D: over the final states of all runs), the reference being
+output samples (W-C, W-D: over the final states of the runs; W-D leaves out the
+few whose number of stop hits differs from the reference's), the reference being
 siro at ``rtol = 1e-13, atol = 1e-15``; heyoka's own tight run (``tol = 1e-15``)
 is checked against it. Each side gets the cheapest setting of its tolerance ladder
-that meets the target (siro: ``rtol`` and ``atol``; heyoka: ``tol``), then the best
-of N warm calls is its time. siro is measured through its public API only
+that meets the target (siro: the ``rtol, atol`` with the fewest right-hand-side
+evaluations; heyoka: the loosest ``tol``), then the best of N warm calls is its
+time, the two sides taking turns. siro is measured through its public API only
 (``siro.simulate``, ``batch_case`` and ``run_batch``); heyoka's equations are built
 here from siro's own derivation (``siro.model.derivation.rigid_body_lagrange``)
 restricted to the structural basis, trig-simplified, with the robot's parameter
@@ -75,14 +77,13 @@ class Repeats:
     """How often each thing is run (``--quick`` lowers them)."""
 
     single: int  # best-of for one run (W-A, W-B), final timing
-    ladder: int  # best-of for each candidate setting of a one-run workload
     batch: int  # best-of for a whole W-C / W-D batch
     runs: int  # W-C / W-D runs
     subset: int  # runs on which the W-C / W-D ladders are scanned
 
 
-FULL = Repeats(single=20, ladder=5, batch=3, runs=1000, subset=100)
-QUICK = Repeats(single=7, ladder=3, batch=2, runs=200, subset=40)
+FULL = Repeats(single=20, batch=2, runs=1000, subset=100)
+QUICK = Repeats(single=7, batch=2, runs=200, subset=40)
 
 
 def max_angle_error(states: np.ndarray, reference: np.ndarray) -> float:
@@ -491,13 +492,15 @@ def siro_one_run(run: Callable[[tuple], Any], reference: np.ndarray, target: flo
     return {"rtol": chosen[0], "atol": chosen[1], "rhs_evaluations": evaluations[chosen], "scan": scan}
 
 
-def heyoka_one_run(run: Callable[[float], np.ndarray], reference: np.ndarray, target: float,
-                   repeats: Repeats) -> dict:
-    """Scan heyoka's tol ladder on one run: the tol that meets ``target`` fastest (best of a few calls)."""
-    def cost(tol):
-        return bench_core.best_of(lambda: run(tol), repeats.ladder)[0]
+def heyoka_one_run(run: Callable[[float], np.ndarray], reference: np.ndarray, target: float) -> dict:
+    """Scan heyoka's tol ladder on one run: the loosest tol that meets ``target``.
 
-    chosen, scan = cheapest(HEYOKA_TOLS, lambda tol: max_angle_error(run(tol), reference), cost, target)
+    At a nearly constant number of steps heyoka's cost grows with the Taylor order,
+    which grows with ``-log(tol)``: the loosest tol that meets is its cheapest
+    (the scans in the JSON show the errors of every rung).
+    """
+    chosen, scan = cheapest(HEYOKA_TOLS, lambda tol: max_angle_error(run(tol), reference), HEYOKA_TOLS.index,
+                            target)
     if chosen is None:
         raise RuntimeError(f"no heyoka tol meets {target:g}")
     return {"tol": chosen, "scan": scan}
@@ -507,7 +510,7 @@ def one_run_pair(siro_run_: Callable[[tuple], Any], heyoka_run: Callable[[float]
                  reference: np.ndarray, target: float, repeats: Repeats) -> dict:
     """Both sides' settings for one run, then their times taking turns, and their errors."""
     siro_side = siro_one_run(siro_run_, reference, target)
-    heyoka_side = heyoka_one_run(heyoka_run, reference, target, repeats)
+    heyoka_side = heyoka_one_run(heyoka_run, reference, target)
     tolerances = (siro_side["rtol"], siro_side["atol"])
     timed = interleaved({"siro": lambda: siro_run_(tolerances), "heyoka": lambda: heyoka_run(heyoka_side["tol"])},
                         repeats.single)
@@ -622,15 +625,11 @@ def siro_many(robot, arms: str, thetas: np.ndarray, reference, target: float, re
 
 def heyoka_many(run: Callable[[float, np.ndarray], np.ndarray], thetas: np.ndarray, reference: np.ndarray,
                 target: float) -> dict:
-    """Scan heyoka's tol ladder on a subset by timing (best of 2), then validate on all runs."""
+    """Scan heyoka's tol ladder on a subset (the loosest tol that meets), then validate on all runs."""
     subset = subset_indices(np.arange(len(thetas)), FULL.subset)
-
-    def cost(tol):
-        return bench_core.best_of(lambda: run(tol, thetas[subset]), 2)[0]
-
     _, scan = cheapest(HEYOKA_TOLS, lambda tol: max_angle_error(run(tol, thetas[subset]), reference[subset]),
-                       cost, target)
-    for entry in sorted((entry for entry in scan if "cost" in entry), key=lambda entry: entry["cost"]):
+                       HEYOKA_TOLS.index, target)
+    for entry in (entry for entry in scan if "cost" in entry):
         tol = entry["setting"]
         e = max_angle_error(run(tol, thetas), reference)
         if e <= target:
