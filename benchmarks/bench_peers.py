@@ -82,8 +82,8 @@ class Repeats:
     subset: int  # runs on which the W-C / W-D ladders are scanned
 
 
-FULL = Repeats(single=20, batch=2, runs=1000, subset=100)
-QUICK = Repeats(single=7, batch=2, runs=200, subset=40)
+FULL = Repeats(single=50, batch=2, runs=1000, subset=100)
+QUICK = Repeats(single=10, batch=2, runs=200, subset=40)
 
 
 def max_angle_error(states: np.ndarray, reference: np.ndarray) -> float:
