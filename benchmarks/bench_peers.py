@@ -65,6 +65,7 @@ W_B_TARGET = 1e-9
 W_C_TARGET = 1e-8
 W_C_THETA_DEG = (0.0, 6.0)
 BATCH_LANES = 4
+CHUNK = 100  # runs per timed call of W-C and W-D (a multiple of BATCH_LANES)
 
 # the ladders, loosest first; siro's rtol must lie in [1e-14, 1)
 SIRO_RTOLS = tuple(10.0 ** -k for k in range(4, 13))  # 1e-4 .. 1e-12, looser than the reference
@@ -77,7 +78,7 @@ class Repeats:
     """How often each thing is run (``--quick`` lowers them)."""
 
     single: int  # best-of for one run (W-A, W-B), final timing
-    batch: int  # best-of for a whole W-C / W-D batch
+    batch: int  # best-of for each chunk of a W-C / W-D batch
     runs: int  # W-C / W-D runs
     subset: int  # runs on which the W-C / W-D ladders are scanned
 
@@ -473,6 +474,24 @@ def interleaved(functions: dict[str, Callable[[], Any]], rounds: int,
     return out
 
 
+def chunked(functions: dict[str, Callable[[slice], Any]], n: int, rounds: int,
+            inner: dict[str, int] | None = None) -> dict[str, float]:
+    """Seconds for all ``n`` runs: per chunk of ``CHUNK`` runs the best of ``rounds`` turns, summed.
+
+    A whole 1,000-run siro batch takes 7-13 s, heyoka's 0.03-0.15 s: a best of whole
+    batches would let heyoka's short calls find the quiet moments of a shared machine
+    and average siro's over its busy ones. Chunks of ``CHUNK`` runs, taken in turns,
+    give both sides short windows under the same load.
+    """
+    total = dict.fromkeys(functions, 0.0)
+    for start in range(0, n, CHUNK):
+        part = slice(start, min(start + CHUNK, n))
+        timed = interleaved({name: (lambda f=f, part=part: f(part)) for name, f in functions.items()}, rounds, inner)
+        for name in functions:
+            total[name] += timed[name]["seconds"]
+    return total
+
+
 def siro_one_run(run: Callable[[tuple], Any], reference: np.ndarray, target: float) -> dict:
     """Scan siro's ladder on one run: the cheapest setting that meets ``target``.
 
@@ -658,11 +677,12 @@ def workload_c(robot, heyoka: HeyokaRuns, repeats: Repeats) -> dict:
     scalar = heyoka_many(heyoka.loop_final, thetas, reference, W_C_TARGET)
     batch = heyoka_many(heyoka.batch_final, thetas, reference, W_C_TARGET)
     cases = siro_side["cases"]
-    timed = interleaved({"siro": lambda: siro_batch(cases), "scalar": lambda: heyoka.loop_final(scalar["tol"], thetas),
-                         "batch": lambda: heyoka.batch_final(batch["tol"], thetas)},
-                        repeats.batch, {"scalar": 3, "batch": 3})
+    timed = chunked({"siro": lambda part: siro_batch(cases[part]),
+                     "scalar": lambda part: heyoka.loop_final(scalar["tol"], thetas[part]),
+                     "batch": lambda part: heyoka.batch_final(batch["tol"], thetas[part])},
+                    len(thetas), repeats.batch, {"scalar": 3, "batch": 3})
     for side, name in ((siro_side, "siro"), (scalar, "scalar"), (batch, "batch")):
-        side["seconds_per_run"] = timed[name]["seconds"] / len(thetas)
+        side["seconds_per_run"] = timed[name] / len(thetas)
     return {"runs": len(thetas), "thetas": thetas, "reference_seconds": reference_s,
             "heyoka_tight_vs_reference": tight, "siro": siro_side, "heyoka_scalar": scalar, "heyoka_batch": batch}
 
@@ -675,9 +695,10 @@ def workload_d(robot, w_c: dict, repeats: Repeats) -> dict:
     reference_s = time.perf_counter() - start
     siro_side = siro_many(robot, "independent", thetas, reference, W_C_TARGET, repeats)
     cases_d, cases_c = siro_side["cases"], w_c["siro"]["cases"]
-    timed = interleaved({"w_d": lambda: siro_batch(cases_d), "w_c": lambda: siro_batch(cases_c)}, repeats.batch)
-    siro_side["seconds_per_run"] = timed["w_d"]["seconds"] / len(thetas)
-    siro_side["w_c_seconds_per_run_same_turns"] = timed["w_c"]["seconds"] / len(thetas)
+    timed = chunked({"w_d": lambda part: siro_batch(cases_d[part]), "w_c": lambda part: siro_batch(cases_c[part])},
+                    len(thetas), repeats.batch)
+    siro_side["seconds_per_run"] = timed["w_d"] / len(thetas)
+    siro_side["w_c_seconds_per_run_same_turns"] = timed["w_c"] / len(thetas)
     return {"runs": len(thetas), "reference_seconds": reference_s, "siro": siro_side}
 
 
