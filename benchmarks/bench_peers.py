@@ -185,6 +185,7 @@ class HeyokaModel:
         return worst
 
     def _entries(self, matrix, variables: dict) -> list[list]:
+        """Every entry of a sympy ``matrix`` as a heyoka expression (``variables``: sympy symbol -> heyoka var)."""
         hy = self.hy
         return [[hy.from_sympy(matrix[i, j], variables) for j in range(matrix.shape[1])]
                 for i in range(matrix.shape[0])]
@@ -287,6 +288,7 @@ class HeyokaRuns:
         self.event_outcome = hy.taylor_outcome(-1)  # terminal event 0 stopped the integration
 
     def _construct(self, kind: str, tol: float, lanes: int):
+        """A new integrator of ``kind`` (scalar for one lane, batch mode for more), state zero."""
         hy, model = self.hy, self.model
         system = {"fixed": model.fixed, "opening": model.symmetric, "locked": model.locked}[kind]
         size = len(system)
@@ -340,6 +342,7 @@ class HeyokaRuns:
         locked.state[2:] = self.model.impact(state)
 
     def _open(self, ta, theta0: float, run: Callable) -> Any:
+        """Reset the opening integrator ``ta`` to ``theta0`` and ``run`` it; it must end at the stop."""
         ta.time = 0.0
         ta.state[:] = self.initial(theta0)
         result = run(ta)
@@ -414,7 +417,7 @@ class HeyokaRuns:
 # --------------------------------------------------------------------------- siro's runs
 
 
-def siro_settings():
+def siro_settings() -> list[tuple[float, float]]:
     """siro's ladder: ``(rtol, atol)`` for each rtol and atol ratio, loosest first."""
     return [(rtol, rtol * ratio) for rtol in SIRO_RTOLS for ratio in SIRO_ATOL_RATIOS]
 
