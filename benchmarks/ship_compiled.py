@@ -1,0 +1,82 @@
+"""Write the archive of compiled entry points that a fresh install of siro loads instead of compiling.
+
+    python benchmarks/ship_compiled.py          # about 2 minutes on two cores
+
+Compiles in a fresh numba cache for a generic CPU of this architecture (the CPU the
+shipped code must run on; see ``siro/_numba_cache.py``), running what the commands run:
+``siro simulate`` in the silo and in free space, and the batch engine of ``siro sweep``
+and ``siro paper``. Every function compiled from Python (not from compiled code) is an
+entry point; their cache files go to ``src/siro/_compiled/<key>.zip``, the key naming
+the source digest, numba, Python and platform. An archive whose key no longer matches
+(after any edit to a module of ``COMPILED_SOURCES``) is ignored: rerun this and commit
+the new archive in place of the old one.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import tempfile
+import time
+from typing import Any
+
+# before anything imports numba: a fresh cache, and the CPU the archive is built for
+os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="siro-ship-")
+os.environ["NUMBA_CPU_NAME"] = "generic"
+
+from numba.core import event
+
+
+class EntryPoints(event.Listener):
+    """The dispatchers compiled with no compilation around them: those called from Python."""
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.found: dict[int, Any] = {}
+
+    def on_start(self, ev: event.Event) -> None:
+        if self.depth == 0:
+            self.found.setdefault(id(ev.data["dispatcher"]), ev.data["dispatcher"])
+        self.depth += 1
+
+    def on_end(self, ev: event.Event) -> None:
+        self.depth -= 1
+
+
+def workload() -> None:
+    """What the commands compile: one run of each engine entry point, through the CLI where it has one."""
+    import siro
+    from siro.cli.app import app
+    from siro.simulation import batch
+
+    out = tempfile.mkdtemp(prefix="siro-ship-out-")
+    for extra in ([], ["--no-wall"]):
+        app(["simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "1", "--out", f"{out}/run.csv", *extra],
+            standalone_mode=False)
+    cases = [batch.batch_case(siro.default_robot(), theta0=math.radians(angle), duration=1.0) for angle in (1.0, 2.5)]
+    batch.run_batch(cases)
+    batch.run_batch(cases, keep_samples=True)
+
+
+def main() -> int:
+    from siro import _numba_cache
+
+    listener = EntryPoints()
+    started = time.perf_counter()
+    with event.install_listener("numba:compile", listener):
+        workload()
+    archive = _numba_cache.archive_path()
+    archive.parent.mkdir(exist_ok=True)
+    # the archive of an older source for this numba, Python and platform
+    for stale in archive.parent.glob("*" + archive.name.partition("-")[2]):
+        stale.unlink()
+    names = _numba_cache.write_archive(listener.found.values(), archive)
+    print(f"compiled in {time.perf_counter() - started:.0f} s; {len(listener.found)} entry points: "
+          + ", ".join(sorted(d.py_func.__qualname__ for d in listener.found.values())))
+    print(f"wrote {archive} ({archive.stat().st_size / 1e6:.1f} MB, {len(names)} files)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
