@@ -100,10 +100,13 @@ def test_free_space_has_no_wall_and_is_the_free_run_of_simulate(free, narrow):
     expected = swing_metrics(_simulate(spec, point, wall=False)).as_dict()
     for name, value in expected.items():
         assert np.array_equal(point[name].item(), value, equal_nan=True), name
-    # where the robot never touches the narrow wall, the wall changes no bit of its swing
+    # where the robot never touches the narrow wall, the wall does not change its swing:
+    # near the wall the engine bounds its steps (the gaps are sampled), so the two runs
+    # take other steps and agree to the tolerance, not to the bit
     walled = narrow[1]
-    for name in (*(name for name in METRIC_NAMES if name != "min_wall_clearance"), "rhs_evaluations"):
-        assert np.array_equal(walled[name].isel(theta0=0), data[name].isel(theta0=0), equal_nan=True), name
+    for name in (name for name in METRIC_NAMES if name != "min_wall_clearance"):
+        np.testing.assert_allclose(walled[name].isel(theta0=0), data[name].isel(theta0=0), rtol=1e-8, atol=1e-10,
+                                   equal_nan=True, err_msg=name)
     # where it does, the wall takes energy and the swing is another
     assert np.all(walled.energy_lost.isel(theta0=-1) > data.energy_lost.isel(theta0=-1))
     assert not np.allclose(walled.peak_theta_after_opening.isel(theta0=-1),

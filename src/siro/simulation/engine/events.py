@@ -227,8 +227,8 @@ def _clear_during(step: Step, system: System, mode: Mode) -> bool:
 
 
 @numba.njit(cache=True)
-def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: System,
-                   mode: Mode) -> tuple[float, int, bool]:
+def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: System, mode: Mode,
+                   force_range: np.ndarray) -> tuple[float, int, bool]:
     """``(fraction, slot, scanned)`` of the first event in the step (``(NO_EVENT, -1)`` if
     none), and whether a wall slot was sampled inside the step.
 
@@ -236,7 +236,10 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
       compliant contact) is a degree-7 polynomial on the step's interpolant: its first
       crossing is isolated exactly (:func:`~siro.simulation.engine.isolation.first_root`), however short an excursion
       past zero and back, so these slots need no bound on the step.
-    * A locked arm's stop force and the slots of a point on the wall (forces,
+    * A locked arm's stop force is checked at the step's ends and, through
+      ``force_range`` (its extremes over the step's stages), at every node of the
+      step: a crossing seen only at a stage is bracketed on the interpolant
+      (:func:`_force_crossing`). The slots of a point on the wall (forces,
       accelerations) vary slowly and are checked at the step's ends only.
     * The other wall slots (the gaps) are not polynomials: unless the step is clear
       of the walls (:func:`_clear_during`), they are sampled at ``SCAN_POINTS``
@@ -278,6 +281,10 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
             x = locate(slot, (0.0, g_old[slot], 1.0, g_new[slot]), step, system, mode)
             if x < fraction:
                 fraction, which = x, slot
+        elif slot < WALL_SLOTS and g_old[slot] < 0.0 and _crossed_at_a_stage(slot, system, mode, force_range):
+            x = _force_crossing(slot, g_old[slot], step, system, mode)
+            if x < fraction:
+                fraction, which = x, slot
     if not scanned.any() or _clear_during(step, system, mode):
         return fraction, which, False
     # one evaluation per interior point serves every scanned slot
@@ -303,6 +310,33 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
     # x_low is now the start of the sub-interval that holds the event found
     fraction, which = _hidden_crossing(fraction, which, x_low, f_low, scanned, step, system, mode)
     return fraction, which, True
+
+
+@numba.njit(**LEAF)
+def _crossed_at_a_stage(slot: int, system: System, mode: Mode, force_range: np.ndarray) -> bool:
+    """Whether a locked arm's stop-force slot was at or above zero at one of the step's stages."""
+    arm = slot // 2
+    if system.contact.compliant or slot % 2 == 1 or mode.phase[arm] == FREE:
+        return False
+    column = arm_column(system.arm_mode, arm)
+    if mode.phase[arm] == LOCKED_SHOULDER:
+        return force_range[1, column] >= 0.0
+    return force_range[0, column] <= 0.0
+
+
+@numba.njit(cache=True)
+def _force_crossing(slot: int, g_start: float, step: Step, system: System, mode: Mode) -> float:
+    """The first crossing of a stop-force slot inside the step, bracketed at SCAN_POINTS
+    points of the interpolant (a stage saw the force turn, the step's end did not);
+    NO_EVENT if the interpolant shows none."""
+    x_low, f_low = 0.0, g_start
+    for j in range(1, SCAN_POINTS):
+        x_high = j / SCAN_POINTS
+        f_high = event_values(interpolate_state(step, x_high), system, mode)[slot]
+        if f_high >= 0.0:
+            return locate(slot, (x_low, f_low, x_high, f_high), step, system, mode)
+        x_low, f_low = x_high, f_high
+    return NO_EVENT
 
 
 @numba.njit(cache=True)

@@ -197,7 +197,7 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
         dop853.dense_coefficients(k, h, y, y_new, coefficients)
         step = Step(coefficients, y, h, t)
         g_new = slot_values(y_new, forces, system, mode)
-        fraction, which, sampled = earliest_event(g_old, g_new, step, system, mode)
+        fraction, which, sampled = earliest_event(g_old, g_new, step, system, mode, scratch.force_range)
         if sampled and h > settings.max_step:
             # the step came near the wall, whose gaps are sampled, not isolated: again, bounded
             statistics[REJECTED] += 1

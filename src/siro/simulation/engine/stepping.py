@@ -16,6 +16,7 @@ import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.contact_points import ARM_LENGTH, CABLE_LENGTH, reach
 from siro.model.equations import FIXED, LEAF
 from siro.simulation import dop853
+from siro.simulation.dop853_tableau import A
 from siro.simulation.engine.dynamics import new_work, rates_into, reduced_rates
 from siro.simulation.engine.records import (
     FREE,
@@ -32,6 +33,16 @@ from siro.simulation.engine.wall import in_contact, smallest_gap
 ACCEPTED = 0
 REJECTED = 1
 RHS_EVALUATIONS = 2
+
+#: The widest gap between the nodes of a DOP853 step (its stages' fractions of the step,
+#: 0 and 1 included): 4/15. A locked arm's stop force is watched at every stage, so a
+#: step of ``max_step / WIDEST_NODE_GAP`` still sees it at least every ``max_step``.
+#: How many times the distance the present rates would carry a point in a proposed step
+#: its gap must exceed for the step to go unbounded near the wall: the bound of
+#: :func:`siro.simulation.engine.events._clear_during` over the step is wider than the
+#: first-order distance, and a step it rejects is taken again, wasted.
+WALL_MARGIN = 4.0
+WIDEST_NODE_GAP = float(np.diff(np.sort(np.append(A.sum(axis=1), 1.0))).max())
 
 
 class Scratch(NamedTuple):
@@ -51,6 +62,9 @@ class Scratch(NamedTuple):
         The state at a step's end and its contact forces.
     statistics : ndarray of int64, shape (3,)
         Accepted and rejected steps, right-hand sides evaluated.
+    force_range : ndarray, shape (2, 4)
+        The smallest and the largest stop force on each structural column over the
+        stages of the step (see :data:`WIDEST_NODE_GAP`).
     """
 
     k: np.ndarray
@@ -60,12 +74,13 @@ class Scratch(NamedTuple):
     y_new: np.ndarray
     forces: np.ndarray
     statistics: np.ndarray
+    force_range: np.ndarray
 
 
 @numba.njit(cache=True)
 def new_scratch() -> Scratch:
     return Scratch(np.empty((dop853.N_STAGES_EXTENDED, 8)), np.empty(8), new_work(), np.empty(N_FORCES),
-                   np.empty(8), np.empty(N_FORCES), np.zeros(3, dtype=np.int64))
+                   np.empty(8), np.empty(N_FORCES), np.zeros(3, dtype=np.int64), np.empty((2, 4)))
 
 
 @numba.njit(**LEAF)
@@ -87,16 +102,26 @@ def rate(y: np.ndarray, system: System, mode: Mode, scratch: Scratch, row: int, 
 
 @numba.njit(cache=True, inline="always")
 def stages(y: np.ndarray, h: float, first: int, last: int, system: System, mode: Mode, scratch: Scratch) -> None:
-    """The stages ``first`` to ``last - 1`` of a step of ``h`` from ``y`` into ``scratch.k``."""
+    """The stages ``first`` to ``last - 1`` of a step of ``h`` from ``y`` into ``scratch.k``,
+    their stop forces folded into ``scratch.force_range``."""
     k, stage, work, forces, active = scratch.k, scratch.stage, scratch.work, scratch.stage_forces, mode.active
-    if only_stops(system, mode):
-        for s in range(first, last):
-            dop853.stage_state(k, s, h, y, stage)
-            reduced_rates(stage, system, active, work, k, s, forces)
-        return
+    fast = only_stops(system, mode)
     for s in range(first, last):
         dop853.stage_state(k, s, h, y, stage)
-        rates_into(stage, system, active, mode, work, k[s], forces)
+        if fast:
+            reduced_rates(stage, system, active, work, k, s, forces)
+        else:
+            rates_into(stage, system, active, mode, work, k[s], forces)
+        _fold_forces(forces, active, scratch.force_range)
+
+
+@numba.njit(**LEAF)
+def _fold_forces(forces: np.ndarray, active: np.ndarray, force_range: np.ndarray) -> None:
+    """Widen ``force_range`` to the stop forces of the held columns in ``forces``."""
+    for c in range(active.shape[0]):
+        if not active[c]:
+            force_range[0, c] = min(force_range[0, c], forces[c])
+            force_range[1, c] = max(force_range[1, c], forces[c])
 
 
 @numba.njit(cache=True)
@@ -110,6 +135,8 @@ def advance(y: np.ndarray, t: float, h: float, system: System, mode: Mode, setti
     """
     k, y_new, statistics = scratch.k, scratch.y_new, scratch.statistics
     while True:
+        scratch.force_range[0, :] = np.inf
+        scratch.force_range[1, :] = -np.inf
         stages(y, h, 1, dop853.N_STAGES, system, mode, scratch)
         dop853.solution(k, h, y, y_new)
         rate(y_new, system, mode, scratch, dop853.N_STAGES, scratch.forces)
@@ -129,23 +156,24 @@ def step_bound(y: np.ndarray, h: float, system: System, mode: Mode, settings: En
     ``max_step`` where an event function is only checked at a step's ends or sampled
     inside it, unbounded elsewhere.
 
-    Bounded: a locked arm (its stop force), a point on the wall, a point that may reach
-    the wall within the step (its gap less twice the distance the largest levers
+    Bounded: a locked arm (its stop force, watched at the step's nodes: ``max_step /
+    WIDEST_NODE_GAP``), a point on the wall, a point that may reach
+    the wall within the step (its gap less WALL_MARGIN times the distance the largest levers
     would carry it at the present rates). Unbounded: free arms, compliant stops, far
     from the wall: the crossings of those slots are isolated exactly on the
     interpolant (:func:`siro.simulation.engine.events.earliest_event`), and a step
     that comes near the wall after all is taken again, bounded
     (:func:`siro.simulation.engine.events._clear_during` decides).
     """
-    if not system.contact.compliant and system.arm_mode != FIXED:
-        for arm in range(2):
-            if mode.phase[arm] != FREE:
-                return settings.max_step
     if system.wall.enabled:
         if in_contact(mode):
             return settings.max_step
         p = system.p
         speed = p[CABLE_LENGTH] * abs(y[4]) + reach(p) * abs(y[5]) + p[ARM_LENGTH] * (abs(y[6]) + abs(y[7]))
-        if smallest_gap(y[:4], p, system.wall.right, system.wall.left) <= 2.0 * speed * h:
+        if smallest_gap(y[:4], p, system.wall.right, system.wall.left) <= WALL_MARGIN * speed * h:
             return settings.max_step
+    if not system.contact.compliant and system.arm_mode != FIXED:
+        for arm in range(2):
+            if mode.phase[arm] != FREE:
+                return settings.max_step / WIDEST_NODE_GAP
     return np.inf
