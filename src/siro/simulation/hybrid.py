@@ -19,11 +19,16 @@ The compiled call runs in a worker thread (it releases the GIL) while the callin
 thread waits in short slices (:func:`watched`): a Ctrl-C there writes INTERRUPTED into
 the loop's control array, the loop stops at its next step and the KeyboardInterrupt
 goes on up, before anything is written; a spent wall-time budget writes TIME_BUDGET
-the same way. Waiting so costs a thread start per call (tens of microseconds).
+the same way. The workers live as long as the process and wait for the next call, so
+a call costs two thread wake-ups (5-10 us measured) instead of a thread start and join
+(40-50 us: a sixth of a 0.3 ms run, the speed issue 12 aims at); callers at once each
+get a worker of their own, and a forked child starts its own.
 """
 
 from __future__ import annotations
 
+import os
+import queue
 import threading
 import time
 from collections.abc import Callable
@@ -48,6 +53,50 @@ __all__ = ["integrate", "watched"]
 
 #: How often the waiting thread looks at the clock, s (a Ctrl-C wakes it at once).
 _SLICE = 0.05
+
+
+class _Worker:
+    """A daemon thread that runs the compiled calls handed to it, one at a time."""
+
+    def __init__(self) -> None:
+        self._job: tuple[Callable[..., Any], tuple, threading.Lock, dict[str, Any]] | None = None
+        self._go = threading.Lock()
+        self._go.acquire()  # held while there is nothing to run
+        threading.Thread(target=self._serve, name="siro-engine", daemon=True).start()
+
+    def start(self, function: Callable[..., Any], args: tuple, done: threading.Lock,
+              outcome: dict[str, Any]) -> None:
+        """Run ``function(*args)``: its value or error goes to ``outcome``, then ``done`` is released."""
+        self._job = (function, args, done, outcome)
+        self._go.release()
+
+    def _serve(self) -> None:
+        while True:
+            self._go.acquire()
+            self._run()
+
+    def _run(self) -> None:
+        function, args, done, outcome = self._job
+        self._job = None  # nothing of a call (its arrays) stays alive while the worker waits
+        try:
+            outcome["value"] = function(*args)
+        except BaseException as error:  # noqa: BLE001  (handed to the waiting thread, which raises it)
+            outcome["error"] = error
+        _idle.put(self)  # before the caller wakes, so that its next call finds this worker
+        done.release()
+
+
+#: Workers waiting for a call.
+_idle: queue.SimpleQueue[_Worker] = queue.SimpleQueue()
+
+
+def _forget_workers() -> None:
+    # a forked child has none of its parent's threads: the idle workers are not there
+    global _idle
+    _idle = queue.SimpleQueue()
+
+
+os.register_at_fork(after_in_child=_forget_workers)
 
 
 def watched(function: Callable[..., Any], args: tuple, wall_time: float | None) -> Any:
@@ -78,19 +127,18 @@ def watched(function: Callable[..., Any], args: tuple, wall_time: float | None) 
     control = np.zeros(CONTROL_SIZE, dtype=np.int64)
     control[CURRENT] = -1
     outcome: dict[str, Any] = {}
-
-    def work() -> None:
-        try:
-            outcome["value"] = function(*args, control)
-        except BaseException as error:  # noqa: BLE001  (handed to the waiting thread, which raises it)
-            outcome["error"] = error
-
-    case, started = -1, time.monotonic()
-    worker = threading.Thread(target=work, name="siro-engine")
-    worker.start()
+    # held until the worker has filled ``outcome``: a bare lock, whose wait is one C call
+    # that a signal cuts short (threading.Event's Python code could be left half-way by one)
+    done = threading.Lock()
+    done.acquire()
     try:
-        while worker.is_alive():
-            worker.join(_SLICE)
+        worker = _idle.get_nowait()
+    except queue.Empty:
+        worker = _Worker()
+    case, started = -1, time.monotonic()
+    worker.start(function, (*args, control), done, outcome)
+    try:
+        while not done.acquire(timeout=_SLICE):
             current, now = int(control[CURRENT]), time.monotonic()
             if current != case:
                 case, started = current, now
@@ -99,7 +147,9 @@ def watched(function: Callable[..., Any], args: tuple, wall_time: float | None) 
                 control[REQUEST] = TIME_BUDGET
     except KeyboardInterrupt:
         control[REQUEST] = INTERRUPTED
-        worker.join()
+        # the Ctrl-C may land just after the wait got ``done``, the call over: wait only if it is not
+        if not outcome:
+            done.acquire()
         raise
     if "error" in outcome:
         raise outcome["error"]
