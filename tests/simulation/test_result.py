@@ -42,6 +42,30 @@ def test_csv_has_exactly_the_documented_columns(result, tmp_path):
     assert np.array_equal(table[:, 0], np.arange(201) / 100.0)
 
 
+def test_csv_holds_the_bytes_of_numpy_savetxt(result, tmp_path):
+    """The block writer formats as ``savetxt`` did, specials and blocks' seams included."""
+    from siro.simulation import io
+
+    table = result.table().copy()
+    table[3, 1:5] = [math.nan, math.inf, -math.inf, -0.0]
+    table[4, 1:3] = [1e-300, 123456789012345.0]
+    for rows in (0, 1, io._CSV_BLOCK + 1):  # empty, one row, a seam between two blocks
+        tall = np.resize(table, (rows, table.shape[1]))
+        ours, numpys = tmp_path / "ours.csv", tmp_path / "numpy.csv"
+        io._write_csv(tall, ours)
+        np.savetxt(numpys, tall, delimiter=",", header=",".join(COLUMNS), comments="", fmt="%.12g")
+        assert ours.read_bytes() == numpys.read_bytes()
+
+
+def test_the_side_file_holds_the_summary_given(result, tmp_path):
+    """A caller that has the summary already (``siro simulate``) passes it; the file holds the same."""
+    from siro.simulation.io import write_result
+
+    given = json.loads(write_result(result, tmp_path / "given.csv", summary=result.summary()).read_text())
+    computed = json.loads(write_result(result, tmp_path / "computed.csv").read_text())
+    assert given["summary"] == computed["summary"]
+
+
 def test_events_file_describes_each_event(result, tmp_path):
     path = tmp_path / "run.csv"
     document = json.loads(result.write(path).read_text())
