@@ -7,26 +7,67 @@ The public API::
     silo = siro.default_silo()                   # or siro.load_silo("silo.toml")
     result = siro.simulate(robot, theta0=0.0436, silo=silo)  # radians inside, SI units
     result.to_dataframe(); result.to_netcdf("run.nc"); result.plot("run.png")
+
+The names are imported on first use (PEP 562), so that ``import siro`` and the
+command line's help and checks load neither numpy nor numba; ``siro.simulate`` loads
+the engine the first time it is looked up.
 """
 
-from siro.description import (
-    DescriptionError,
-    Robot,
-    default_robot,
-    load_robot,
-    robot_from_dict,
-)
-from siro.description.silo import Silo, default_silo, load_silo
-from siro.simulation import (
-    SimulationError,
-    SimulationResult,
-    SolverSettings,
-    read_result,
-    simulate,
-)
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from siro.description import (
+        DescriptionError,
+        Robot,
+        default_robot,
+        load_robot,
+        robot_from_dict,
+    )
+    from siro.description.silo import Silo, default_silo, load_silo
+    from siro.simulation import (
+        SimulationError,
+        SimulationResult,
+        SolverSettings,
+        read_result,
+        simulate,
+    )
+
+#: Each public name and the module that defines it.
+_HOMES: dict[str, str] = {
+    "DescriptionError": "siro.description",
+    "Robot": "siro.description",
+    "default_robot": "siro.description",
+    "load_robot": "siro.description",
+    "robot_from_dict": "siro.description",
+    "Silo": "siro.description.silo",
+    "default_silo": "siro.description.silo",
+    "load_silo": "siro.description.silo",
+    "SimulationError": "siro.simulation",
+    "SimulationResult": "siro.simulation",
+    "SolverSettings": "siro.simulation",
+    "read_result": "siro.simulation",
+    "simulate": "siro.simulation",
+}
 
 __all__ = [
     "DescriptionError", "Robot", "Silo", "SimulationError", "SimulationResult", "SolverSettings", "default_robot",
     "default_silo", "load_robot", "load_silo", "read_result", "robot_from_dict", "simulate",
 ]
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str) -> Any:
+    """A public name, imported from its module the first time it is asked for."""
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(home), name)
+    globals()[name] = value  # looked up once: from now on an ordinary attribute
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_HOMES})

@@ -24,7 +24,9 @@ from siro.cli.common import (
     load_silo,
     out_option,
 )
-from siro.simulation.simulate import WALL_TIME
+
+# the settings module, not the engine: `siro simulate --help` and the option checks load no numba
+from siro.simulation.settings import WALL_TIME
 
 if TYPE_CHECKING:
     from siro.engines.mujoco import MujocoRun
@@ -79,7 +81,7 @@ def command(
     --no-wall. A .nc holds the events too; beside a .csv or .parquet they go to
     FILE.events.json.
     """
-    from siro.simulation.result import SUFFIXES
+    from siro.simulation.io import SUFFIXES, write_result
 
     # before the run, which may take minutes; the writer checks it again after
     check_suffix(out, SUFFIXES)
@@ -105,8 +107,8 @@ def command(
     result = _simulate_planar(robot, radians, arms=arms.value, model=model.value, duration=duration,
                               sample_rate=sample_rate, rtol=rtol, wall_time=wall_time or None,
                               silo_path=None if no_wall else silo, wall=not no_wall)
-    events_path = result.write(out)
     summary = result.summary()
+    events_path = write_result(result, out, summary=summary)  # the side file's summary is this one
     _print_summary(summary)
     if not no_wall:
         _print_wall(summary)
@@ -165,7 +167,7 @@ def simulate_mujoco_files(robot_path: pathlib.Path | None, out: pathlib.Path, in
     """
     from siro.engines.mujoco import simulate_mujoco, write_run
     from siro.engines.mujoco.files import state3d_path
-    from siro.simulation.result import SUFFIXES
+    from siro.simulation.io import SUFFIXES
 
     check_suffix(out, SUFFIXES)
     claim_files(*_result_files(out), state3d_path(out), inputs=[robot_path, silo_path])

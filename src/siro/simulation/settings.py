@@ -9,7 +9,13 @@ from siro.description.errors import DescriptionError, line, require
 from siro.description.keys import setting, validate_settings
 from siro.description.rules import FINITE, POSITIVE, POSITIVE_INTEGER, Rule, broken_rule
 
-__all__ = ["SolverSettings", "check_between_stops", "check_initial"]
+__all__ = ["WALL_TIME", "SolverSettings", "check_between_stops", "check_initial"]
+
+#: Wall-clock seconds a run may take by default (the ``wall_time`` of
+#: :func:`siro.simulation.simulate.simulate`): the default robot's 10 s take about 10 ms,
+#: so only a model too stiff to integrate (or a very long run) reaches it. Declared here,
+#: with the other settings, so that the command line reads it without loading the engine.
+WALL_TIME = 60.0
 
 #: DOP853 cannot meet a relative tolerance near the float's epsilon, nor is one >= 1 a tolerance.
 _RTOL_RANGE = Rule(lambda v: 1e-14 <= v < 1, "must lie in [1e-14, 1)")

@@ -27,12 +27,13 @@ from siro.simulation.engine.records import (
     no_wall,
 )
 from siro.simulation.result import Event, InitialConditions, SimulationResult, energies
-from siro.simulation.settings import SolverSettings, check_between_stops, check_initial
+from siro.simulation.settings import (
+    WALL_TIME,
+    SolverSettings,
+    check_between_stops,
+    check_initial,
+)
 
-#: Wall-clock seconds a run may take by default (the ``wall_time`` of :func:`simulate`):
-#: the default robot's 10 s take about 10 ms, so only a model too stiff to integrate
-#: (or a very long run) reaches it.
-WALL_TIME = 60.0
 #: Most output samples a run may ask for (``duration * sample_rate``): 50 million rows
 #: of 8 states are 3.2 GB, so a mistyped duration or rate is refused before allocating.
 MAX_SAMPLES = 50_000_000
