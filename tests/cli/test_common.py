@@ -62,3 +62,15 @@ def test_every_command_is_a_module_registered_the_same_way():
 def test_fail_never_returns():
     assert typing.get_type_hints(common.fail)["return"] is typing.NoReturn
     assert not hasattr(app_module, "main")
+
+
+def test_a_command_collects_less_often_and_leaves_the_collector_as_it_was():
+    """While a command runs, the youngest generation waits for GC_YOUNG objects; in-process, nothing stays changed."""
+    import gc
+
+    seen: list[tuple[int, int, int]] = []
+    wrapped = common.interruptible(lambda: seen.append(gc.get_threshold()))
+    before = gc.get_threshold()
+    wrapped()
+    assert seen[0][0] >= common.GC_YOUNG and seen[0][1:] == before[1:]
+    assert gc.get_threshold() == before

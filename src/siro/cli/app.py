@@ -9,6 +9,9 @@ is written in that case.
 
 from __future__ import annotations
 
+import atexit
+import gc
+
 import typer
 
 from siro.cli import animate, paper, params, plan, plot, render, simulate, sweep
@@ -21,6 +24,12 @@ app = typer.Typer(
     no_args_is_help=True,
     help="siro: model, simulate and analyse SIRO, the suspended silo-cleaning robot.",
 )
+
+# At exit Python collects the whole heap before it frees the modules, and numba's objects
+# alone are some 10^5: 0.15 s of a 20 s `siro simulate`. Frozen, they are skipped and
+# their memory goes back with the process; an object left in a cycle then sees no
+# finaliser, which an exit does not promise anyway (siro's files are closed by `with`).
+atexit.register(gc.freeze)
 
 for _module in (params, simulate, plot, paper, animate, render, sweep, plan):
     # the command's name is its module's: siro.cli.plan is `siro plan`

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import gc
 import pathlib
 import signal
 import threading
@@ -30,6 +31,12 @@ if TYPE_CHECKING:
 
 #: Exit code of a command stopped by Ctrl-C (128 + SIGINT, as a shell reports it).
 INTERRUPTED = 130
+#: New objects between two collections of the youngest generation while a command runs
+#: (Python's default: 700). Loading numba and the engine makes some 10^5 objects that
+#: live as long as the process; at 700 the collector walks them over and over, 60 of the
+#: 130 ms it takes in a 20 s `siro simulate`. A few thousand more young objects before a
+#: collection cost no memory worth the name.
+GC_YOUNG = 5_000
 
 Command = TypeVar("Command", bound=Callable[..., Any])
 
@@ -112,7 +119,8 @@ def interruptible(command: Command) -> Command:
     Warnings (a compliant stop too soft, say) are shown as one line ``warning: ...``; an
     operating-system error the checks could not foresee (a full disk) is one line, exit 1.
     Without it Python prints a traceback; typer reads the wrapped signature through
-    ``functools.wraps``, so the options are those of ``command``.
+    ``functools.wraps``, so the options are those of ``command``. While it runs, the
+    garbage collector waits for :data:`GC_YOUNG` new objects, not 700.
     """
 
     @functools.wraps(command)
@@ -120,6 +128,8 @@ def interruptible(command: Command) -> Command:
         _interrupt_note.clear()
         _signalled.clear()
         previous = signal.signal(signal.SIGINT, _on_sigint)
+        thresholds = gc.get_threshold()
+        gc.set_threshold(max(thresholds[0], GC_YOUNG), *thresholds[1:])
         try:
             with warnings.catch_warnings():
                 warnings.showwarning = _show_warning
@@ -136,6 +146,7 @@ def interruptible(command: Command) -> Command:
             fail(f"{where}cannot write or read: {error.strerror or error}", code=1)
         finally:
             signal.signal(signal.SIGINT, previous)
+            gc.set_threshold(*thresholds)  # a command run in-process leaves the collector as it was
 
     return run  # type: ignore[return-value]
 
