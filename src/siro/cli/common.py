@@ -33,9 +33,9 @@ if TYPE_CHECKING:
 INTERRUPTED = 130
 #: New objects between two collections of the youngest generation while a command runs
 #: (Python's default: 700). Loading numba and the engine makes some 10^5 objects that
-#: live as long as the process; at 700 the collector walks them over and over, 60 of the
-#: 130 ms it takes in a 20 s `siro simulate`. A few thousand more young objects before a
-#: collection cost no memory worth the name.
+#: live as long as the process; at 700 the collector walks them over and over, 0.1 s of
+#: a 20 s `siro simulate`, at 5,000 half that. A few thousand more young objects before
+#: a collection cost no memory worth the name.
 GC_YOUNG = 5_000
 
 Command = TypeVar("Command", bound=Callable[..., Any])

@@ -143,7 +143,7 @@ def _write_csv(table: np.ndarray, path: pathlib.Path) -> None:
     """The table as CSV: the header of :data:`COLUMNS`, then each row at 12 significant digits.
 
     The bytes of ``numpy.savetxt(fmt="%.12g", delimiter=",")``, formatted by one ``%``
-    per block of rows instead of one per row: a third less time on a 20 s run at 1 kHz
+    per block of rows instead of one per row: 30 % less time on a 20 s run at 1 kHz
     (20,001 rows), a block of a few MB in memory on the longest run.
     """
     row = ",".join(["%.12g"] * table.shape[1]) + "\n"
