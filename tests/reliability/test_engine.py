@@ -76,6 +76,41 @@ def test_ctrl_c_stops_siro_simulate_with_exit_130_and_no_file(tmp_path: pathlib.
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_ctrl_c_swallowed_before_the_run_still_stops_siro_simulate(tmp_path: pathlib.Path) -> None:
+    """A KeyboardInterrupt lost on the way (in a weakref callback while numba loads) still ends the command.
+
+    The Ctrl-C lands just before the run and is swallowed, as Python swallows one raised
+    in a weakref callback (importlib's module locks): the run of 30000 s must stop at
+    once, exit 130, one line. Before ``siro._interrupt`` it ran to its end (seen as a
+    hang of ``siro simulate`` under load, 1 in 6 tries).
+    """
+    out = tmp_path / "long.csv"
+    child = python_child("""
+        import os, signal, time
+        import siro.cli.simulate
+        loader = siro.cli.simulate.load_silo
+        def swallowing_load_silo(path):  # the last step before the run
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(5.0)  # the handler's KeyboardInterrupt lands here, and is lost below
+            except KeyboardInterrupt:
+                pass
+            return loader(path)
+        siro.cli.simulate.load_silo = swallowing_load_silo
+        from siro.cli.app import app
+        app()
+    """, "simulate", "--theta0", "3", "--psi0", "2", "--duration", "30000", "--sample-rate", "10", "--out", out)
+    try:
+        _, err = child.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        child.communicate()
+        pytest.fail("the run went on after a swallowed Ctrl-C")
+    assert child.returncode == 130, err
+    assert err.strip().splitlines() == ["error: interrupted"]
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_ctrl_c_stops_run_batch() -> None:
     """Ctrl-C inside ``run_batch()`` raises KeyboardInterrupt within a step of the case running.
 

@@ -12,13 +12,16 @@ from __future__ import annotations
 import multiprocessing
 import subprocess
 import threading
+import time
 import weakref
 
 import numpy as np
 import pytest
 from child_processes import python_child
 
+from siro import _interrupt
 from siro.simulation import hybrid
+from siro.simulation.engine.records import INTERRUPTED, OK, REQUEST
 
 
 def _echo(value: object, control: np.ndarray) -> object:
@@ -119,3 +122,30 @@ def test_a_ctrl_c_as_the_call_returns_raises_at_once():
         child.kill()
         pytest.fail("the waiting thread hung on a call that had returned")
     assert (child.returncode, out.strip()) == (3, "interrupted"), err
+
+
+def test_a_swallowed_ctrl_c_stops_a_call_that_runs_and_one_not_yet_started():
+    """The command line's flag set (its KeyboardInterrupt lost in a weakref callback): the call stops within a slice.
+
+    A stand-in for the compiled loop runs until the control array asks it to stop.
+    """
+    stopped: list[int] = []
+
+    def loops_until_asked(control: np.ndarray) -> None:
+        while control[REQUEST] == OK:
+            time.sleep(0.001)
+        stopped.append(int(control[REQUEST]))
+
+    flag = threading.Timer(0.2, _interrupt.requested.set)  # set while the call runs
+    flag.start()
+    try:
+        started = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            hybrid.watched(loops_until_asked, (), None)
+        assert stopped == [INTERRUPTED] and time.monotonic() - started < 2.0
+        with pytest.raises(KeyboardInterrupt):  # set before the call: it does not start
+            hybrid.watched(loops_until_asked, (), None)
+        assert stopped == [INTERRUPTED]
+    finally:
+        flag.join()
+        _interrupt.requested.clear()

@@ -17,12 +17,13 @@ import functools
 import gc
 import pathlib
 import signal
-import threading
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn, TypeVar
 
 import typer
+
+from siro import _interrupt
 
 if TYPE_CHECKING:
     from siro.description import Robot
@@ -96,10 +97,10 @@ def _show_warning(message: Warning | str, category: type[Warning], *_: Any, **__
 
 
 # Set by Ctrl-C. The KeyboardInterrupt it raises can land in a finaliser or a weakref
-# callback (matplotlib's transforms), where Python prints "Exception ignored" and goes
-# on: the flag keeps the request, and the next progress report or the command's end
-# honours it.
-_signalled = threading.Event()
+# callback (matplotlib's transforms, importlib's module locks), where Python prints
+# "Exception ignored" and goes on: the flag keeps the request, and the engine's waiting
+# thread, the next progress report or the command's end honours it.
+_signalled = _interrupt.requested
 
 
 def _on_sigint(signum: int, frame: Any) -> None:
@@ -146,6 +147,7 @@ def interruptible(command: Command) -> Command:
             fail(f"{where}cannot write or read: {error.strerror or error}", code=1)
         finally:
             signal.signal(signal.SIGINT, previous)
+            _signalled.clear()  # outside a command no Ctrl-C is pending: a later call in-process runs
             gc.set_threshold(*thresholds)  # a command run in-process leaves the collector as it was
 
     return run  # type: ignore[return-value]

@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from siro._interrupt import requested as _ctrl_c
 from siro.simulation.engine.loop import integrate as _integrate
 from siro.simulation.engine.records import (
     CONTROL_SIZE,
@@ -122,8 +123,12 @@ def watched(function: Callable[..., Any], args: tuple, wall_time: float | None) 
     Raises
     ------
     KeyboardInterrupt
-        On Ctrl-C, once the loop has stopped (at its next step).
+        On Ctrl-C, once the loop has stopped (at its next step); also when the command
+        line's Ctrl-C flag is set (:mod:`siro._interrupt`), within a slice, even if
+        its KeyboardInterrupt was swallowed before the call.
     """
+    if _ctrl_c.is_set():  # a Ctrl-C whose KeyboardInterrupt Python swallowed (siro._interrupt)
+        raise KeyboardInterrupt
     control = np.zeros(CONTROL_SIZE, dtype=np.int64)
     control[CURRENT] = -1
     outcome: dict[str, Any] = {}
@@ -139,6 +144,8 @@ def watched(function: Callable[..., Any], args: tuple, wall_time: float | None) 
     worker.start(function, (*args, control), done, outcome)
     try:
         while not done.acquire(timeout=_SLICE):
+            if _ctrl_c.is_set():  # the same, swallowed while the call runs
+                raise KeyboardInterrupt
             current, now = int(control[CURRENT]), time.monotonic()
             if current != case:
                 case, started = current, now
