@@ -6,11 +6,13 @@ system of the child: less disturbed than wall time on a shared machine):
 * ``python -c pass``: the interpreter alone;
 * the numba floor: ``import numpy, numba`` and one call of a tiny function from
   numba's on-disk cache, the least any process that runs a cached compiled function
-  pays (numba's import, its target context with scipy.linalg, one cache load);
+  pays (numba's import, its target context with scipy.linalg, one cache load); once
+  with Python's garbage collector as it comes, once tuned as ``siro``'s commands tune
+  it (:data:`siro.cli.common.GC_YOUNG`, a frozen heap at exit);
 * ``import siro.cli.app`` and ``siro simulate --help``, which load no engine;
 * ``siro simulate --theta0 2.5 --psi0 0 --duration 20 --out FILE.csv`` with a warm cache.
 
-The headline is ``siro simulate`` over the numba floor, both measured in this run.
+The headline is ``siro simulate`` over the tuned numba floor, both measured in this run.
 Also the cost of one compiled call's hand-off to a worker thread
 (:func:`siro.simulation.hybrid.watched`) against a direct call.
 
@@ -38,6 +40,10 @@ TINY = textwrap.dedent("""
     def tiny(x):
         return x + 1.0
 """)
+
+
+#: The collector as ``siro.cli.common.interruptible`` and ``siro.cli.app`` set it.
+TUNED = "import atexit, gc; gc.set_threshold(5000, 10, 10); atexit.register(gc.freeze); "
 
 
 def timed(command: list[str], env: dict[str, str], cwd: str) -> tuple[float, float]:
@@ -92,6 +98,8 @@ def main() -> None:
         cases = [
             ("python -c pass", [python, "-c", "pass"], env),
             ("numba floor (import, one cached call)", [python, "-c", "import numpy, numba, tiny; tiny.tiny(1.0)"], env),
+            ("numba floor, collector as siro's", [python, "-c", TUNED + "import numpy, numba, tiny; tiny.tiny(1.0)"],
+             env),
             ("import siro.cli.app", [python, "-c", "import siro.cli.app"], siro_env),
             ("siro simulate --help", [*cli, "simulate", "--help"], siro_env),
             ("siro simulate, 20 s to CSV", [*cli, "simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "20",
@@ -101,8 +109,8 @@ def main() -> None:
     print(f"best of {repeats} fresh processes, {os.cpu_count()} cores:")
     for name, (wall, cpu) in results.items():
         print(f"  {name:40s} wall {wall:6.3f} s   cpu {cpu:6.3f} s")
-    floor, run = results["numba floor (import, one cached call)"], results["siro simulate, 20 s to CSV"]
-    print(f"  siro simulate / numba floor: wall {run[0] / floor[0]:.2f}x, cpu {run[1] / floor[1]:.2f}x")
+    floor, run = results["numba floor, collector as siro's"], results["siro simulate, 20 s to CSV"]
+    print(f"  siro simulate / tuned numba floor: wall {run[0] / floor[0]:.2f}x, cpu {run[1] / floor[1]:.2f}x")
     sys.path.insert(0, source)
     watched_us, direct_us = hand_off_us()
     print(f"  one compiled call's hand-off to a worker (watched): {watched_us - direct_us:.1f} us (median)")
