@@ -47,8 +47,9 @@ def _function_source(
     printer = _NumbaPrinter({"standard": "python3", "fully_qualified_modules": True})
     replacements, reduced = sp.cse(outputs, symbols=sp.numbered_symbols("x"))
     q, qd = state_symbols()
-    # the engine's reduced equations count no references (see siro.model.equations.LEAF)
-    decorator = "@numba.njit(cache=True, _nrt=False)" if targets is not None else "@numba.njit(cache=True)"
+    # what allocates nothing counts no references (see siro.model.equations.LEAF)
+    allocates = shape is not None
+    decorator = "@numba.njit(cache=True)" if allocates else "@numba.njit(cache=True, _nrt=False)"
     lines = [decorator, f"def {name}({arguments}):", f'    """{doc}"""']
     if arguments.startswith("y,"):  # the whole state (q, qd) in one array
         lines += [f"    {symbol} = y[{i}]" for i, symbol in enumerate(q + qd)]

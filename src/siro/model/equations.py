@@ -153,7 +153,7 @@ def solve_active(work: np.ndarray, active: np.ndarray, residual: np.ndarray) -> 
             residual[c] = acc
 
 
-@numba.njit(cache=True)
+@numba.njit(**LEAF)
 def total_energy(model: int, q: np.ndarray, qd: np.ndarray, p: np.ndarray) -> float:
     """Kinetic plus potential energy of the chosen model, J (zero potential at O0)."""
     if model == PAPER_EQ6:

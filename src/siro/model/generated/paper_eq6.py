@@ -153,7 +153,7 @@ def forcing(q, qd, p):
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def energy(q, qd, p):
     """Kinetic plus potential energy, J (zero potential at O0)."""
     theta = q[0]
