@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import pathlib
+import platform
 import shutil
 import subprocess
 import sys
@@ -56,6 +57,18 @@ def test_a_broken_archive_leaves_the_cache_to_numba(tmp_path: pathlib.Path):
     broken.write_bytes(b"not a zip")
     _numba_cache.seed(tmp_path / "cache", broken)
     assert not (tmp_path / "cache" / ".seeded").exists()
+
+
+#: The platform the committed archive is built for (benchmarks/ship_compiled.py runs here).
+SHIPPED_PLATFORM = sys.platform == "linux" and platform.machine() == "x86_64" and sys.version_info[:2] == (3, 11)
+
+
+@pytest.mark.skipif(not SHIPPED_PLATFORM, reason="the shipped archive is built for Linux x86_64, Python 3.11")
+def test_the_shipped_archive_is_that_of_the_present_source():
+    # an edit to a compiled module makes the archive stale (a fresh install would
+    # compile for minutes again): rebuild it, as the generated equations are rebuilt
+    assert sorted(_numba_cache.SHIPPED.glob("*.zip")) == [_numba_cache.archive_path()], \
+        "stale or missing: run python benchmarks/ship_compiled.py and commit src/siro/_compiled/"
 
 
 @pytest.mark.skipif(not _numba_cache.archive_path().is_file(),
