@@ -149,7 +149,8 @@ def command(
 
     def start() -> None:
         """Say what runs, once the output is locked and what it holds taken up (a refusal comes alone)."""
-        said.append(f"{spec.n_runs} runs over {' x '.join(spec.dims)} {spec.shape} on {backend.describe()}")
+        said.append(f"{spec.n_runs} runs over {' x '.join(spec.dims)} {spec.shape} on {backend.describe()}, "
+                    "each chunk in one call of the compiled batch engine")
         typer.echo(said[-1])
         if stale := store.stale_parts():
             typer.echo(f"{store.parts} holds {len(stale)} trajectory part(s) of another SPEC or damaged: "
