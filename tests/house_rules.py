@@ -12,7 +12,7 @@ from collections.abc import Iterator
 
 #: The layers, lowest first: a module imports only from its own layer or lower ones.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("_files", "_interrupt", "_numba_cache", "_video"),
+    ("_files", "_interrupt", "_lazy", "_numba_cache", "_video"),
     ("description",),
     ("model",),
     ("simulation",),

@@ -8,10 +8,11 @@ help half a second.
 
 from __future__ import annotations
 
-import importlib
 import sys
 import types
 from typing import TYPE_CHECKING, Any
+
+from siro._lazy import lazy_names
 
 if TYPE_CHECKING:
     from siro.simulation.result import COLUMNS, Event, SimulationResult, read_result
@@ -40,18 +41,7 @@ __all__ = ["COLUMNS", "Event", "PenetrationWarning", "SimulationError", "Simulat
            "SolverSettings", "read_result", "simulate"]
 
 
-def __getattr__(name: str) -> Any:
-    """A public name, imported from its module the first time it is asked for."""
-    home = _HOMES.get(name)
-    if home is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(home), name)
-    globals()[name] = value  # looked up once: from now on an ordinary attribute
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_HOMES})
+__getattr__, __dir__ = lazy_names(__name__, _HOMES)
 
 
 class _Package(types.ModuleType):
