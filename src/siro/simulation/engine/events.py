@@ -15,6 +15,8 @@ Each contact point has two more (from WALL_SLOTS), for the silo wall
 
 All event functions are written to trigger when they rise through zero; a root is
 located on the step's 7th-order interpolant by the Illinois method to about 1e-13 s.
+How a step's crossings are found, and which need a bound on the step, is
+:func:`earliest_event`'s to say.
 """
 
 from __future__ import annotations
@@ -51,7 +53,7 @@ from siro.simulation.engine.wall import (
 )
 
 NEVER = -1.0  # value of an unused event slot: never rises through zero
-SCAN_POINTS = 8  # interior samples of a step's interpolant for state-only event slots
+SCAN_POINTS = 8  # interior samples of a step's interpolant: the wall's gaps, a stop force a stage saw turn
 DEPARTING = 1e-300  # a slot on zero at a restart counts as just below it
 NO_EVENT = 2.0  # the fraction returned when a step holds no event (past its end)
 #: How far an arm's slot that departs from zero (an arm just released, just bounced)
