@@ -31,9 +31,11 @@ class SolverSettings:
         Relative and absolute local error tolerances of DOP853 (states in rad, rad/s).
     first_step, max_step : float
         Initial step, and the largest step where an event function is checked only
-        at a step's ends or sampled inside it (an arm locked on its stop, a point on
-        or near the silo wall), s. Elsewhere the step is bounded by the tolerances
-        alone: an arm's crossings of its stops are isolated exactly on each step's
+        at a step's ends or sampled inside it (a point on or near the silo wall), s.
+        While an arm is locked its stop force is watched at every node of a step,
+        and the step may be ``max_step / (4/15)``: the force is still seen at least
+        every ``max_step``. Elsewhere the step is bounded by the tolerances alone: an
+        arm's crossings of its stops are isolated exactly on each step's
         interpolant, however short an excursion past a stop and back.
     max_steps : int
         Accepted plus rejected steps before giving up.
