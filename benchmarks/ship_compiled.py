@@ -14,6 +14,7 @@ the new archive in place of the old one.
 
 from __future__ import annotations
 
+import importlib
 import math
 import os
 import sys
@@ -57,6 +58,19 @@ def workload() -> None:
     cases = [batch.batch_case(siro.default_robot(), theta0=math.radians(angle), duration=1.0) for angle in (1.0, 2.5)]
     batch.run_batch(cases)
     batch.run_batch(cases, keep_samples=True)
+    # what siro paper's linear modes call from Python (siro.analysis.modes)
+    from siro.analysis import modes
+    from siro.model import equations
+
+    robot = siro.default_robot()
+    for model in equations.MODEL_IDS:
+        modes.linearise(robot, robot.arms.stop_angle, model=model)
+
+
+#: Functions that the commands call from Python but that an earlier entry point already
+#: compiled inside itself (so no compilation event names them): their own cache files
+#: must be shipped too.
+ALSO_CALLED_FROM_PYTHON = ("siro.model.equations.structural_basis", "siro.model.equations.mass_and_forcing")
 
 
 def main() -> int:
@@ -71,6 +85,10 @@ def main() -> int:
     # the archive of an older source for this numba, Python and platform
     for stale in archive.parent.glob("*" + archive.name.partition("-")[2]):
         stale.unlink()
+    for dotted in ALSO_CALLED_FROM_PYTHON:
+        module, _, name = dotted.rpartition(".")
+        dispatcher = getattr(importlib.import_module(module), name)
+        listener.found.setdefault(id(dispatcher), dispatcher)
     names = _numba_cache.write_archive(listener.found.values(), archive)
     print(f"compiled in {time.perf_counter() - started:.0f} s; {len(listener.found)} entry points: "
           + ", ".join(sorted(d.py_func.__qualname__ for d in listener.found.values())))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import inspect
 import math
 import warnings
@@ -134,6 +135,12 @@ def engine_inputs(robot: Robot, *, arms: str, model: str, solver: SolverSettings
     return EngineInputs(system, settings)
 
 
+@functools.cache
+def _signature() -> inspect.Signature:
+    """:func:`simulate`'s signature, worked out once (a tenth of a millisecond a run otherwise)."""
+    return inspect.signature(simulate)
+
+
 def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray, EngineInputs]:
     """Validate the arguments of a run and pack them for the compiled engine.
 
@@ -156,7 +163,7 @@ def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray,
         On an invalid argument, naming it with its value and the rule.
     """
     # an unknown keyword is a TypeError, as for simulate itself
-    bound = inspect.signature(simulate).bind(robot, **arguments)
+    bound = _signature().bind(robot, **arguments)
     bound.apply_defaults()
     run = bound.arguments
     theta0, psi0, theta_rate0, psi_rate0 = run["theta0"], run["psi0"], run["theta_rate0"], run["psi_rate0"]
