@@ -191,33 +191,14 @@ def arm_column(arm_mode: int, arm: int) -> int:
 
 @numba.njit(cache=True)
 def solve_spd(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """Solve a small symmetric positive-definite system by Cholesky factorisation."""
+    """Solve a small (at most 4 x 4) symmetric positive-definite system: :func:`solve_active`
+    with every coordinate free, in a new work array (its upper triangle read)."""
     n = rhs.shape[0]
-    lower = np.zeros((n, n))
-    for i in range(n):
-        for j in range(i + 1):
-            acc = matrix[i, j]
-            for m in range(j):
-                acc -= lower[i, m] * lower[j, m]
-            if i == j:
-                if acc <= 0.0:
-                    raise ValueError("mass matrix is not positive definite")
-                lower[i, i] = np.sqrt(acc)
-            else:
-                lower[i, j] = acc / lower[j, j]
-    z = np.empty(n)
-    for i in range(n):
-        acc = rhs[i]
-        for m in range(i):
-            acc -= lower[i, m] * z[m]
-        z[i] = acc / lower[i, i]
-    x = np.empty(n)
-    for i in range(n - 1, -1, -1):
-        acc = z[i]
-        for m in range(i + 1, n):
-            acc -= lower[m, i] * x[m]
-        x[i] = acc / lower[i, i]
-    return x
+    work = np.empty((ACCELERATION_ROW + 1, 4))
+    work[:n, :n] = matrix
+    work[FORCING_ROW, :n] = rhs
+    solve_active(work, np.ones(n, dtype=np.bool_), np.empty(n))
+    return work[ACCELERATION_ROW, :n].copy()
 
 
 @numba.njit(cache=True)
