@@ -31,7 +31,9 @@ _PACKAGE = pathlib.Path(__file__).parent
 COMPILED_SOURCES = (
     "model/generated/rigid_body.py",
     "model/generated/paper_eq6.py",
+    "model/generated/actuated.py",
     "model/equations.py",
+    "model/actuation.py",
     "model/contact_points.py",
     "simulation/dop853_tableau.py",
     "simulation/dop853.py",

@@ -13,6 +13,14 @@ coordinates ``q = (theta, psi, alpha1, alpha2)``:
   (:func:`rigid_body_kane`); the tests require the two to agree.
 * ``paper_eq6``: the paper's Lagrangian, eq. (6), exactly as printed (symmetric arms,
   one opening angle). See ``docs/model.md`` for what is wrong with it.
+* ``actuated``: the rigid-body model with the actuators of issue 13 (``driven=True``
+  in both methods): the hanging point moves along ``x`` (``x_p``, the lifting arm's
+  trolley) and the cable's length ``l`` changes (the winch), both as two more
+  coordinates ``q = (theta, psi, alpha1, alpha2, x_p, l)``; a hinge drive applies the
+  torque ``tau_i`` between the body and arm ``i`` (positive opens it). The cable's
+  tension ``tension`` and the trolley's force ``trolley_force`` are loads of the
+  scene, so the last two rows say what the winch and the trolley must supply for a
+  prescribed ``x_p(t)``, ``l(t)``; held still, the first four rows are ``rigid_body``.
 
 Conventions (fixed, see ``docs/model.md``): x right, y up, gravity along -y, O0 the
 cable pivot at the origin. ``theta`` is the cable angle from the downward vertical,
@@ -32,6 +40,11 @@ import sympy.physics.mechanics as me
 from siro.model.parameters import PARAMETER_NAMES
 
 COORDINATE_NAMES: tuple[str, ...] = ("theta", "psi", "alpha1", "alpha2")
+#: The actuated model's two driven coordinates: the hanging point's x (m) and the cable's length (m).
+DRIVEN_NAMES: tuple[str, ...] = ("x_p", "l")
+#: The actuated model's loads: the hinge drives' torques (N m, positive opens the arm),
+#: the cable's tension (N) and the trolley's horizontal force on the hanging point (N).
+INPUT_NAMES: tuple[str, ...] = ("tau1", "tau2", "tension", "trolley_force")
 
 
 @dataclass(frozen=True)
@@ -57,22 +70,35 @@ def parameter_symbols() -> dict[str, sp.Symbol]:
     return {name: sp.Symbol(name, positive=True) for name in PARAMETER_NAMES}
 
 
-def state_symbols() -> tuple[list[sp.Symbol], list[sp.Symbol]]:
-    """Plain symbols for the coordinates and their rates (used in generated code)."""
-    q = [sp.Symbol(name) for name in COORDINATE_NAMES]
-    qd = [sp.Symbol(f"{name}_dot") for name in COORDINATE_NAMES]
+def state_symbols(driven: bool = False) -> tuple[list[sp.Symbol], list[sp.Symbol]]:
+    """Plain symbols for the coordinates and their rates (used in generated code);
+    with ``driven`` the actuated model's six."""
+    names = COORDINATE_NAMES + (DRIVEN_NAMES if driven else ())
+    q = [sp.Symbol(name) for name in names]
+    qd = [sp.Symbol(f"{name}_dot") for name in names]
     return q, qd
 
 
-class _RigidBodyScene:
-    """Frames, points, bodies and loads of the rigid-body model, built once."""
+def input_symbols() -> dict[str, sp.Symbol]:
+    """Plain symbols named after :data:`INPUT_NAMES`."""
+    return {name: sp.Symbol(name) for name in INPUT_NAMES}
 
-    def __init__(self) -> None:
+
+class _RigidBodyScene:
+    """Frames, points, bodies and loads of the rigid-body model, built once.
+
+    With ``driven`` the hanging point P is at ``(x_p, 0)`` and the cable is ``l`` long,
+    both coordinates, and the actuators' loads act; without, P is O0 and the cable is
+    the parameter ``cable_length``.
+    """
+
+    def __init__(self, driven: bool = False) -> None:
         p = parameter_symbols()
         self.p = p
-        self.q = me.dynamicsymbols("theta psi alpha1 alpha2")
+        names = COORDINATE_NAMES + (DRIVEN_NAMES if driven else ())
+        self.q = list(me.dynamicsymbols(" ".join(names)))
         self.qd = [coordinate.diff(me.dynamicsymbols._t) for coordinate in self.q]
-        theta, psi, alpha1, alpha2 = self.q
+        theta, psi, alpha1, alpha2 = self.q[:4]
 
         n = me.ReferenceFrame("N")
         cable = n.orientnew("C", "Axis", [theta, n.z])
@@ -84,9 +110,14 @@ class _RigidBodyScene:
 
         pivot = me.Point("O0")
         pivot.set_vel(n, 0)
+        if driven:
+            x_p, length = self.q[4:]
+            hanging = pivot.locatenew("P", x_p * n.x)
+        else:
+            hanging, length = pivot, p["cable_length"]
         up, lateral = body.y, body.x
         points = {
-            "hook": pivot.locatenew("O1", -p["cable_length"] * cable.y),
+            "hook": hanging.locatenew("O1", -length * cable.y),
         }
         hook = points["hook"]
         points["platform"] = hook.locatenew("CMb", -p["cm_depth"] * up)
@@ -98,7 +129,7 @@ class _RigidBodyScene:
         points["arm2"] = hook.locatenew(
             "CMa2", -hinge_depth * up - hinge_offset * lateral + half * arm2.y
         )
-        for point in points.values():
+        for point in (*points.values(), hanging):
             point.set_vel(n, point.pos_from(pivot).dt(n))
 
         def rigid(name: str, frame: me.ReferenceFrame, mass: sp.Symbol, inertia: sp.Symbol):
@@ -123,16 +154,25 @@ class _RigidBodyScene:
 
         # Viscous joint damping as equal and opposite torques on the joined frames;
         # the massless cable frame carries the pivot torque and the hook reaction.
-        theta_dot, psi_dot, alpha1_dot, alpha2_dot = self.qd
+        theta_dot, psi_dot, alpha1_dot, alpha2_dot = self.qd[:4]
         hook_torque = -p["hook_damping"] * (psi_dot - theta_dot) * n.z
         arm1_torque = p["arm_damping"] * alpha1_dot * n.z  # arm1 turns at -alpha1_dot
         arm2_torque = -p["arm_damping"] * alpha2_dot * n.z
-        self.damping_loads = [
+        if driven:
+            u = input_symbols()
+            arm1_torque -= u["tau1"] * n.z  # opening arm 1 turns it clockwise
+            arm2_torque += u["tau2"] * n.z
+        self.loads = [
             (cable, -p["pivot_damping"] * theta_dot * n.z - hook_torque),
             (body, hook_torque - arm1_torque - arm2_torque),
             (arm1, arm1_torque),
             (arm2, arm2_torque),
         ]
+        if driven:  # the cable pulls the hook toward P and P toward the hook
+            self.loads += [
+                (hook, u["tension"] * cable.y),
+                (hanging, -u["tension"] * cable.y + u["trolley_force"] * n.x),
+            ]
 
     def height(self, name: str) -> sp.Expr:
         return self.points[name].pos_from(self.pivot).dot(self.n.y)
@@ -146,20 +186,21 @@ class _RigidBodyScene:
 
     def to_plain(self, expr):
         """Replace the time functions by the plain symbols of the generated code."""
-        q, qd = state_symbols()
+        q, qd = state_symbols(driven=len(self.q) > 4)
         return me.msubs(expr, dict(zip(self.qd, qd)), dict(zip(self.q, q)))
 
 
-def rigid_body_lagrange() -> PlanarSystem:
-    """Rigid-body model from Lagrange's equations (gravity through a potential)."""
-    scene = _RigidBodyScene()
+def rigid_body_lagrange(driven: bool = False) -> PlanarSystem:
+    """Rigid-body model from Lagrange's equations (gravity through a potential);
+    with ``driven`` the actuated model (see the module's docstring)."""
+    scene = _RigidBodyScene(driven)
     for body in scene.bodies:
         body.potential_energy = scene.p["gravity"] * body.mass * body.masscenter.pos_from(
             scene.pivot
         ).dot(scene.n.y)
     lagrangian = me.Lagrangian(scene.n, *scene.bodies)
     method = me.LagrangesMethod(
-        lagrangian, scene.q, forcelist=scene.damping_loads, frame=scene.n
+        lagrangian, scene.q, forcelist=scene.loads, frame=scene.n
     )
     method.form_lagranges_equations()
     return PlanarSystem(
@@ -169,10 +210,11 @@ def rigid_body_lagrange() -> PlanarSystem:
     )
 
 
-def rigid_body_kane() -> PlanarSystem:
-    """Rigid-body model from Kane's method (gravity as applied forces)."""
-    scene = _RigidBodyScene()
-    u = me.dynamicsymbols("u1:5")
+def rigid_body_kane(driven: bool = False) -> PlanarSystem:
+    """Rigid-body model from Kane's method (gravity as applied forces); with
+    ``driven`` the actuated model."""
+    scene = _RigidBodyScene(driven)
+    u = me.dynamicsymbols(f"u1:{len(scene.q) + 1}")
     kinematics = [ui - qdi for ui, qdi in zip(u, scene.qd)]
     method = me.KanesMethod(scene.n, q_ind=scene.q, u_ind=u, kd_eqs=kinematics)
     g = scene.p["gravity"]
@@ -181,8 +223,8 @@ def rigid_body_kane() -> PlanarSystem:
     ]
     u_to_qd = dict(zip(u, scene.qd))
     bodies = scene.bodies
-    damping = [(frame, torque.subs(dict(zip(scene.qd, u)))) for frame, torque in scene.damping_loads]
-    method.kanes_equations(bodies, gravity + damping)
+    loads = [(where, load.subs(dict(zip(scene.qd, u)))) for where, load in scene.loads]
+    method.kanes_equations(bodies, gravity + loads)
     return PlanarSystem(
         mass_matrix=scene.to_plain(method.mass_matrix.subs(u_to_qd)),
         forcing=scene.to_plain(method.forcing.subs(u_to_qd)),
