@@ -92,7 +92,7 @@ def test_angles_are_declared_in_degrees():
     for declared in (_declared_robot(), _declared_silo()):
         for section, keys in declared.items():
             for key, spec in keys.items():
-                assert spec.angle == (spec.unit == "deg"), f"{section}.{key}"
+                assert spec.angle == (spec.unit in ("deg", "deg/s")), f"{section}.{key}"
 
 
 def test_every_field_of_a_description_is_declared():

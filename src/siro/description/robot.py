@@ -10,6 +10,7 @@ optional section::
     [contact]                 # model, restitution, stiffness, exponent, damping
     [damping]                 # pivot, hook, arms (N m s/rad)
     [operation]               # optional: ball screws, pads, winches, payload, cleaning jet
+    [actuators]               # optional: limits of the hinge drives, winch, trolley, hook lock
 
 A file that starts with ``base = "default"`` (the built-in robot) or ``base =
 "other.toml"`` (a robot file, its path relative to this one) lists only what differs
@@ -83,6 +84,7 @@ __all__ = [
     "Cable",
     "Contact",
     "Damping",
+    "Actuators",
     "Operation",
     "Platform",
     "Robot",
@@ -283,6 +285,44 @@ class Operation:
 
 
 @dataclass(frozen=True)
+class Actuators:
+    """The limits of the actuators that can stabilise the swing (``siro control``).
+
+    Every key is optional; the defaults are documented in ``default_robot.toml``. The
+    suspension winch's speed limit is ``operation.suspension_speed``.
+
+    Attributes
+    ----------
+    hinge_torque : float
+        Largest torque of each arm's hinge motor, N m.
+    hinge_speed : float
+        Largest opening rate a hinge motor drives, rad/s.
+    brake_torque : float
+        Largest torque of each hinge's controllable brake, N m (it can only resist the
+        motion: ``torque * alpha' <= 0``).
+    winch_acceleration : float
+        Largest acceleration of the suspension cable's length, m/s^2.
+    trolley_stroke : float
+        How far the lifting arm moves the cable's hanging point each way from its
+        centre, m.
+    trolley_speed, trolley_acceleration : float
+        The hanging point's largest speed (m/s) and acceleration (m/s^2).
+    hook_lock_torque : float
+        Largest torque the locked hook joint holds, N m.
+    """
+
+    # Every default here is documented in default_robot.toml.
+    hinge_torque: float = key(POSITIVE, unit="N m", default=150.0)
+    hinge_speed: float = key(POSITIVE, unit="deg/s", default=60.0, angle=True)
+    brake_torque: float = key(POSITIVE, unit="N m", default=150.0)
+    winch_acceleration: float = key(POSITIVE, unit="m/s^2", default=0.5)
+    trolley_stroke: float = key(POSITIVE, unit="m", default=0.25)
+    trolley_speed: float = key(POSITIVE, unit="m/s", default=0.5)
+    trolley_acceleration: float = key(POSITIVE, unit="m/s^2", default=1.0)
+    hook_lock_torque: float = key(POSITIVE, unit="N m", default=2000.0)
+
+
+@dataclass(frozen=True)
 class Robot:
     """A complete, validated robot description (SI units, angles in radians).
 
@@ -300,6 +340,8 @@ class Robot:
     damping : Damping
     operation : Operation
         Resolved: every key at its default when the file has no ``[operation]``.
+    actuators : Actuators
+        Resolved: every key at its default when the file has no ``[actuators]``.
     body3d : Body3D or None
         The 3-D sections (:data:`SECTIONS_3D`, :mod:`siro.description.body3d`) when
         the file has any, else ``None`` (the 3-D model then derives its default from
@@ -320,6 +362,7 @@ class Robot:
     contact: Contact = section(Contact)
     damping: Damping = section(Damping)
     operation: Operation = section(Operation, optional=True)
+    actuators: Actuators = section(Actuators, optional=True)
     body3d: Body3D | None = None
     omitted: frozenset[str] = field(default=frozenset(), compare=False, repr=False)
 
@@ -505,7 +548,8 @@ def robot_from_dict(data: Mapping[str, Any], *, source: str = "<dict>",
         outside [0, 180) degrees, angles not ordered
         ``fold_angle <= release_angle < stop_angle``, or an operation value
         that is not positive (``payload`` and ``load_transfer_time`` may be 0;
-        ``jet_spread`` lies in (0, 180) degrees); a ``base`` that is not
+        ``jet_spread`` lies in (0, 180) degrees), an actuator limit that is not
+        positive; a ``base`` that is not
         ``"default"`` or a readable, valid robot file, or a cycle of bases.
     """
     return _robot_from_dict(data, source, directory, ())

@@ -257,7 +257,7 @@ def validate_field(source: str, dotted: str, spec: Field, value: Any) -> Any:
         number = math.inf
     for rule in spec.rules:
         if not rule.test(number):
-            unit = " deg" if spec.angle else ""
+            unit = f" {spec.unit}" if spec.angle else ""  # deg, deg/s
             raise fail(source, dotted, format_value(value) + unit, rule.text)
     return number
 
