@@ -9,7 +9,13 @@ from scipy.integrate import solve_ivp
 
 from siro.description import default_robot, mass_properties
 from siro.model import derivation
-from siro.model.actuation import LENGTH, X_P, driven_accelerations, hook_locked_basis
+from siro.model.actuation import (
+    LENGTH,
+    ROBOT_FREE,
+    X_P,
+    accelerations,
+    hook_locked_basis,
+)
 from siro.model.equations import (
     FIXED,
     INDEPENDENT,
@@ -29,6 +35,14 @@ def lagrange() -> derivation.PlanarSystem:
 @pytest.fixture(scope="module")
 def kane() -> derivation.PlanarSystem:
     return derivation.rigid_body_kane(driven=True)
+
+
+def driven_accelerations(q, qd, driven, u, p):
+    """The robot's four accelerations and the drives' two forces, x_p'' and l'' prescribed."""
+    qdd, reaction = accelerations(q, qd, ROBOT_FREE, np.concatenate([np.zeros(4), driven]), u, p)
+    assert np.all(qdd[4:] == driven)
+    np.testing.assert_allclose(reaction[:4], 0.0, atol=1e-9)
+    return qdd[:4], reaction[4:]
 
 
 def _damped_robot():

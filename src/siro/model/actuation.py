@@ -11,11 +11,11 @@ what the trolley and the winch must supply. The hinge drives are torques
 
 Sign conventions (SI units):
 
-* ``drive[0]``: the trolley's horizontal force on the hanging point, N (positive
-  along +x); its power is ``drive[0] * x_p'``.
-* ``drive[1]``: the generalised force on ``l``, N; the cable's tension is
-  ``-drive[1]`` (the winch holds the robot up), and the winch's power on the robot is
-  ``drive[1] * l'`` (negative while it lowers a hanging load).
+* ``reaction[X_P]``: the trolley's horizontal force on the hanging point, N (positive
+  along +x); its power is ``reaction[X_P] * x_p'``.
+* ``reaction[LENGTH]``: the generalised force on ``l``, N; the cable's tension is
+  ``-reaction[LENGTH]`` (the winch holds the robot up), and the winch's power on the
+  robot is ``reaction[LENGTH] * l'`` (negative while it lowers a hanging load).
 * A hinge drive's power is ``tau_i * alpha_i'``.
 
 Held still (``x_p`` and ``l`` constant, no torque) the first four rows are the passive
@@ -36,16 +36,19 @@ LENGTH = 5
 
 
 @numba.njit(cache=True)
-def driven_accelerations(q: np.ndarray, qd: np.ndarray, driven: np.ndarray, u: np.ndarray,
-                         p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Accelerations of the four free coordinates and the drives' forces.
+def accelerations(q: np.ndarray, qd: np.ndarray, free: np.ndarray, prescribed: np.ndarray, u: np.ndarray,
+                  p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Accelerations with some coordinates prescribed, and what holds them to it.
 
     Parameters
     ----------
     q, qd : ndarray, shape (6,)
         Coordinates ``(theta, psi, alpha1, alpha2, x_p, l)`` (rad, m) and their rates.
-    driven : ndarray, shape (2,)
-        The prescribed ``(x_p'', l'')``, m/s^2.
+    free : ndarray of bool, shape (6,)
+        Which coordinates follow the dynamics; the others are prescribed (``x_p`` and
+        ``l`` by their drives, an arm held by its stop or its motor).
+    prescribed : ndarray, shape (6,)
+        The accelerations of the prescribed coordinates (read where not ``free``).
     u : ndarray, shape (2,)
         The hinge torques ``(tau1, tau2)``, N m.
     p : ndarray
@@ -54,17 +57,28 @@ def driven_accelerations(q: np.ndarray, qd: np.ndarray, driven: np.ndarray, u: n
 
     Returns
     -------
-    qdd : ndarray, shape (4,)
-        ``(theta'', psi'', alpha1'', alpha2'')``, rad/s^2.
-    drive : ndarray, shape (2,)
-        The trolley's force and the generalised force on ``l`` (minus the tension), N.
+    qdd : ndarray, shape (6,)
+        Every coordinate's acceleration.
+    reaction : ndarray, shape (6,)
+        ``M qdd - f``: zero on the free coordinates; on a prescribed one the
+        generalised force that holds it to its motion (module docstring: the trolley's
+        force, minus the tension, an arm's stop or holding torque).
     """
     mass = actuated.mass_matrix(q, p)
     forcing = actuated.forcing(q, qd, u, p)
-    coupling = np.ascontiguousarray(mass[:, 4:]) @ driven
-    qdd = np.linalg.solve(mass[:4, :4], forcing[:4] - coupling[:4])
-    drive = np.ascontiguousarray(mass[4:, :4]) @ qdd + coupling[4:] - forcing[4:]
-    return qdd, drive
+    qdd = np.where(free, 0.0, prescribed)
+    moving = np.nonzero(free)[0]
+    rhs = forcing - mass @ qdd
+    block = np.empty((moving.size, moving.size))
+    for a in range(moving.size):
+        for b in range(moving.size):
+            block[a, b] = mass[moving[a], moving[b]]
+    qdd[moving] = np.linalg.solve(block, rhs[moving])
+    return qdd, mass @ qdd - forcing
+
+
+#: The robot free, the hanging point and the cable driven: :func:`accelerations`' ``free``.
+ROBOT_FREE = np.array([True, True, True, True, False, False])
 
 
 @numba.njit(cache=True)
