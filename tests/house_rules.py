@@ -17,7 +17,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("model",),
     ("simulation",),
     ("analysis",),
-    ("sweeps", "engines"),
+    ("sweeps", "engines", "control"),
     ("presentation",),
     ("", "studies"),  # "": the package's own __init__, the public API
     ("cli",),

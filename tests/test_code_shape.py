@@ -15,6 +15,7 @@ MAX_POSITIONAL = 8
 MAX_LINES = 400
 HARD_LIMIT = 600
 ONE_THING = {
+    "control/shaping.py": "input shapers: the impulse sequence, its residual vibration, the ZV, ZVD and EI designs",
     "analysis/modes.py": "linear modes of the fixed-arm pendulum: linearisation, eigenproblem, grids of them",
     "presentation/animation.py": "the robot in its silo drawn over time: one scene, its frames and stills",
     "studies/operation/gait.py": "the crawling gait as a timed state machine with its invariants",
