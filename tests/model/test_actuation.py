@@ -218,3 +218,18 @@ def test_the_locked_hook_with_fixed_arms_is_the_textbook_compound_pendulum():
 def test_the_locked_hook_keeps_the_arm_columns():
     basis = hook_locked_basis(structural_basis(INDEPENDENT))
     np.testing.assert_array_equal(basis, [[1, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+
+
+def test_the_passive_models_trolley_coupling_is_the_actuated_x_p_column():
+    """What the engine adds for a moving hanging point: -x_p'' times this column."""
+    from siro.model.generated import rigid_body
+
+    robot = default_robot()
+    p = parameter_vector(robot)
+    rng = np.random.default_rng(6)
+    out = np.empty(4)
+    for _ in range(10):
+        y = rng.normal(size=8)
+        rigid_body.trolley_coupling(y, p, out)
+        q = np.concatenate([y[:4], [0.0, robot.cable.length]])
+        np.testing.assert_allclose(out, actuated.mass_matrix(q, p)[:4, X_P], rtol=1e-13, atol=1e-13)

@@ -19,6 +19,7 @@ from sympy.printing.pycode import PythonCodePrinter
 from siro.model.derivation import (
     PlanarSystem,
     input_symbols,
+    parameter_symbols,
     paper_eq6,
     rigid_body_lagrange,
     state_symbols,
@@ -93,8 +94,9 @@ _HEADER = (
 _DRIVE_TORQUES = ("tau1", "tau2")
 
 
-def generated_source(system: PlanarSystem, title: str) -> str:
-    """The text of a generated module for ``system`` (deterministic, for the staleness test)."""
+def generated_source(system: PlanarSystem, title: str, extra: tuple[str, ...] = ()) -> str:
+    """The text of a generated module for ``system`` (deterministic, for the staleness test),
+    with the ``extra`` functions' sources at its end."""
     header = _HEADER.format(title=title, coordinates="``q = (theta, psi, alpha1, alpha2)`` in rad, ``qd`` their rates in rad/s")
     functions = [
         _function_source(
@@ -117,7 +119,20 @@ def generated_source(system: PlanarSystem, title: str) -> str:
         ),
     ]
     functions += [_reduced_source(system, arm_mode, basis) for arm_mode, basis in STRUCTURAL_BASES.items()]
-    return header + "\n\n".join(functions)
+    return header + "\n\n".join([*functions, *extra])
+
+
+def _trolley_coupling_source(actuated: PlanarSystem) -> str:
+    """``trolley_coupling``: the actuated mass matrix's ``x_p`` column on the four
+    coordinates, the cable at its parameter length; the hanging point's acceleration
+    ``a`` acts on them as the generalised force ``-a`` times it (a tilt of gravity)."""
+    (_, _, _, _, _, length), _ = state_symbols(driven=True)
+    column = actuated.mass_matrix[:4, 4].subs(length, parameter_symbols()["cable_length"])
+    return _function_source(
+        "trolley_coupling",
+        "``d(horizontal momentum)/d(qd)``, the actuated mass matrix's x_p column, into ``out[:4]``, kg m.",
+        "y, p, out", list(column), None, [f"out[{i}]" for i in range(4)],
+    )
 
 
 #: The structural bases ``J`` of the arm modes (as :func:`siro.model.equations.structural_basis`):
@@ -192,14 +207,16 @@ def actuated_source(system: PlanarSystem) -> str:
 
 def generated_modules() -> dict[str, str]:
     """File name to source text of every generated module."""
+    actuated = rigid_body_lagrange(driven=True)
     return {
         "rigid_body.py": generated_source(
-            rigid_body_lagrange(), "Rigid-body planar model of SIRO (hook, platform, two independent arms)."
+            rigid_body_lagrange(), "Rigid-body planar model of SIRO (hook, platform, two independent arms).",
+            (_trolley_coupling_source(actuated),),
         ),
         "paper_eq6.py": generated_source(
             paper_eq6(), "The paper's Lagrangian, eq. (6) as printed, embedded in four coordinates."
         ),
-        "actuated.py": actuated_source(rigid_body_lagrange(driven=True)),
+        "actuated.py": actuated_source(actuated),
     }
 
 

@@ -617,3 +617,41 @@ def reduced_fixed(y, p, work):
     work[1, 1] = 2*arm_inertia + cm_depth**2*platform_mass + platform_inertia + x20*(-arm_length*x23 + arm_length*x24 - arm_length*(x23 - x24) + x25) + x20*(-arm_length*x26 + arm_length*x27 - arm_length*(x26 - x27) + x25)
     work[4, 0] = (0.5)*arm_mass*(x34*x37 + x34*(x33 + x37) + x35 - x39*(x13*x17 - x18*x8)) + (0.5)*arm_mass*(cable_length*hinge_depth*psi_dot*theta_dot*x13 + cable_length*theta_dot*(-x33 + x37) - x35 - x39*(x13*x21 + x22*x8)) + cable_length*cm_depth*platform_mass*psi_dot*theta_dot*x13 - hook_mass*x29 - pivot_damping*theta_dot - psi_dot*x10*x31 - x1*x29 - x20*(cable_length*x41 + cable_length*(x41 + x44) - x38*x46 + x45) - x20*(cable_length*hinge_depth*psi_dot*x31 + cable_length*(x41 - x44) - x38*x47 - x45) - x28*x9 + x30
     work[4, 1] = (0.5)*arm_mass*(x34*x53 + x34*(x53 + x55) - x39*(x14*x17 - x18*x54) + x56) + (0.5)*arm_mass*(cable_length*hinge_depth*psi_dot*theta_dot*x14 + cable_length*theta_dot*(x53 - x55) - x39*(x14*x21 + x22*x54) - x56) + cable_length*cm_depth*platform_mass*psi_dot*theta_dot*x14 - gravity*x2*x48 - x20*(x34*x40 + x34*(x40 + x43) - x46*x58 + x57) - x20*(cable_length*hinge_depth*theta_dot*x31 + cable_length*theta_dot*(x40 - x43) - x47*x58 - x57) - x30 - x31*x34*x48 - x52*(x49 - x50 + x51*(-x2*x21 - x22*x5)) - x52*(x49 + x50 + x51*(-x17*x2 + x18*x5))
+
+
+@numba.njit(cache=True, _nrt=False)
+def trolley_coupling(y, p, out):
+    """``d(horizontal momentum)/d(qd)``, the actuated mass matrix's x_p column, into ``out[:4]``, kg m."""
+    theta = y[0]
+    psi = y[1]
+    alpha1 = y[2]
+    alpha2 = y[3]
+    theta_dot = y[4]
+    psi_dot = y[5]
+    alpha1_dot = y[6]
+    alpha2_dot = y[7]
+    gravity = p[0]
+    cable_length = p[1]
+    hook_mass = p[2]
+    platform_mass = p[3]
+    platform_inertia = p[4]
+    hinge_depth = p[5]
+    hinge_offset = p[6]
+    cm_depth = p[7]
+    arm_mass = p[8]
+    arm_length = p[9]
+    arm_inertia = p[10]
+    pivot_damping = p[11]
+    hook_damping = p[12]
+    arm_damping = p[13]
+    x0 = cable_length*math.cos(theta)
+    x1 = math.cos(psi)
+    x2 = math.sin(psi)
+    x3 = 2*hinge_offset*x2
+    x4 = arm_length*(x1*math.cos(alpha1) + x2*math.sin(alpha1))
+    x5 = (0.5)*arm_mass
+    x6 = arm_length*(x1*math.cos(alpha2) - x2*math.sin(alpha2))
+    out[0] = 2*arm_mass*x0 + hook_mass*x0 + platform_mass*x0
+    out[1] = cm_depth*platform_mass*x1 + x5*(2*hinge_depth*x1 - x3 - x4) + x5*(2*hinge_depth*x1 + x3 - x6)
+    out[2] = x4*x5
+    out[3] = -x5*x6
