@@ -39,6 +39,8 @@ COMPILED_SOURCES = (
     "simulation/dop853.py",
     "simulation/metric_layout.py",
     "simulation/engine/records.py",
+    "simulation/engine/drive.py",
+    "simulation/engine/controller.py",
     "simulation/engine/dynamics.py",
     "simulation/engine/isolation.py",
     "simulation/engine/events.py",

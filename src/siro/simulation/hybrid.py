@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from siro._interrupt import requested as _ctrl_c
+from siro.simulation.engine.controller import Controller, no_controller
 from siro.simulation.engine.loop import integrate as _integrate
 from siro.simulation.engine.records import (
     CONTROL_SIZE,
@@ -166,11 +167,14 @@ def watched(function: Callable[..., Any], args: tuple, wall_time: float | None) 
 
 
 def integrate(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System,
-              settings: EngineSettings, *, wall_time: float | None = None) -> tuple:
+              settings: EngineSettings, *, wall_time: float | None = None,
+              controller: Controller | None = None) -> tuple:
     """:func:`siro.simulation.engine.loop.integrate` on contiguous float64 arrays (any array-like in).
 
     Run through :func:`watched`: Ctrl-C stops it promptly (KeyboardInterrupt), and
-    past ``wall_time`` seconds it stops with status TIME_BUDGET.
+    past ``wall_time`` seconds it stops with status TIME_BUDGET. ``controller``:
+    ``None`` for a passive run.
     """
     arrays = (np.ascontiguousarray(y0, dtype=np.float64), np.ascontiguousarray(sample_times, dtype=np.float64))
-    return watched(_integrate, (*arrays, float(t_end), system, settings), wall_time)
+    law = no_controller() if controller is None else controller
+    return watched(_integrate, (*arrays, float(t_end), system, settings, law), wall_time)

@@ -208,6 +208,9 @@ class SimulationResult:
         Hz and s.
     silo : Silo or None
         The silo whose wall the robot met; ``None``: free space.
+    actuation : Actuation or None
+        What a controlled run's actuators applied, tick by tick
+        (:class:`siro.simulation.sampled_law.Actuation`); ``None``: a passive run.
     """
 
     time: np.ndarray
@@ -223,6 +226,7 @@ class SimulationResult:
     sample_rate: float = 1000.0
     duration: float = 0.0
     silo: Silo | None = None
+    actuation: Any = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         """A column by name (see :data:`COLUMNS`)."""

@@ -35,6 +35,7 @@ from siro.simulation.engine.records import (
     no_wall,
 )
 from siro.simulation.result import Event, InitialConditions, SimulationResult, energies
+from siro.simulation.sampled_law import SampledLaw, actuation_of, engine_controller
 from siro.simulation.settings import (
     WALL_TIME,
     SolverSettings,
@@ -179,6 +180,10 @@ def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray,
     require(model in MODEL_IDS, "model", model, f"must be one of {sorted(MODEL_IDS)}")
     require(not (MODEL_IDS[model] == PAPER_EQ6 and ARM_MODES[arms] == INDEPENDENT), "arms", arms,
             "the paper's model has symmetric arms: use 'symmetric' or 'fixed'")
+    require(run["controller"] is None or isinstance(run["controller"], SampledLaw), "controller",
+            run["controller"], "must be a SampledLaw (siro.control designs them) or None")
+    require(run["controller"] is None or MODEL_IDS[model] != PAPER_EQ6, "model", model,
+            "a controlled run needs the rigid-body model (the paper's has no actuators)")
     check_initial(theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0,
                   duration=duration, sample_rate=sample_rate)
     check_sizes(duration, sample_rate)
@@ -242,6 +247,7 @@ def simulate(
     wall_time: float | None = WALL_TIME,
     silo: Silo | None = None,
     wall: bool = True,
+    controller: SampledLaw | None = None,
 ) -> SimulationResult:
     """Simulate the unfolding robot from rest of the arms.
 
@@ -284,6 +290,10 @@ def simulate(
     wall : bool
         ``False``: free space, no wall at all (the motion of a robot in an
         unbounded silo).
+    controller : SampledLaw, optional
+        A sampled controller driving the hinge motors (or brakes) and the hanging
+        point (:mod:`siro.control` designs them); ``None``: the passive robot. The
+        rigid-body model only. What the actuators applied is ``result.actuation``.
 
     Returns
     -------
@@ -310,8 +320,9 @@ def simulate(
         state0=state0, arms=arms, model=model, duration=duration, sample_rate=sample_rate, solver=solver,
         wall_time=wall_time, silo=silo, wall=wall)
     initial = InitialConditions.from_state(y0)
+    engine_law = None if controller is None else engine_controller(controller, robot, float(duration))
     samples, written, records, n_events, status, statistics = hybrid.integrate(
-        y0, times, float(duration), *inputs, wall_time=wall_time)
+        y0, times, float(duration), *inputs, wall_time=wall_time, controller=engine_law)
     states = samples[:written]
     result = SimulationResult(
         time=times[:written],
@@ -328,6 +339,7 @@ def simulate(
         sample_rate=sample_rate,
         duration=duration,
         silo=(silo or default_silo()) if wall else None,
+        actuation=None if engine_law is None else actuation_of(engine_law, controller),
     )
     if status != OK:
         last = states[-1] if written else y0

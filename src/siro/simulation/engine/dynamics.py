@@ -34,6 +34,7 @@ from siro.simulation.engine.records import (
     Mode,
     System,
 )
+from siro.simulation.engine.drive import drive_forces, driven
 from siro.simulation.engine.wall import (
     add_compliant_forces,
     held_accelerations,
@@ -95,10 +96,28 @@ def reduced_rates(y: np.ndarray, system: System, active: np.ndarray, work: np.nd
     """
     arm_mode = system.arm_mode
     reduced_equations(system.model, arm_mode, y, system.p, work)
+    if driven(system):
+        add_drive(y, system, work)
     solve_active(work, active, forces)
     _expand(y, arm_mode, work, rates, row)
     for i in range(active.shape[0], forces.shape[0]):
         forces[i] = 0.0
+
+
+@numba.njit(**LEAF)
+def add_drive(y: np.ndarray, system: System, work: np.ndarray) -> None:
+    """``J^T`` of :func:`drive_forces` added to the reduced forcing in ``work``
+    (``work[_APPLIED]`` used on the way)."""
+    applied = work[_APPLIED]
+    drive_forces(y, system, applied)
+    forcing = work[_FORCING]
+    forcing[0] += applied[0]
+    forcing[1] += applied[1]
+    if system.arm_mode == INDEPENDENT:
+        forcing[2] += applied[2]
+        forcing[3] += applied[3]
+    elif system.arm_mode == SYMMETRIC:
+        forcing[2] += applied[2] + applied[3]
 
 
 @numba.njit(**LEAF)
@@ -136,6 +155,10 @@ def rates_into(y: np.ndarray, system: System, active: np.ndarray, mode: Mode, wo
     if system.wall.enabled and not compliant and in_contact(mode):
         q, qd = y[:4], y[4:]
         mass, forcing = mass_and_forcing(system.model, q, qd, system.p)
+        if driven(system):
+            applied = np.empty(4)
+            drive_forces(y, system, applied)
+            forcing += applied
         qdd, held = held_accelerations(mass, forcing, q, qd, system, active, mode)
         out[:4] = qd
         out[4:] = qdd
@@ -146,6 +169,8 @@ def rates_into(y: np.ndarray, system: System, active: np.ndarray, mode: Mode, wo
         return
     arm_mode = system.arm_mode
     reduced_equations(system.model, arm_mode, y, system.p, work)
+    if driven(system):
+        add_drive(y, system, work)
     forcing = work[_FORCING]
     if arm_mode != FIXED:
         for arm in range(2):

@@ -17,6 +17,7 @@ import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.equations import SYMMETRIC
 from siro.simulation import dop853
 from siro.simulation.engine.compliant import close_open_episodes, compliant_transition
+from siro.simulation.engine.controller import NEXT_TICK, Controller, no_controller, tick
 from siro.simulation.engine.dynamics import (
     active_columns,
 )
@@ -137,13 +138,27 @@ def _handle_event(y: np.ndarray, which: int, g_old: np.ndarray, system: System, 
 
 
 @numba.njit(cache=True)
+def _released_at_tick(y: np.ndarray, forces: np.ndarray, system: System, mode: Mode, log: EventLog,
+                      count: int, t: float) -> tuple[np.ndarray, int]:
+    """Release a locked arm whose stop force the new inputs of a tick turned (the force
+    jumps there, so no step sees it cross)."""
+    values = slot_values(y, forces, system, mode)
+    for arm in range(2):
+        if mode.phase[arm] != FREE and values[2 * arm] >= 0.0:
+            count = release(y, arm, system, mode.phase, log, count, t)
+    return y, count
+
+
+@numba.njit(cache=True)
 def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, settings: EngineSettings,
-        outputs: Outputs, control: np.ndarray) -> tuple[int, EventLog, int, int, np.ndarray]:
+        outputs: Outputs, control: np.ndarray, controller: Controller) -> tuple[int, EventLog, int, int, np.ndarray]:
     """Integrate from ``t = 0`` to ``t_end``, handing each sample at ``sample_times`` to ``outputs``.
 
     Before each step the loop reads ``control[REQUEST]`` (see
     :mod:`siro.simulation.engine.records`): a status written there by another thread
-    ends the run with that status.
+    ends the run with that status. A ``controller`` with a finite period ends a step at
+    each of its ticks and sets the actuators' inputs there
+    (:mod:`siro.simulation.engine.controller`).
 
     Returns ``(n_samples_written, events, n_events, status, statistics)``; statistics
     are the counts of accepted and rejected steps and right-hand-side evaluations.
@@ -163,6 +178,10 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     if system.arm_mode == SYMMETRIC:
         mode.phase[1] = mode.phase[0]
     mode.active[:] = active_columns(system.arm_mode, mode.phase)
+    system.drive[:] = 0.0
+    ticking = controller.period < np.inf
+    if ticking:
+        tick(controller, 0.0, y, system, mode)
     h = min(settings.first_step, step_bound(y, settings.first_step, system, mode, settings))
     t = 0.0
     scratch = new_scratch()
@@ -188,6 +207,8 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
             status = TOO_MANY_STEPS
             break
         h = min(h, step_bound(y, h, system, mode, settings), t_end - t)
+        if ticking:
+            h = min(h, controller.memory[NEXT_TICK] - t)
         norm, h, status = advance(y, t, h, system, mode, settings, scratch)
         if status != OK:
             break
@@ -221,6 +242,14 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
             k[0] = k[dop853.N_STAGES]
             g_old = g_new
             h *= dop853.step_factor(norm)
+            if ticking and t >= controller.memory[NEXT_TICK] * (1.0 - 1e-15):
+                tick(controller, t, y, system, mode)
+                rate(y, system, mode, scratch, 0, scratch.forces)
+                statistics[RHS_EVALUATIONS] += 1
+                y, count = _released_at_tick(y, scratch.forces, system, mode, log, count, t)
+                mode.active[:] = active_columns(system.arm_mode, mode.phase)
+                rate(y, system, mode, scratch, 0, scratch.forces)
+                g_old = departing(slot_values(y, scratch.forces, system, mode))
             continue
         t = t_next
         y, count = _handle_event(interpolate_state(step, fraction), which, g_old, system, mode, log, count, t)
@@ -239,7 +268,8 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
 
 @numba.njit(cache=True, nogil=True)
 def integrate(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System,
-              settings: EngineSettings, control: np.ndarray) -> tuple[np.ndarray, int, EventLog, int, int, np.ndarray]:
+              settings: EngineSettings, controller: Controller,
+              control: np.ndarray) -> tuple[np.ndarray, int, EventLog, int, int, np.ndarray]:
     """Integrate the hybrid system from ``t = 0`` to ``t_end``, storing every sample.
 
     Parameters
@@ -252,6 +282,9 @@ def integrate(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: Sy
         s.
     system : System
     settings : EngineSettings
+    controller : Controller
+        The sampled controller (:func:`~siro.simulation.engine.controller.no_controller`:
+        a passive run); its log fills as it ticks.
     control : ndarray of int64, shape (CONTROL_SIZE,)
         Read before each step: a status in ``control[REQUEST]`` stops the run with
         that status (:mod:`siro.simulation.engine.records`). The GIL is released
@@ -266,7 +299,7 @@ def integrate(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: Sy
     control[CURRENT] = 0  # running: from here the waiting thread counts the budget
     samples = np.empty((sample_times.shape[0], 8))
     written, log, n_events, status, statistics = run(y0, sample_times, t_end, system, settings,
-                                                     Outputs(samples, no_reduction()), control)
+                                                     Outputs(samples, no_reduction()), control, controller)
     return samples, written, log, n_events, status, statistics
 
 
@@ -295,6 +328,6 @@ def integrate_reduced(y0: np.ndarray, sample_times: np.ndarray, t_end: float, sy
     """
     reduction = new_reduction(sample_times, final_window, system.arm_mode)
     written, log, n_events, status, statistics = run(y0, sample_times, t_end, system, settings,
-                                                     Outputs(samples, reduction), control)
+                                                     Outputs(samples, reduction), control, no_controller())
     scan_openings(reduction, log, n_events)
     return reduction, written, log, n_events, status, statistics

@@ -178,6 +178,11 @@ class System(NamedTuple):
         ``(stop_angle, fold_angle)`` in rad, indexed by SHOULDER and BODY.
     contact : ContactLaw
     wall : WallLaw
+    drive : ndarray, shape (3,)
+        What the actuators apply now: the hinge torques ``tau1, tau2`` (N m, positive
+        opens the arm) and the hanging point's acceleration ``x_p''`` (m/s^2); zero in
+        a passive run, written by a controller's ticks
+        (:mod:`siro.simulation.engine.controller`).
     """
 
     model: int
@@ -187,6 +192,7 @@ class System(NamedTuple):
     stops: np.ndarray
     contact: ContactLaw
     wall: WallLaw
+    drive: np.ndarray
 
 
 class EngineSettings(NamedTuple):
@@ -324,7 +330,7 @@ class EventLog(NamedTuple):
 def new_system(model: int, arm_mode: int, p: np.ndarray, stops: np.ndarray, contact: ContactLaw,
                wall: WallLaw) -> System:
     """A :class:`System`, with the structural basis of ``arm_mode`` worked out."""
-    return System(model, arm_mode, p, structural_basis(arm_mode), stops, contact, wall)
+    return System(model, arm_mode, p, structural_basis(arm_mode), stops, contact, wall, np.zeros(3))
 
 
 def no_wall() -> WallLaw:

@@ -30,6 +30,7 @@ from siro.model.contact_points import (
     reach,
 )
 from siro.model.equations import LEAF, constrained_accelerations, mass_and_forcing
+from siro.simulation.engine.drive import drive_forces, driven
 from siro.simulation.engine.records import (
     AWAY,
     COMPRESSION,
@@ -259,6 +260,10 @@ def free_gap_acceleration(y: np.ndarray, point: int, system: System, mode: Mode)
     mode.wall_phase[point] = AWAY
     q, qd = y[:4], y[4:]
     mass, forcing = mass_and_forcing(system.model, q, qd, system.p)
+    if driven(system):
+        applied = np.empty(4)
+        drive_forces(y, system, applied)
+        forcing += applied
     if in_contact(mode):
         qdd, _ = held_accelerations(mass, forcing, q, qd, system, mode.active, mode)
     else:

@@ -1,0 +1,156 @@
+"""A sampled controller as a user describes it, and what the engine makes of it.
+
+:class:`SampledLaw` is the data of a state-feedback law with a reference opening
+(:mod:`siro.simulation.engine.controller` says how it acts); :mod:`siro.control`
+designs them. :func:`engine_controller` packs one for a run, its limits read from the
+robot's ``[actuators]``. :class:`Actuation` is what a run's actuators did, tick by tick.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from siro.description import Robot
+from siro.description.errors import require
+from siro.simulation.engine.controller import (
+    INPUT_NAMES,
+    LOG_COLUMNS,
+    LOGGED,
+    MEMORY_SIZE,
+    N_INPUT,
+    N_LIMITS,
+    N_STATE,
+    STATE_NAMES,
+    Controller,
+    seed_noise,
+)
+
+__all__ = ["INPUT_NAMES", "STATE_NAMES", "Actuation", "SampledLaw", "engine_controller"]
+
+
+# eq=False: array fields (identity is the honest equality).
+@dataclass(frozen=True, eq=False)
+class SampledLaw:
+    """``u = feedforward(alpha) - K(alpha) x`` every ``period`` seconds, held between ticks.
+
+    Attributes
+    ----------
+    alphas : ndarray, shape (k,)
+        Opening angles of the gain schedule, rad, ascending.
+    gains : ndarray, shape (k, 3, 10)
+        ``K`` at each angle: rows :data:`INPUT_NAMES`, columns :data:`STATE_NAMES`.
+    holding : ndarray, shape (k,)
+        Each hinge drive's feedforward torque at each angle, N m.
+    reference : ndarray, shape (r, 3) or None
+        The reference opening, rows ``(t, alpha_ref, alpha_ref')`` (s, rad, rad/s);
+        ``None``: no reference (the arm errors are zero).
+    period : float
+        Sampling period, s.
+    brake_only : bool
+        The hinge actuators are brakes: a torque only resists the arm's motion.
+    lag : float
+        First-order lag of every actuator, s (0: none).
+    delay : int
+        Measurement delay, in ticks.
+    noise : tuple of float
+        Standard deviations of the measured angles (rad) and rates (rad/s).
+    seed : int
+        Of the measurement noise.
+    name : str
+        What the law is, for reports.
+    """
+
+    alphas: np.ndarray
+    gains: np.ndarray
+    holding: np.ndarray
+    reference: np.ndarray | None = None
+    period: float = 0.01
+    brake_only: bool = False
+    lag: float = 0.0
+    delay: int = 0
+    noise: tuple[float, float] = (0.0, 0.0)
+    seed: int = 0
+    name: str = "sampled law"
+
+    def __post_init__(self) -> None:
+        alphas = np.asarray(self.alphas, dtype=float)
+        k = alphas.size
+        require(alphas.ndim == 1 and k >= 1 and bool(np.all(np.isfinite(alphas))) and bool(np.all(np.diff(alphas) > 0)),
+                "controller.alphas", self.alphas, "must be an ascending array of finite angles in rad")
+        gains = np.asarray(self.gains, dtype=float)
+        require(gains.shape == (k, N_INPUT, N_STATE) and bool(np.all(np.isfinite(gains))), "controller.gains",
+                f"shape {gains.shape}", f"must be finite, of shape ({k}, {N_INPUT}, {N_STATE})")
+        holding = np.asarray(self.holding, dtype=float)
+        require(holding.shape == (k,) and bool(np.all(np.isfinite(holding))), "controller.holding",
+                f"shape {holding.shape}", f"must be {k} finite torques")
+        if self.reference is not None:
+            reference = np.asarray(self.reference, dtype=float)
+            require(reference.ndim == 2 and reference.shape[1] == 3 and reference.shape[0] >= 1
+                    and bool(np.all(np.isfinite(reference))) and bool(np.all(np.diff(reference[:, 0]) > 0)),
+                    "controller.reference", f"shape {reference.shape}",
+                    "must be rows (t, alpha, alpha_dot) of finite numbers at increasing times")
+        require(isinstance(self.period, int | float) and math.isfinite(self.period) and self.period > 0,
+                "controller.period", self.period, "must be a positive number of seconds")
+        require(isinstance(self.lag, int | float) and math.isfinite(self.lag) and self.lag >= 0,
+                "controller.lag", self.lag, "must be a number of seconds >= 0")
+        require(isinstance(self.delay, int) and not isinstance(self.delay, bool) and self.delay >= 0,
+                "controller.delay", self.delay, "must be a whole number of ticks >= 0")
+        require(len(self.noise) == 2 and all(math.isfinite(v) and v >= 0 for v in self.noise),
+                "controller.noise", self.noise, "must be two standard deviations >= 0 (rad, rad/s)")
+
+
+# eq=False: array fields.
+@dataclass(frozen=True, eq=False)
+class Actuation:
+    """What the actuators of a controlled run applied, one row per tick.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n,)
+        The ticks, s.
+    inputs : ndarray, shape (n, 3)
+        :data:`INPUT_NAMES` as applied from each tick to the next (N m, N m, m/s^2).
+    trolley : ndarray, shape (n, 2)
+        The hanging point's position (m) and speed (m/s) at each tick.
+    law : SampledLaw
+    """
+
+    time: np.ndarray
+    inputs: np.ndarray
+    trolley: np.ndarray
+    law: SampledLaw
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """A column of the log by name (``tau1``, ``tau2``, ``x_p_ddot``, ``x_p``, ``x_p_dot``)."""
+        if name not in LOG_COLUMNS:
+            raise KeyError(f"{name!r}: not a column; columns are {', '.join(LOG_COLUMNS)}")
+        column = LOG_COLUMNS.index(name)
+        return self.time if column == 0 else (self.inputs if column <= N_INPUT else self.trolley)[
+            :, column - 1 if column <= N_INPUT else column - 1 - N_INPUT]
+
+
+def engine_controller(law: SampledLaw, robot: Robot, duration: float) -> Controller:
+    """The engine's record of ``law`` for a run of ``duration`` seconds of ``robot``."""
+    limits = robot.actuators
+    values = np.zeros(N_LIMITS)
+    values[:] = (limits.brake_torque if law.brake_only else limits.hinge_torque, limits.hinge_speed,
+                 1.0 if law.brake_only else 0.0, limits.trolley_acceleration, limits.trolley_speed,
+                 limits.trolley_stroke)
+    reference = np.zeros((0, 3)) if law.reference is None else np.ascontiguousarray(law.reference, dtype=float)
+    ticks = int(math.ceil(duration / law.period)) + 2
+    seed_noise(int(law.seed))
+    return Controller(float(law.period), np.ascontiguousarray(law.alphas, dtype=float),
+                      np.ascontiguousarray(law.gains, dtype=float), np.ascontiguousarray(law.holding, dtype=float),
+                      reference, values, float(law.lag), np.array(law.noise, dtype=float),
+                      np.zeros((law.delay + 1, 8)), np.zeros(MEMORY_SIZE), np.zeros((ticks, len(LOG_COLUMNS))))
+
+
+def actuation_of(controller: Controller, law: SampledLaw) -> Actuation:
+    """The log of a run's ``controller`` as an :class:`Actuation`."""
+    rows = int(controller.memory[LOGGED])
+    log = controller.log[:rows]
+    return Actuation(time=log[:, 0].copy(), inputs=log[:, 1:1 + N_INPUT].copy(),
+                     trolley=log[:, 1 + N_INPUT:].copy(), law=law)
