@@ -92,8 +92,10 @@ def batch_case(robot: Robot, *, duration: float = 10.0, **arguments: Any) -> Bat
     ValueError
         On an invalid argument, with the message ``simulate`` gives.
     """
-    if "wall_time" in arguments:
-        raise TypeError("batch_case() got an unexpected keyword argument 'wall_time' (it is run_batch's)")
+    for name in ("wall_time", "controller"):
+        if name in arguments:
+            whose = "run_batch's" if name == "wall_time" else "simulate's: the batch engine runs passive robots"
+            raise TypeError(f"batch_case() got an unexpected keyword argument {name!r} (it is {whose})")
     y0, times, inputs = prepare_run(robot, duration=duration, **arguments)
     return BatchCase(y0=y0, times=times, duration=float(duration), inputs=inputs)
 

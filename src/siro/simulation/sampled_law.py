@@ -23,12 +23,13 @@ from siro.simulation.engine.controller import (
     N_INPUT,
     N_LIMITS,
     N_STATE,
+    REFERENCE_COLUMNS,
     STATE_NAMES,
     Controller,
     seed_noise,
 )
 
-__all__ = ["INPUT_NAMES", "STATE_NAMES", "Actuation", "SampledLaw", "engine_controller"]
+__all__ = ["INPUT_NAMES", "REFERENCE_COLUMNS", "STATE_NAMES", "Actuation", "SampledLaw", "engine_controller"]
 
 
 # eq=False: array fields (identity is the honest equality).
@@ -44,9 +45,11 @@ class SampledLaw:
         ``K`` at each angle: rows :data:`INPUT_NAMES`, columns :data:`STATE_NAMES`.
     holding : ndarray, shape (k,)
         Each hinge drive's feedforward torque at each angle, N m.
-    reference : ndarray, shape (r, 3) or None
-        The reference opening, rows ``(t, alpha_ref, alpha_ref')`` (s, rad, rad/s);
-        ``None``: no reference (the arm errors are zero).
+    reference : ndarray, shape (r, 6) or None
+        The reference, rows :data:`REFERENCE_COLUMNS` ``(t, alpha, alpha', x_p, x_p',
+        x_p'')`` (s, rad, rad/s, m, m/s, m/s^2): the arms' opening and the hanging
+        point's motion; ``None``: no reference (no arm error, the hanging point's
+        centre at rest).
     period : float
         Sampling period, s.
     brake_only : bool
@@ -88,10 +91,10 @@ class SampledLaw:
                 f"shape {holding.shape}", f"must be {k} finite torques")
         if self.reference is not None:
             reference = np.asarray(self.reference, dtype=float)
-            require(reference.ndim == 2 and reference.shape[1] == 3 and reference.shape[0] >= 1
+            require(reference.ndim == 2 and reference.shape[1] == len(REFERENCE_COLUMNS) and reference.shape[0] >= 1
                     and bool(np.all(np.isfinite(reference))) and bool(np.all(np.diff(reference[:, 0]) > 0)),
                     "controller.reference", f"shape {reference.shape}",
-                    "must be rows (t, alpha, alpha_dot) of finite numbers at increasing times")
+                    f"must be rows {REFERENCE_COLUMNS} of finite numbers at increasing times")
         require(isinstance(self.period, int | float) and math.isfinite(self.period) and self.period > 0,
                 "controller.period", self.period, "must be a positive number of seconds")
         require(isinstance(self.lag, int | float) and math.isfinite(self.lag) and self.lag >= 0,
@@ -139,7 +142,7 @@ def engine_controller(law: SampledLaw, robot: Robot, duration: float) -> Control
     values[:] = (limits.brake_torque if law.brake_only else limits.hinge_torque, limits.hinge_speed,
                  1.0 if law.brake_only else 0.0, limits.trolley_acceleration, limits.trolley_speed,
                  limits.trolley_stroke)
-    reference = np.zeros((0, 3)) if law.reference is None else np.ascontiguousarray(law.reference, dtype=float)
+    reference = np.zeros((0, len(REFERENCE_COLUMNS))) if law.reference is None else np.ascontiguousarray(law.reference, dtype=float)
     ticks = int(math.ceil(duration / law.period)) + 2
     seed_noise(int(law.seed))
     return Controller(float(law.period), np.ascontiguousarray(law.alphas, dtype=float),

@@ -318,7 +318,7 @@ def simulate(
     y0, times, inputs = prepare_run(
         robot, theta0=theta0, psi0=psi0, theta_rate0=theta_rate0, psi_rate0=psi_rate0, alpha0=alpha0,
         state0=state0, arms=arms, model=model, duration=duration, sample_rate=sample_rate, solver=solver,
-        wall_time=wall_time, silo=silo, wall=wall)
+        wall_time=wall_time, silo=silo, wall=wall, controller=controller)
     initial = InitialConditions.from_state(y0)
     engine_law = None if controller is None else engine_controller(controller, robot, float(duration))
     samples, written, records, n_events, status, statistics = hybrid.integrate(

@@ -7,15 +7,19 @@ reference opening ``alpha_ref(t)``, the hanging point), computes
 
     u = feedforward - K(alpha) x,     u = (tau1, tau2, x_p_ddot)   (:data:`INPUT_NAMES`)
 
-with the gain ``K`` interpolated along the measured mean arm angle and the hinge
-feedforward the holding torque at that angle, clips it to the actuators' limits, passes
+with the gain ``K`` interpolated along the measured mean arm angle, the hinge
+feedforward the holding torque at that angle and the trolley's the reference's
+acceleration, clips it to the actuators' limits, passes
 it through the actuators' first-order lag and writes it into ``system.drive``, which
 the right-hand side reads until the next tick (:mod:`siro.simulation.engine.dynamics`).
 
 The hinge drives act while an arm is free; an arm resting on a stop idles its drive
 (the stop holds it). The hanging point moves at the commanded acceleration between
 ticks; its position and speed are integrated exactly here (a quadratic between ticks)
-and each tick is logged: time, the three inputs applied, ``x_p`` and ``x_p'``.
+and each tick is logged: time, the three inputs applied, ``x_p`` and ``x_p'``. The
+silo's walls are placed from the hanging point's position at the last tick until the
+next: between ticks they are off by at most ``period`` times the trolley's speed
+plus half its acceleration times ``period^2`` (5 mm at 100 Hz and the default limits).
 Units: rad, rad/s, m, m/s, N m, m/s^2, s.
 """
 
@@ -27,7 +31,7 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
-from siro.simulation.engine.records import FREE, Mode, System
+from siro.simulation.engine.records import FREE, HANGING_POINT, Mode, System
 
 #: The controller's state ``x``, the columns of its gains.
 STATE_NAMES: tuple[str, ...] = ("theta", "psi", "alpha1_error", "alpha2_error", "x_p",
@@ -36,6 +40,10 @@ STATE_NAMES: tuple[str, ...] = ("theta", "psi", "alpha1_error", "alpha2_error", 
 INPUT_NAMES: tuple[str, ...] = ("tau1", "tau2", "x_p_ddot")
 N_STATE = len(STATE_NAMES)
 N_INPUT = len(INPUT_NAMES)
+
+#: The columns of a reference: the arms' opening and the hanging point's motion.
+REFERENCE_COLUMNS: tuple[str, ...] = ("time", "alpha", "alpha_dot", "x_p", "x_p_dot", "x_p_ddot")
+R_ALPHA, R_ALPHA_DOT, R_X_P, R_X_P_DOT, R_X_P_DDOT = range(1, 6)
 
 # Controller.limits
 HINGE_TORQUE, HINGE_SPEED, BRAKE_ONLY, TROLLEY_ACCELERATION, TROLLEY_SPEED, TROLLEY_STROKE = range(6)
@@ -61,10 +69,11 @@ class Controller(NamedTuple):
         ``K`` at each angle.
     holding : ndarray, shape (k,)
         Each hinge drive's feedforward torque at each angle, N m.
-    reference : ndarray, shape (r, 3)
-        The reference opening: rows ``(t, alpha_ref, alpha_ref')``, linear between
-        rows, the last row's angle held after it (and zero rate); none (r = 0): the
-        reference is the measured angle (no arm error).
+    reference : ndarray, shape (r, len(REFERENCE_COLUMNS))
+        The reference: rows ``(t, alpha_ref, alpha_ref', x_p_ref, x_p_ref', x_p_ref'')``,
+        linear between rows, the last row's positions held after it (zero rates); none
+        (r = 0): the arms' reference is their measured mean (no arm error) and the
+        hanging point's its centre at rest.
     limits : ndarray, shape (N_LIMITS,)
         Hinge torque (N m), hinge speed (rad/s), brake only (1.0: a torque only
         resists the arm's motion), the trolley's acceleration (m/s^2), speed (m/s) and
@@ -95,7 +104,8 @@ class Controller(NamedTuple):
 @numba.njit(cache=True)
 def no_controller() -> Controller:
     """The :class:`Controller` of a passive run (never ticks)."""
-    return Controller(np.inf, np.zeros(1), np.zeros((1, N_INPUT, N_STATE)), np.zeros(1), np.zeros((0, 3)),
+    return Controller(np.inf, np.zeros(1), np.zeros((1, N_INPUT, N_STATE)), np.zeros(1),
+                      np.zeros((0, len(REFERENCE_COLUMNS))),
                       np.zeros(N_LIMITS), 0.0, np.zeros(2), np.zeros((1, 8)), np.zeros(MEMORY_SIZE),
                       np.zeros((0, len(LOG_COLUMNS))))
 
@@ -107,17 +117,21 @@ def seed_noise(seed: int) -> None:
 
 
 @numba.njit(cache=True)
-def _reference(reference: np.ndarray, t: float) -> tuple[float, float]:
-    """``(alpha_ref, alpha_ref')`` at ``t``."""
+def _reference(reference: np.ndarray, t: float, out: np.ndarray) -> None:
+    """The reference's row at ``t`` into ``out`` (REFERENCE_COLUMNS after the time),
+    linear between rows; after the last row its positions, with zero rates."""
     rows = reference.shape[0]
     if t >= reference[rows - 1, 0]:
-        return reference[rows - 1, 1], 0.0
+        out[:] = 0.0
+        out[R_ALPHA - 1] = reference[rows - 1, R_ALPHA]
+        out[R_X_P - 1] = reference[rows - 1, R_X_P]
+        return
     if t <= reference[0, 0]:
-        return reference[0, 1], reference[0, 2]
+        out[:] = reference[0, 1:]
+        return
     i = np.searchsorted(reference[:, 0], t) - 1
     w = (t - reference[i, 0]) / (reference[i + 1, 0] - reference[i, 0])
-    return ((1.0 - w) * reference[i, 1] + w * reference[i + 1, 1],
-            (1.0 - w) * reference[i, 2] + w * reference[i + 1, 2])
+    out[:] = (1.0 - w) * reference[i, 1:] + w * reference[i + 1, 1:]
 
 
 @numba.njit(cache=True)
@@ -133,16 +147,19 @@ def _clip_hinge(torque: float, rate: float, limits: np.ndarray) -> float:
 
 @numba.njit(cache=True)
 def _clip_trolley(acceleration: float, x: float, v: float, period: float, limits: np.ndarray) -> float:
-    """The hanging point's acceleration within its limits: magnitude, speed, and the
-    stroke (it brakes at full acceleration when stopping would otherwise overrun)."""
-    largest = limits[TROLLEY_ACCELERATION]
+    """The hanging point's acceleration within its limits over the coming period: its
+    magnitude, the speed it reaches, and the stroke (full braking once stopping from
+    where the period ends would overrun it; braking a period at a time covers exactly
+    ``v^2 / (2 a)``, so the point stops inside)."""
+    largest, fastest = limits[TROLLEY_ACCELERATION], limits[TROLLEY_SPEED]
     acceleration = min(max(acceleration, -largest), largest)
-    if abs(v) >= limits[TROLLEY_SPEED] and acceleration * v > 0.0:
-        acceleration = 0.0
-    ahead = v + acceleration * period
-    stopping = x + ahead * period + ahead * abs(ahead) / (2.0 * largest)
-    if abs(stopping) >= limits[TROLLEY_STROKE] and ahead * x > 0.0:
-        acceleration = -largest if v > 0.0 else largest
+    acceleration = min(max(acceleration, (-fastest - v) / period), (fastest - v) / period)
+    v_end = v + acceleration * period
+    x_end = x + (v + 0.5 * acceleration * period) * period
+    if abs(x_end + v_end * abs(v_end) / (2.0 * largest)) > limits[TROLLEY_STROKE] and v_end * x_end > 0.0:
+        # full braking toward the centre, even if it turns the point back within the
+        # period: back is inward
+        acceleration = -largest if x_end > 0.0 else largest
     return acceleration
 
 
@@ -165,22 +182,24 @@ def tick(controller: Controller, t: float, y: np.ndarray, system: System, mode: 
     measured[:4] += controller.noise[0] * np.random.standard_normal(4)
     measured[4:] += controller.noise[1] * np.random.standard_normal(4)
 
+    goal = np.zeros(len(REFERENCE_COLUMNS) - 1)
+    if controller.reference.shape[0] > 0:
+        _reference(controller.reference, t, goal)
+    else:
+        goal[R_ALPHA - 1], goal[R_ALPHA_DOT - 1] = 0.5 * (measured[2] + measured[3]), 0.5 * (measured[6] + measured[7])
     x = np.empty(N_STATE)
     x[0], x[1], x[5], x[6] = measured[0], measured[1], measured[4], measured[5]
-    x[4], x[9] = memory[X_P], memory[X_P_DOT]
-    if controller.reference.shape[0] > 0:
-        alpha_ref, rate_ref = _reference(controller.reference, t)
-    else:
-        alpha_ref, rate_ref = 0.5 * (measured[2] + measured[3]), 0.5 * (measured[6] + measured[7])
+    x[4], x[9] = memory[X_P] - goal[R_X_P - 1], memory[X_P_DOT] - goal[R_X_P_DOT - 1]
     for arm in range(2):
-        x[2 + arm] = measured[2 + arm] - alpha_ref
-        x[7 + arm] = measured[6 + arm] - rate_ref
+        x[2 + arm] = measured[2 + arm] - goal[R_ALPHA - 1]
+        x[7 + arm] = measured[6 + arm] - goal[R_ALPHA_DOT - 1]
     alpha = 0.5 * (measured[2] + measured[3])
     gain = np.empty((N_INPUT, N_STATE))
     for i in range(N_INPUT):
         for j in range(N_STATE):
             gain[i, j] = np.interp(alpha, controller.alphas, controller.gains[:, i, j])
     command = -(gain @ x)
+    command[2] += goal[R_X_P_DDOT - 1]
     hold = np.interp(alpha, controller.alphas, controller.holding)
     for arm in range(2):
         if mode.phase[arm] != FREE:
@@ -194,6 +213,7 @@ def tick(controller: Controller, t: float, y: np.ndarray, system: System, mode: 
     for i in range(N_INPUT):
         applied[i] += blend * (command[i] - applied[i])
         drive[i] = applied[i]
+    drive[HANGING_POINT] = memory[X_P]
     row = int(memory[LOGGED])
     if row < controller.log.shape[0]:
         log = controller.log[row]

@@ -47,6 +47,8 @@ from siro.simulation.engine.records import (
 )
 from siro.simulation.engine.wall import (
     in_contact,
+    left_wall,
+    right_wall,
     smallest_gap,
     state_only,
     wall_slot_values,
@@ -225,7 +227,7 @@ def _clear_during(step: Step, system: System, mode: Mode) -> bool:
         b = bernstein(step, c, 1.0, -step.y_old[c])
         lever = p[CABLE_LENGTH] if c == 0 else (reach(p) if c == 1 else p[ARM_LENGTH])
         shift += lever * max(b.max(), -b.min())
-    return smallest_gap(step.y_old[:4], p, system.wall.right, system.wall.left) > shift
+    return smallest_gap(step.y_old[:4], p, right_wall(system), left_wall(system)) > shift
 
 
 @numba.njit(cache=True)

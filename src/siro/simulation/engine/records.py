@@ -163,6 +163,11 @@ class WallLaw(NamedTuple):
     slip_speed: float
 
 
+#: Where ``System.drive`` keeps the hanging point's position, after the three inputs.
+HANGING_POINT = 3
+DRIVE_SIZE = 4
+
+
 class System(NamedTuple):
     """The hybrid system of one run.
 
@@ -178,11 +183,12 @@ class System(NamedTuple):
         ``(stop_angle, fold_angle)`` in rad, indexed by SHOULDER and BODY.
     contact : ContactLaw
     wall : WallLaw
-    drive : ndarray, shape (3,)
+    drive : ndarray, shape (DRIVE_SIZE,)
         What the actuators apply now: the hinge torques ``tau1, tau2`` (N m, positive
-        opens the arm) and the hanging point's acceleration ``x_p''`` (m/s^2); zero in
-        a passive run, written by a controller's ticks
-        (:mod:`siro.simulation.engine.controller`).
+        opens the arm) and the hanging point's acceleration ``x_p''`` (m/s^2), then
+        the hanging point's position at the last tick (m, at HANGING_POINT: the walls
+        are that much nearer on its side, until the next tick); zero in a passive run,
+        written by a controller's ticks (:mod:`siro.simulation.engine.controller`).
     """
 
     model: int
@@ -330,7 +336,7 @@ class EventLog(NamedTuple):
 def new_system(model: int, arm_mode: int, p: np.ndarray, stops: np.ndarray, contact: ContactLaw,
                wall: WallLaw) -> System:
     """A :class:`System`, with the structural basis of ``arm_mode`` worked out."""
-    return System(model, arm_mode, p, structural_basis(arm_mode), stops, contact, wall, np.zeros(3))
+    return System(model, arm_mode, p, structural_basis(arm_mode), stops, contact, wall, np.zeros(DRIVE_SIZE))
 
 
 def no_wall() -> WallLaw:

@@ -24,7 +24,7 @@ from siro.simulation.engine.records import (
     EventLog,
     System,
 )
-from siro.simulation.engine.wall import smallest_gap
+from siro.simulation.engine.wall import left_wall, right_wall, smallest_gap
 from siro.simulation.metric_layout import (
     ENERGY_LOST,
     FINAL_PSI_AMPLITUDE,
@@ -124,7 +124,7 @@ def reduce_sample(reduction: Reduction, index: int, sample_times: np.ndarray, y:
         row[FINAL_PSI_AMPLITUDE] = psi
     if system.wall.enabled:
         row[MIN_WALL_CLEARANCE] = min(row[MIN_WALL_CLEARANCE],
-                                      smallest_gap(y[:4], system.p, system.wall.right, system.wall.left))
+                                      smallest_gap(y[:4], system.p, right_wall(system), left_wall(system)))
     if index == 0:
         row[ENERGY_LOST] = total_energy(system.model, y[:4], y[4:], system.p)
     if index == sample_times.shape[0] - 1:
@@ -172,7 +172,7 @@ def _finish_wall_metrics(row: np.ndarray, log: EventLog, count: int, system: Sys
         if log.point[i] < 0:
             continue
         row[MIN_WALL_CLEARANCE] = min(row[MIN_WALL_CLEARANCE], smallest_gap(log.before[i, :4], system.p,
-                                                                            system.wall.right, system.wall.left))
+                                                                            right_wall(system), left_wall(system)))
         if log.kind[i] != WALL_HIT:
             continue
         if contacts == 0:

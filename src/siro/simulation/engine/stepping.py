@@ -27,7 +27,7 @@ from siro.simulation.engine.records import (
     Mode,
     System,
 )
-from siro.simulation.engine.wall import in_contact, smallest_gap
+from siro.simulation.engine.wall import in_contact, left_wall, right_wall, smallest_gap
 
 # columns of the statistics counters
 ACCEPTED = 0
@@ -173,7 +173,7 @@ def step_bound(y: np.ndarray, h: float, system: System, mode: Mode, settings: En
             return settings.max_step
         p = system.p
         speed = p[CABLE_LENGTH] * abs(y[4]) + reach(p) * abs(y[5]) + p[ARM_LENGTH] * (abs(y[6]) + abs(y[7]))
-        if smallest_gap(y[:4], p, system.wall.right, system.wall.left) <= WALL_MARGIN * speed * h:
+        if smallest_gap(y[:4], p, right_wall(system), left_wall(system)) <= WALL_MARGIN * speed * h:
             return settings.max_step
     if not system.contact.compliant and system.arm_mode != FIXED:
         for arm in range(2):

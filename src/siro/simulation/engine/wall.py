@@ -32,6 +32,7 @@ from siro.model.contact_points import (
 from siro.model.equations import LEAF, constrained_accelerations, mass_and_forcing
 from siro.simulation.engine.drive import drive_forces, driven
 from siro.simulation.engine.records import (
+    HANGING_POINT,
     AWAY,
     COMPRESSION,
     LEAVING,
@@ -66,9 +67,21 @@ def inward(wall: int) -> float:
 
 
 @numba.njit(**LEAF)
+def right_wall(system: System) -> float:
+    """The right wall's ``x`` from the hanging point (which a trolley may have moved), m."""
+    return system.wall.right - system.drive[HANGING_POINT]
+
+
+@numba.njit(**LEAF)
+def left_wall(system: System) -> float:
+    """The left wall's distance from the hanging point, m (the wall is at ``x = -left_wall``)."""
+    return system.wall.left + system.drive[HANGING_POINT]
+
+
+@numba.njit(**LEAF)
 def gap(x: float, wall: int, system: System) -> float:
     """Distance of a point at ``x`` from ``wall``, positive inside the silo, m."""
-    return system.wall.right - x if wall == RIGHT_WALL else x + system.wall.left
+    return right_wall(system) - x if wall == RIGHT_WALL else x + left_wall(system)
 
 
 @numba.njit(cache=True)
@@ -80,7 +93,7 @@ def clear_of_walls(q: np.ndarray, system: System) -> float:
     points' kinematics.
     """
     x_hook = system.p[1] * np.sin(q[0])
-    return min(system.wall.right - x_hook, system.wall.left + x_hook) - reach(system.p)
+    return min(right_wall(system) - x_hook, left_wall(system) + x_hook) - reach(system.p)
 
 
 @numba.njit(**LEAF)
