@@ -139,7 +139,8 @@ def test_a_sticking_impact_stops_the_point_along_the_wall():
 
 def deepest_penetration(result) -> float:
     right, left = result.silo.wall_distances()
-    return float(-smallest_gaps(result.states, parameter_vector(result.robot), right, left).min())
+    return float(-smallest_gaps(result.states, parameter_vector(result.robot), right, left,
+                                 np.zeros(len(result.time))).min())
 
 
 @pytest.mark.parametrize("restitution", [0.0, 0.3])
@@ -166,7 +167,7 @@ def test_compliant_penetration_is_paid_for_by_the_robots_energy():
     result = simulate(robot, theta0=math.radians(2.5), duration=8.0, sample_rate=20000.0)
     wall = result.silo.wall
     right, left = result.silo.wall_distances()
-    gaps = smallest_gaps(result.states, parameter_vector(robot), right, left)
+    gaps = smallest_gaps(result.states, parameter_vector(robot), right, left, np.zeros(len(result.time)))
     deepest = int(np.argmin(gaps))
     depth = -gaps[deepest]
     onset = [e for e in result.events if e.kind == "wall_hit" and e.time <= result.time[deepest]][-1]

@@ -74,6 +74,9 @@ def command(
     silo: SiloOption = None,
     no_wall: Annotated[bool, typer.Option(
         "--no-wall", help="Planar engine: free space, no silo wall (the swing of an unbounded silo).")] = False,
+    controller: Annotated[pathlib.Path | None, typer.Option(
+        "--controller", help="Planar engine: a controller file (siro control writes them) driving the hinges "
+                             "and the hanging point.", show_default=False)] = None,
 ) -> None:
     """Simulate the unfolding in the silo and write the state table (.csv, .nc or .parquet).
 
@@ -90,6 +93,8 @@ def command(
         fail(f"silo = {str(silo)!r}: {why}: give one or the other")
     if no_wall and engine is not Engine.planar:
         fail(f"no_wall: only the planar engine runs in free space (engine = {engine.value!r})")
+    if controller is not None and engine is not Engine.planar:
+        fail(f"controller = {str(controller)!r}: only the planar engine runs a controller (engine = {engine.value!r})")
     initial = {"theta0": theta0, "psi0": psi0, "theta_rate0": theta_rate0, "psi_rate0": psi_rate0,
                "alpha0": alpha0}
     radians = {name: None if value is None else math.radians(value) for name, value in initial.items()}
@@ -103,15 +108,17 @@ def command(
         if engine is Engine.mujoco:  # the planar-equivalent model has no wall
             _print_wall(summary)
         return
-    claim_files(*_result_files(out), inputs=[robot, silo])
+    claim_files(*_result_files(out), inputs=[robot, silo, controller])
     result = _simulate_planar(robot, radians, arms=arms.value, model=model.value, duration=duration,
                               sample_rate=sample_rate, rtol=rtol, wall_time=wall_time or None,
-                              silo_path=None if no_wall else silo, wall=not no_wall)
+                              silo_path=None if no_wall else silo, wall=not no_wall, controller_path=controller)
     summary = result.summary()
     events_path = write_result(result, out, summary=summary)  # the side file's summary is this one
     _print_summary(summary)
     if not no_wall:
         _print_wall(summary)
+    if result.actuation is not None:
+        _print_actuation(result)
     # a netCDF result holds its events; a CSV or Parquet table has them beside it
     rows, events = f"{len(result.time)} rows", f"{len(result.events)} events"
     typer.echo(f"wrote {out} ({rows}, {events} inside)" if events_path == out
@@ -120,17 +127,20 @@ def command(
 
 def _simulate_planar(robot_path: pathlib.Path | None, initial: dict[str, float | None], *, arms: str, model: str,
                      duration: float, sample_rate: float, rtol: float, wall_time: float | None,
-                     silo_path: pathlib.Path | None, wall: bool) -> SimulationResult:
+                     silo_path: pathlib.Path | None, wall: bool,
+                     controller_path: pathlib.Path | None = None) -> SimulationResult:
     """Run siro's planar engine; :func:`fail` with the engine's own message on a bad option."""
     from siro.simulation import SimulationError, SolverSettings
     from siro.simulation import simulate as run
+    from siro.simulation.sampled_law import load_law
 
     description = load_robot(robot_path)
     silo = load_silo(silo_path) if wall else None
     try:
+        law = None if controller_path is None else load_law(controller_path)
         solver = SolverSettings.for_rtol(rtol)
         return run(description, **initial, arms=arms, model=model, duration=duration, sample_rate=sample_rate,
-                   solver=solver, wall_time=wall_time, silo=silo, wall=wall)
+                   solver=solver, wall_time=wall_time, silo=silo, wall=wall, controller=law)
     except SimulationError as error:
         fail(str(error), code=1)
     except ValueError as error:
@@ -205,6 +215,16 @@ def _print_summary(summary: dict[str, Any]) -> None:
         value = summary[f"peak_{name}_after_opening"]
         text = "n/a (the arms did not open)" if value is None else f"{math.degrees(value):.3f} deg"
         typer.echo(f"max |{name}| after opening: {text}")
+
+
+def _print_actuation(result: SimulationResult) -> None:
+    """What the controller's actuators applied at most, against the robot's limits."""
+    log, limits = result.actuation, result.robot.actuators
+    torque = limits.brake_torque if log.law.brake_only else limits.hinge_torque
+    typer.echo(f"controller {log.law.name!r}: {log.time.size} ticks of {log.law.period:g} s; peak hinge torque "
+               f"{abs(log.inputs[:, :2]).max():.4g} of {torque:g} N m, hanging point up to "
+               f"{abs(log['x_p']).max():.3g} of {limits.trolley_stroke:g} m, {abs(log['x_p_dot']).max():.3g} of "
+               f"{limits.trolley_speed:g} m/s, {abs(log['x_p_ddot']).max():.3g} of {limits.trolley_acceleration:g} m/s^2")
 
 
 def _print_wall(summary: dict[str, Any]) -> None:

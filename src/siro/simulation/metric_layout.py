@@ -151,6 +151,13 @@ def _min_clearance(result: Any) -> float:
 
     right, left = result.silo.wall_distances()
     p = parameter_vector(result.robot)
-    events = np.array([list(e.state_before.values()) for e in result.events if e.point is not None]).reshape(-1, 8)
-    return float(min(smallest_gaps(result.states, p, right, left).min(initial=math.inf),
-                     smallest_gaps(events, p, right, left).min(initial=math.inf)))
+    touching = [e for e in result.events if e.point is not None]
+    events = np.array([list(e.state_before.values()) for e in touching]).reshape(-1, 8)
+    times = np.array([e.time for e in touching])
+    # a trolley moves the hanging point, and the walls with it relative to the robot
+    if result.actuation is None:
+        shifts, event_shifts = np.zeros(len(result.time)), np.zeros(len(times))
+    else:
+        shifts, event_shifts = result.actuation.hanging_point(result.time), result.actuation.hanging_point(times)
+    return float(min(smallest_gaps(result.states, p, right, left, shifts).min(initial=math.inf),
+                     smallest_gaps(events, p, right, left, event_shifts).min(initial=math.inf)))

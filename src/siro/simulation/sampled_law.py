@@ -4,17 +4,20 @@
 (:mod:`siro.simulation.engine.controller` says how it acts); :mod:`siro.control`
 designs them. :func:`engine_controller` packs one for a run, its limits read from the
 robot's ``[actuators]``. :class:`Actuation` is what a run's actuators did, tick by tick.
+:func:`law_to_toml` and :func:`load_law` write and read a law as a controller file.
 """
 
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
 
 from siro.description import Robot
-from siro.description.errors import require
+from siro.description.errors import DescriptionError, line, require
+from siro.description.toml_files import read_description
 from siro.simulation.engine.controller import (
     INPUT_NAMES,
     LOG_COLUMNS,
@@ -29,7 +32,8 @@ from siro.simulation.engine.controller import (
     seed_noise,
 )
 
-__all__ = ["INPUT_NAMES", "REFERENCE_COLUMNS", "STATE_NAMES", "Actuation", "SampledLaw", "engine_controller"]
+__all__ = ["INPUT_NAMES", "REFERENCE_COLUMNS", "STATE_NAMES", "Actuation", "SampledLaw", "engine_controller",
+           "law_to_toml", "load_law"]
 
 
 # eq=False: array fields (identity is the honest equality).
@@ -126,6 +130,15 @@ class Actuation:
     trolley: np.ndarray
     law: SampledLaw
 
+    def hanging_point(self, times: np.ndarray) -> np.ndarray:
+        """The hanging point's position at ``times`` (s), m: exact, a quadratic from each tick."""
+        times = np.asarray(times, dtype=float)
+        tick = np.clip(np.searchsorted(self.time, times, side="right") - 1, 0, max(self.time.size - 1, 0))
+        if self.time.size == 0:
+            return np.zeros(times.shape)
+        elapsed = times - self.time[tick]
+        return self.trolley[tick, 0] + self.trolley[tick, 1] * elapsed + 0.5 * self.inputs[tick, 2] * elapsed**2
+
     def __getitem__(self, name: str) -> np.ndarray:
         """A column of the log by name (``tau1``, ``tau2``, ``x_p_ddot``, ``x_p``, ``x_p_dot``)."""
         if name not in LOG_COLUMNS:
@@ -157,3 +170,85 @@ def actuation_of(controller: Controller, law: SampledLaw) -> Actuation:
     log = controller.log[:rows]
     return Actuation(time=log[:, 0].copy(), inputs=log[:, 1:1 + N_INPUT].copy(),
                      trolley=log[:, 1 + N_INPUT:].copy(), law=law)
+
+
+# -- controller files ----------------------------------------------------------------
+# A designed law as a TOML file (`siro control` writes them, `siro simulate --controller`
+# reads them). Angles at the user's boundary are in degrees: the schedule's angles and the
+# reference's arm columns; gains stay in SI per radian (N m/rad, N m s/rad, m/s^2 per m...).
+
+#: The reference's columns as the file holds them (degrees for the arm).
+FILE_REFERENCE_COLUMNS: tuple[str, ...] = ("t_s", "alpha_deg", "alpha_dot_deg_s", "x_p_m", "x_p_dot_m_s",
+                                           "x_p_ddot_m_s2")
+
+
+def law_to_toml(law: SampledLaw, *, comment: str = "") -> str:
+    """The text of a controller file that :func:`load_law` reads back to the same law.
+
+    Parameters
+    ----------
+    law : SampledLaw
+    comment : str, optional
+        Lines put at the top as TOML comments (what designed it, for which robot).
+    """
+    def numbers(values: np.ndarray) -> str:
+        return "[" + ", ".join(repr(float(v)) for v in np.ravel(values)) + "]"
+
+    lines = [f"# {text}" if text else "#" for text in comment.splitlines()]
+    lines += ["# siro controller: a sampled state-feedback law (siro simulate --controller FILE)",
+              f"# gains: rows {', '.join(INPUT_NAMES)}; columns {', '.join(STATE_NAMES)} (SI, per rad)", "",
+              "[controller]", f"name = {law.name!r}".replace("'", '"'), f"period = {law.period!r}",
+              f"brake_only = {'true' if law.brake_only else 'false'}", f"lag = {law.lag!r}", f"delay = {law.delay}",
+              f"noise = {numbers(law.noise)}", f"seed = {law.seed}", "",
+              "[schedule]", f"alphas_deg = {numbers(np.degrees(law.alphas))}", f"holding = {numbers(law.holding)}",
+              "gains = ["]
+    lines += [f"  {numbers(gain)}," for gain in np.asarray(law.gains)]
+    lines.append("]")
+    if law.reference is not None:
+        reference = np.array(law.reference, dtype=float)
+        reference[:, 1:3] = np.degrees(reference[:, 1:3])
+        lines += ["", "[reference]", f"columns = [{', '.join(repr(c).replace(chr(39), chr(34)) for c in FILE_REFERENCE_COLUMNS)}]",
+                  "rows = ["]
+        lines += [f"  {numbers(row)}," for row in reference]
+        lines.append("]")
+    return "\n".join(lines) + "\n"
+
+
+def load_law(path: str | os.PathLike[str]) -> SampledLaw:
+    """Read a controller file (:func:`law_to_toml`).
+
+    Raises
+    ------
+    DescriptionError
+        (a ``ValueError``) on an unreadable file or a bad value, one line naming the
+        file, the key and the rule.
+    """
+    data, source = read_description(path, "controller")
+    controller, schedule = data.get("controller"), data.get("schedule")
+    for name, table in (("controller", controller), ("schedule", schedule)):
+        if not isinstance(table, dict):
+            raise DescriptionError(f"{source}: [{name}]: missing required section", key=name, source=source)
+    k = len(schedule.get("alphas_deg", []))
+    try:
+        gains = np.array(schedule.get("gains", []), dtype=float).reshape(k, N_INPUT, N_STATE)
+    except (TypeError, ValueError):
+        raise DescriptionError(line(f"{source}: schedule.gains", "the table",
+                                    f"must be {k} rows of {N_INPUT * N_STATE} numbers"), key="schedule.gains",
+                               source=source) from None
+    reference = None
+    if "reference" in data:
+        try:
+            reference = np.array(data["reference"].get("rows"), dtype=float)
+        except (TypeError, ValueError, AttributeError):
+            reference = np.zeros((0, 0))
+        if reference.ndim == 2 and reference.shape[1] == len(FILE_REFERENCE_COLUMNS):
+            reference[:, 1:3] = np.radians(reference[:, 1:3])
+    try:
+        return SampledLaw(alphas=np.radians(np.array(schedule.get("alphas_deg"), dtype=float)), gains=gains,
+                          holding=np.array(schedule.get("holding"), dtype=float), reference=reference,
+                          period=controller.get("period", 0.01), brake_only=bool(controller.get("brake_only", False)),
+                          lag=controller.get("lag", 0.0), delay=controller.get("delay", 0),
+                          noise=tuple(controller.get("noise", (0.0, 0.0))), seed=int(controller.get("seed", 0)),
+                          name=str(controller.get("name", "sampled law")))
+    except (DescriptionError, TypeError, ValueError) as error:
+        raise DescriptionError(f"{source}: {error}", key="controller", source=source) from None

@@ -361,9 +361,10 @@ def smallest_gap(q: np.ndarray, p: np.ndarray, right: float, left: float) -> flo
 
 
 @numba.njit(cache=True)
-def smallest_gaps(states: np.ndarray, p: np.ndarray, right: float, left: float) -> np.ndarray:
-    """:func:`smallest_gap` of each row of ``states`` (shape (n, 8)), m."""
+def smallest_gaps(states: np.ndarray, p: np.ndarray, right: float, left: float, shifts: np.ndarray) -> np.ndarray:
+    """:func:`smallest_gap` of each row of ``states`` (shape (n, 8)), m, the hanging point
+    at ``shifts[i]`` (m, along x; a trolley moves it) for row ``i``."""
     out = np.empty(states.shape[0])
     for i in range(states.shape[0]):
-        out[i] = smallest_gap(states[i, :4], p, right, left)
+        out[i] = smallest_gap(states[i, :4], p, right - shifts[i], left + shifts[i])
     return out
