@@ -27,6 +27,7 @@ from siro.simulation.engine.controller import (
     N_LIMITS,
     N_STATE,
     REFERENCE_COLUMNS,
+    SCRATCH_SIZE,
     STATE_NAMES,
     Controller,
     seed_noise,
@@ -161,7 +162,8 @@ def engine_controller(law: SampledLaw, robot: Robot, duration: float) -> Control
     return Controller(float(law.period), np.ascontiguousarray(law.alphas, dtype=float),
                       np.ascontiguousarray(law.gains, dtype=float), np.ascontiguousarray(law.holding, dtype=float),
                       reference, values, float(law.lag), np.array(law.noise, dtype=float),
-                      np.zeros((law.delay + 1, 8)), np.zeros(MEMORY_SIZE), np.zeros((ticks, len(LOG_COLUMNS))))
+                      np.zeros((law.delay + 1, 8)), np.zeros(MEMORY_SIZE), np.zeros((ticks, len(LOG_COLUMNS))),
+                      np.zeros(SCRATCH_SIZE))
 
 
 def actuation_of(controller: Controller, law: SampledLaw) -> Actuation:

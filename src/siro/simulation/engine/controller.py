@@ -52,6 +52,12 @@ N_LIMITS = 6
 X_P, X_P_DOT, NEXT_TICK, LOGGED = range(4)
 APPLIED = 4  # memory[APPLIED:APPLIED + N_INPUT]
 MEMORY_SIZE = APPLIED + N_INPUT
+# Controller.scratch: the measured state, the reference now, the controller's state, the command
+N_GOAL = 5
+S_MEASURED, S_GOAL = 0, 8
+S_STATE = S_GOAL + N_GOAL
+S_COMMAND = S_STATE + N_STATE
+SCRATCH_SIZE = S_COMMAND + N_INPUT
 # Controller.log columns
 LOG_COLUMNS: tuple[str, ...] = ("time", *INPUT_NAMES, "x_p", "x_p_dot")
 
@@ -86,6 +92,8 @@ class Controller(NamedTuple):
         The last measurements, newest first (``delay`` ticks of measurement delay).
     memory : ndarray, shape (MEMORY_SIZE,)
     log : ndarray, shape (n, len(LOG_COLUMNS))
+    scratch : ndarray, shape (SCRATCH_SIZE,)
+        Working vectors of :func:`tick`.
     """
 
     period: float
@@ -99,6 +107,7 @@ class Controller(NamedTuple):
     history: np.ndarray
     memory: np.ndarray
     log: np.ndarray
+    scratch: np.ndarray
 
 
 @numba.njit(cache=True)
@@ -107,7 +116,7 @@ def no_controller() -> Controller:
     return Controller(np.inf, np.zeros(1), np.zeros((1, N_INPUT, N_STATE)), np.zeros(1),
                       np.zeros((0, len(REFERENCE_COLUMNS))),
                       np.zeros(N_LIMITS), 0.0, np.zeros(2), np.zeros((1, 8)), np.zeros(MEMORY_SIZE),
-                      np.zeros((0, len(LOG_COLUMNS))))
+                      np.zeros((0, len(LOG_COLUMNS))), np.zeros(SCRATCH_SIZE))
 
 
 @numba.njit(cache=True)
@@ -164,9 +173,28 @@ def _clip_trolley(acceleration: float, x: float, v: float, period: float, limits
 
 
 @numba.njit(cache=True)
+def _bracket(grid: np.ndarray, value: float) -> tuple[int, int, float]:
+    """``(i, j, w)``: ``value`` lies a fraction ``w`` of the way from ``grid[i]`` to ``grid[j]``
+    (``i == j`` beyond the ends: the end value is held)."""
+    last = grid.shape[0] - 1
+    if value <= grid[0]:
+        return 0, 0, 0.0
+    if value >= grid[last]:
+        return last, last, 0.0
+    j = np.searchsorted(grid, value)
+    return j - 1, j, (value - grid[j - 1]) / (grid[j] - grid[j - 1])
+
+
+@numba.njit(cache=True)
 def tick(controller: Controller, t: float, y: np.ndarray, system: System, mode: Mode) -> None:
-    """Update ``system.drive`` at the tick at ``t`` from the state ``y``; log it."""
-    memory, drive = controller.memory, system.drive
+    """Update ``system.drive`` at the tick at ``t`` from the state ``y``; log it.
+
+    Allocates nothing (a run has a tick every few steps): its vectors live in
+    ``controller.scratch``.
+    """
+    memory, drive, scratch = controller.memory, system.drive, controller.scratch
+    measured, goal = scratch[S_MEASURED:S_MEASURED + 8], scratch[S_GOAL:S_GOAL + N_GOAL]
+    x, command = scratch[S_STATE:S_STATE + N_STATE], scratch[S_COMMAND:S_COMMAND + N_INPUT]
     # the hanging point moved at the held acceleration since the last tick
     elapsed = t - (memory[NEXT_TICK] - controller.period) if memory[LOGGED] > 0 else 0.0
     memory[X_P] += memory[X_P_DOT] * elapsed + 0.5 * drive[2] * elapsed**2
@@ -175,32 +203,31 @@ def tick(controller: Controller, t: float, y: np.ndarray, system: System, mode: 
     for row in range(history.shape[0] - 1, 0, -1):
         history[row] = history[row - 1]
     history[0] = y
-    if memory[LOGGED] < history.shape[0] - 1:
-        measured = history[int(memory[LOGGED])].copy()  # the delay line is not yet full
-    else:
-        measured = history[history.shape[0] - 1].copy()
-    measured[:4] += controller.noise[0] * np.random.standard_normal(4)
-    measured[4:] += controller.noise[1] * np.random.standard_normal(4)
+    # until the delay line is full, the oldest measurement there is
+    measured[:] = history[min(int(memory[LOGGED]), history.shape[0] - 1)]
+    if controller.noise[0] > 0.0 or controller.noise[1] > 0.0:
+        for i in range(8):
+            measured[i] += controller.noise[0 if i < 4 else 1] * np.random.standard_normal()
 
-    goal = np.zeros(len(REFERENCE_COLUMNS) - 1)
     if controller.reference.shape[0] > 0:
         _reference(controller.reference, t, goal)
     else:
+        goal[:] = 0.0
         goal[R_ALPHA - 1], goal[R_ALPHA_DOT - 1] = 0.5 * (measured[2] + measured[3]), 0.5 * (measured[6] + measured[7])
-    x = np.empty(N_STATE)
     x[0], x[1], x[5], x[6] = measured[0], measured[1], measured[4], measured[5]
     x[4], x[9] = memory[X_P] - goal[R_X_P - 1], memory[X_P_DOT] - goal[R_X_P_DOT - 1]
     for arm in range(2):
         x[2 + arm] = measured[2 + arm] - goal[R_ALPHA - 1]
         x[7 + arm] = measured[6 + arm] - goal[R_ALPHA_DOT - 1]
-    alpha = 0.5 * (measured[2] + measured[3])
-    gain = np.empty((N_INPUT, N_STATE))
+    i0, i1, w = _bracket(controller.alphas, 0.5 * (measured[2] + measured[3]))
+    gains = controller.gains
     for i in range(N_INPUT):
+        total = 0.0
         for j in range(N_STATE):
-            gain[i, j] = np.interp(alpha, controller.alphas, controller.gains[:, i, j])
-    command = -(gain @ x)
+            total += ((1.0 - w) * gains[i0, i, j] + w * gains[i1, i, j]) * x[j]
+        command[i] = -total
     command[2] += goal[R_X_P_DDOT - 1]
-    hold = np.interp(alpha, controller.alphas, controller.holding)
+    hold = (1.0 - w) * controller.holding[i0] + w * controller.holding[i1]
     for arm in range(2):
         if mode.phase[arm] != FREE:
             command[arm] = 0.0
@@ -209,17 +236,17 @@ def tick(controller: Controller, t: float, y: np.ndarray, system: System, mode: 
     command[2] = _clip_trolley(command[2], memory[X_P], memory[X_P_DOT], controller.period, controller.limits)
 
     blend = 1.0 if controller.lag <= 0.0 else controller.period / (controller.period + controller.lag)
-    applied = memory[APPLIED:APPLIED + N_INPUT]
     for i in range(N_INPUT):
-        applied[i] += blend * (command[i] - applied[i])
-        drive[i] = applied[i]
+        memory[APPLIED + i] += blend * (command[i] - memory[APPLIED + i])
+        drive[i] = memory[APPLIED + i]
     drive[HANGING_POINT] = memory[X_P]
     row = int(memory[LOGGED])
     if row < controller.log.shape[0]:
-        log = controller.log[row]
-        log[0] = t
-        log[1:1 + N_INPUT] = applied
-        log[1 + N_INPUT] = memory[X_P]
-        log[2 + N_INPUT] = memory[X_P_DOT]
+        log = controller.log
+        log[row, 0] = t
+        for i in range(N_INPUT):
+            log[row, 1 + i] = memory[APPLIED + i]
+        log[row, 1 + N_INPUT] = memory[X_P]
+        log[row, 2 + N_INPUT] = memory[X_P_DOT]
         memory[LOGGED] += 1
     memory[NEXT_TICK] = t + controller.period

@@ -244,11 +244,13 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
             h *= dop853.step_factor(norm)
             if ticking and t >= controller.memory[NEXT_TICK] * (1.0 - 1e-15):
                 tick(controller, t, y, system, mode)
+                # the rate at y under the new inputs: the next step's first stage
                 rate(y, system, mode, scratch, 0, scratch.forces)
                 statistics[RHS_EVALUATIONS] += 1
-                y, count = _released_at_tick(y, scratch.forces, system, mode, log, count, t)
-                mode.active[:] = active_columns(system.arm_mode, mode.phase)
-                rate(y, system, mode, scratch, 0, scratch.forces)
+                if mode.phase[0] != FREE or mode.phase[1] != FREE:
+                    y, count = _released_at_tick(y, scratch.forces, system, mode, log, count, t)
+                    mode.active[:] = active_columns(system.arm_mode, mode.phase)
+                    rate(y, system, mode, scratch, 0, scratch.forces)
                 g_old = departing(slot_values(y, scratch.forces, system, mode))
             continue
         t = t_next
