@@ -52,7 +52,7 @@ def _replay(robot, result, t_end: float, free: np.ndarray) -> np.ndarray:
 def test_a_controlled_run_is_the_actuated_model_under_the_logged_inputs(robot, strategy, arms):
     """Before the first stop hit, the engine's motion (reduced passive equations plus the
     drives' generalised forces) is the actuated model's under the same held inputs."""
-    law = design(robot, strategy, theta0=THETA0)
+    law = design(robot, strategy)
     result = simulate(robot, theta0=THETA0, duration=2.0, sample_rate=100, controller=law, wall=False, solver=TIGHT,
                       arms=arms, alpha0=robot.arms.stop_angle if arms == "fixed" else None)
     assert not result.events, "the window must end before the first event"
@@ -86,7 +86,7 @@ def test_no_strategy_passes_an_actuator_limit(robot, strategy):
     point's acceleration, speed and stroke."""
     limits = robot.actuators
     result = simulate(robot, theta0=THETA0, duration=20.0, sample_rate=100,
-                      controller=design(robot, strategy, theta0=THETA0))
+                      controller=design(robot, strategy))
     log = result.actuation
     torque = limits.brake_torque if STRATEGIES[strategy].hinges == "brake" else limits.hinge_torque
     assert np.abs(log.inputs[:, :2]).max() <= torque * (1 + 1e-12)

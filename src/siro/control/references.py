@@ -9,11 +9,11 @@ interpolation between rows is the planned motion to well under a milliradian.
   stop (so that they arrive on it, at a low speed, and lock there) along the quintic
   ``s(u) = 10 u^3 - 15 u^4 + 6 u^5`` (zero speed and acceleration at both ends; its
   peak speed is ``15/8`` times the mean), optionally shaped (:mod:`siro.control.shaping`).
-* :func:`trolley_motion`: the hanging point moved by ``l sin(theta0)`` toward the
-  robot's side, a quintic move shaped for the robot's modes: a robot released
-  from rest at ``theta0`` is a robot at rest below a hanging point displaced by that
-  much, so the shaped move leaves it at rest below the new hanging point (the classic
-  crane problem, on the linear model).
+* :func:`trolley_motion`: the hanging point moved by a distance along a quintic shaped
+  for the robot's modes, so that the move itself leaves no swing (a shaper cancels
+  the vibration a command causes). It does not calm a swing already there: by
+  superposition the robot's motion is its free swing plus the move's response, and a
+  shaped move's response ends at rest, so the free swing is left as it was.
 """
 
 from __future__ import annotations
@@ -113,19 +113,20 @@ def opening_motion(robot: Robot, duration: float, *, overshoot: float = math.rad
     return (lambda t: shaper.apply(move, t)), duration + shaper.duration
 
 
-def trolley_motion(robot: Robot, theta0: float, shaper: Shaper, *, duration: float | None = None) -> Motion:
-    """The hanging point's shaped move that stops the swing of a release at ``theta0``.
+def trolley_motion(robot: Robot, distance: float, shaper: Shaper, *, duration: float | None = None) -> Motion:
+    """The hanging point moved by ``distance`` (m) along a shaped quintic.
 
     Parameters
     ----------
     robot : Robot
-    theta0 : float
-        The cable's initial angle, rad (the robot released at rest).
+    distance : float
+        How far the hanging point moves, m (positive along +x).
     shaper : Shaper
         For the robot's modes (:func:`siro.control.shaping.robot_shaper`).
     duration : float, optional
         Of the unshaped quintic move, s; by default the shortest the trolley's
-        acceleration limit allows (``sqrt(5.77 d / a_max)`` for a move of ``d``).
+        acceleration limit allows (the quintic's peak acceleration is
+        ``10 / sqrt(3) d / T^2``).
 
     Returns
     -------
@@ -136,12 +137,10 @@ def trolley_motion(robot: Robot, theta0: float, shaper: Shaper, *, duration: flo
     ValueError
         When the move is longer than the trolley's stroke.
     """
-    distance = robot.cable.length * math.sin(theta0)
     limits = robot.actuators
     if abs(distance) > limits.trolley_stroke:
-        raise ValueError(f"theta0 = {math.degrees(theta0):.4g} deg: the hanging point would move {abs(distance):.3g} m, "
-                         f"more than actuators.trolley_stroke = {limits.trolley_stroke:g} m")
-    # the quintic's peak acceleration is 10 / sqrt(3) d / T^2
+        raise ValueError(f"distance = {distance:.4g} m: more than actuators.trolley_stroke = "
+                         f"{limits.trolley_stroke:g} m")
     shortest = math.sqrt(10.0 / math.sqrt(3.0) * abs(distance) / limits.trolley_acceleration) if distance else 0.1
     length = shortest if duration is None else duration
     move = quintic_move(0.0, distance, length)

@@ -14,13 +14,15 @@ shaped-opening     the same opening, input-shaped (ZVD) for the robot's linear m
 brake-opening      brakes instead of motors: the arms fall, held back to the same plan
 trolley-lqr        the arms fall; the hanging point moves by LQR on the swing
 trolley-energy     the arms fall; the hanging point follows the swing to drain its energy
-trolley-shaped     the arms fall; the hanging point makes one shaped move under the robot
 combined           driven opening, with LQR on the hinges and the hanging point together
 =================  ==========================================================================
 
 Two strategies of issue 13 are not here yet, because the engine lacks their actuator:
 winch pumping (the cable's length as an input) and the hook lock (an impulsive lock of
-``psi - theta``). The model has both (:mod:`siro.model.actuation`).
+``psi - theta``). The model has both (:mod:`siro.model.actuation`). A shaped move of
+the hanging point (:func:`siro.control.references.trolley_motion`) is no strategy for
+these scenarios: it moves the robot without making it swing, but leaves a swing that
+is already there as it was (superposition; see its module).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ import numpy as np
 
 from siro.control.feedback import Tolerances, design_lqr
 from siro.control.laws import feedback_law
-from siro.control.references import opening_motion, reference_table, trolley_motion
+from siro.control.references import opening_motion, reference_table
 from siro.control.shaping import robot_shaper
 from siro.description import Robot
 from siro.simulation.sampled_law import INPUT_NAMES, STATE_NAMES, SampledLaw
@@ -53,18 +55,20 @@ class Strategy:
         As :data:`STRATEGIES` and ``siro control --strategy`` know it.
     hinges : {"none", "motor", "brake"}
         What the hinge actuators are.
-    trolley : {"none", "lqr", "energy", "shaped"}
+    trolley : {"none", "lqr", "energy"}
         What the hanging point does.
     opening : float
         Duration of the planned opening, s (with hinge actuators).
     shaper : str or None
-        ``"zv"``, ``"zvd"`` or ``"ei"``: the planned motion is shaped for the robot's
-        linear modes (the opening's at the release angle; the trolley's at the stop).
+        ``"zv"``, ``"zvd"`` or ``"ei"``: the planned opening is shaped for the robot's
+        linear modes at the release angle.
     period : float
         Sampling period of the controller, s.
     energy_gain : float
         ``trolley-energy``: the hanging point's acceleration per unit of the hook's
         speed, 1/s (clipped at the limit: bang-bang for a large swing).
+    tolerances : Tolerances
+        What the LQR weights count against (:class:`~siro.control.feedback.Tolerances`).
     summary : str
         One line for reports.
     """
@@ -76,34 +80,27 @@ class Strategy:
     shaper: str | None = None
     period: float = 0.01
     energy_gain: float = 2.0
+    tolerances: Tolerances = Tolerances()
     summary: str = ""
 
-    def law(self, robot: Robot, theta0: float = 0.0) -> SampledLaw | None:
-        """The law the engine runs for ``robot`` (its nominal model), or ``None``: passive.
-
-        ``theta0`` (rad, the cable's angle at release, as measured then) is read by
-        the shaped trolley move only.
-        """
+    def law(self, robot: Robot) -> SampledLaw | None:
+        """The law the engine runs for ``robot`` (its nominal model), or ``None``: passive."""
         if self.hinges == "none" and self.trolley == "none":
             return None
         arms = None
         if self.hinges != "none":
             shaper = robot_shaper(robot, robot.arms.release_angle, design=self.shaper) if self.shaper else None
             arms = opening_motion(robot, self.opening, shaper=shaper)
-        trolley = None
-        if self.trolley == "shaped":
-            trolley = trolley_motion(robot, theta0, robot_shaper(robot, robot.arms.stop_angle,
-                                                                  design=self.shaper or "zvd"))
-        reference = reference_table(arms, trolley) if arms or trolley else None
+        reference = reference_table(arms) if arms else None
         inputs = (("tau1", "tau2") if self.hinges != "none" else ()) + (("x_p_ddot",) if self.trolley == "lqr" else ())
         if inputs:
             schedule = design_lqr(robot, _SCHEDULE, arms="driven" if self.hinges != "none" else "held",
-                                  inputs=inputs, tolerances=Tolerances())
+                                  inputs=inputs, tolerances=self.tolerances)
             law = feedback_law(schedule, reference=reference, period=self.period, name=self.name,
                                brake_only=self.hinges == "brake")
         else:
             law = _plain_law(reference, self.period, self.name)
-        if self.trolley in ("energy", "shaped"):
+        if self.trolley == "energy":
             law = _with_trolley_gains(law, robot, self)
         return law
 
@@ -115,21 +112,16 @@ def _plain_law(reference: np.ndarray | None, period: float, name: str) -> Sample
 
 
 def _with_trolley_gains(law: SampledLaw, robot: Robot, strategy: Strategy) -> SampledLaw:
-    """The hanging point's own loop: a stiff servo on its reference (``trolley-shaped``),
-    or the energy law ``x_p'' = k l theta'`` with a soft pull back to the centre
-    (``trolley-energy``); both as gains on the engine's state."""
+    """The energy law of the hanging point, ``x_p'' = k l theta'`` with a soft pull back
+    to its centre, as gains on the engine's state."""
     gains = law.gains.copy()
     row = INPUT_NAMES.index("x_p_ddot")
     position, speed = STATE_NAMES.index("x_p"), STATE_NAMES.index("x_p_dot")
-    if strategy.trolley == "shaped":
-        natural = 2.0 * math.pi * 2.0  # a 2 Hz servo, critically damped: well above the swing
-        gains[:, row, position], gains[:, row, speed] = natural**2, 2.0 * natural
-    else:
-        # the hook moves at l theta'; following it (a > 0 with theta' > 0) takes the
-        # swing's energy out; the centring is ten times slower than the swing
-        gains[:, row, STATE_NAMES.index("theta_dot")] = -strategy.energy_gain * robot.cable.length
-        centring = math.sqrt(robot.gravity / robot.cable.length) / 10.0
-        gains[:, row, position], gains[:, row, speed] = centring**2, 2.0 * centring
+    # the hook moves at l theta'; following it (a > 0 with theta' > 0) takes the swing's
+    # energy out; the centring is ten times slower than the swing
+    gains[:, row, STATE_NAMES.index("theta_dot")] = -strategy.energy_gain * robot.cable.length
+    centring = math.sqrt(robot.gravity / robot.cable.length) / 10.0
+    gains[:, row, position], gains[:, row, speed] = centring**2, 2.0 * centring
     return SampledLaw(alphas=law.alphas, gains=gains, holding=law.holding, reference=law.reference,
                       period=law.period, brake_only=law.brake_only, name=law.name)
 
@@ -142,13 +134,12 @@ STRATEGIES: dict[str, Strategy] = {s.name: s for s in (
     Strategy("brake-opening", hinges="brake", summary="brakes hold the falling arms back to the same plan"),
     Strategy("trolley-lqr", trolley="lqr", summary="the arms fall; LQR moves the hanging point"),
     Strategy("trolley-energy", trolley="energy", summary="the arms fall; the hanging point drains the swing"),
-    Strategy("trolley-shaped", trolley="shaped", summary="the arms fall; one ZVD-shaped move of the hanging point"),
     Strategy("combined", hinges="motor", trolley="lqr",
              summary="driven opening, LQR on the hinges and the hanging point together"),
 )}
 
 
-def design(robot: Robot, strategy: str | Strategy, *, theta0: float = 0.0) -> SampledLaw | None:
+def design(robot: Robot, strategy: str | Strategy) -> SampledLaw | None:
     """The law of a strategy for ``robot``: by name (:data:`STRATEGIES`) or as an object.
 
     Raises
@@ -160,4 +151,4 @@ def design(robot: Robot, strategy: str | Strategy, *, theta0: float = 0.0) -> Sa
         if strategy not in STRATEGIES:
             raise ValueError(f"strategy = {strategy!r}: must be one of {', '.join(STRATEGIES)}")
         strategy = STRATEGIES[strategy]
-    return strategy.law(robot, theta0)
+    return strategy.law(robot)
