@@ -136,9 +136,11 @@ def engine_inputs(robot: Robot, *, arms: str, model: str, solver: SolverSettings
 
 
 @functools.cache
-def _signature() -> inspect.Signature:
-    """:func:`simulate`'s signature, worked out once (a tenth of a millisecond a run otherwise)."""
-    return inspect.signature(simulate)
+def _defaults() -> dict[str, Any]:
+    """:func:`simulate`'s keyword arguments and their defaults, read from its signature once
+    (binding the signature at each run cost 8 us of a 0.4 ms run)."""
+    return {name: parameter.default for name, parameter in inspect.signature(simulate).parameters.items()
+            if parameter.kind is inspect.Parameter.KEYWORD_ONLY}
 
 
 def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray, EngineInputs]:
@@ -163,9 +165,10 @@ def prepare_run(robot: Robot, **arguments: Any) -> tuple[np.ndarray, np.ndarray,
         On an invalid argument, naming it with its value and the rule.
     """
     # an unknown keyword is a TypeError, as for simulate itself
-    bound = _signature().bind(robot, **arguments)
-    bound.apply_defaults()
-    run = bound.arguments
+    unknown = arguments.keys() - _defaults().keys()
+    if unknown:
+        raise TypeError(f"prepare_run() got an unexpected keyword argument {min(unknown)!r}")
+    run = {**_defaults(), **arguments}
     theta0, psi0, theta_rate0, psi_rate0 = run["theta0"], run["psi0"], run["theta_rate0"], run["psi_rate0"]
     alpha0, state0, arms, model = run["alpha0"], run["state0"], run["arms"], run["model"]
     duration, sample_rate, solver, wall_time = run["duration"], run["sample_rate"], run["solver"], run["wall_time"]
