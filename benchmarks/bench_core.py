@@ -272,7 +272,7 @@ class ScipyBaseline:
         from scipy.integrate import solve_ivp
 
         from siro.simulation.engine.dynamics import active_columns
-        from siro.simulation.engine.records import FREE, new_event_log, new_mode
+        from siro.simulation.engine.records import FREE, PHASE, new_event_log, new_mode
         from siro.simulation.engine.rigid import initial_phase, release, rigid_impact
 
         a = self.a
@@ -286,7 +286,7 @@ class ScipyBaseline:
         y = a["y0"].copy()
         none = np.zeros(2, dtype=np.int64)
         mode = new_mode(active_columns(system.arm_mode, none), none.copy())
-        mode.phase[:] = initial_phase(y, system, mode)
+        mode.ints[PHASE, :2] = initial_phase(y, system, mode)
         sample_t = [times[times <= 0.0]]
         sample_y = [np.tile(y, (sample_t[0].shape[0], 1))]
         t = 0.0
@@ -294,12 +294,12 @@ class ScipyBaseline:
         segments = 0
         while t < DURATION:
             segments += 1
-            active = active_columns(system.arm_mode, mode.phase)
+            active = active_columns(system.arm_mode, mode.ints[PHASE, :2])
             mode.active[:] = active
             wanted = times[(times > t) & (times <= DURATION)]
             solution = solve_ivp(
                 self.right_hand_side(active), (t, DURATION), y, method="DOP853", t_eval=wanted,
-                events=self.event_functions(new_mode(active.copy(), mode.phase.copy())),
+                events=self.event_functions(new_mode(active.copy(), mode.ints[PHASE, :2].copy())),
                 rtol=rtol, atol=atol, first_step=self.settings.first_step, max_step=self.settings.max_step,
             )
             nfev += solution.nfev
@@ -315,11 +315,11 @@ class ScipyBaseline:
             y_event = np.array(solution.y_events[slot][0], dtype=np.float64)
             arm, side = divmod(slot, 2)
             t = t_event
-            if mode.phase[arm] == FREE:
+            if mode.ints[PHASE, arm] == FREE:
                 y, count = rigid_impact(y_event, arm, side, system, mode, records, count, t)
             else:
                 # the unlock branch of the engine's loop: record it, free the arm, keep the state
-                count = release(y_event, arm, system, mode.phase, records, count, t)
+                count = release(y_event, arm, system, mode.ints[PHASE, :2], records, count, t)
                 y = y_event
             if count > capacity:
                 raise RuntimeError("baseline: more events than the event capacity")

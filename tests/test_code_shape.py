@@ -26,6 +26,7 @@ ONE_THING = {
     "simulation/engine/records.py": "the compiled engine's vocabulary: its flags, records and the event log's writers",
     "simulation/result.py": "a run's result: its states, events, summary and the files behind them",
     "simulation/engine/wall_events.py": "the wall's transitions: impacts, resting contact, stick and slip, episodes",
+    "simulation/engine/events.py": "the event functions and where a step's interpolant crosses them",
 }
 
 

@@ -21,7 +21,7 @@ import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.description import Robot, robot_from_dict
 from siro.description.silo import Silo, silo_from_dict
 from siro.model.contact_points import POINT_NAMES
-from siro.model.equations import total_energy
+from siro.model.equations import LEAF, total_energy
 from siro.simulation import io
 
 # The table layout (result_layout.py) and the file names (io.py); they are imported from here too.
@@ -47,9 +47,17 @@ __all__ = ["COLUMNS", "EVENT_KINDS", "STATE_NAMES", "STOP_NAMES", "SUFFIXES", "U
 def energies(model: int, states: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Total energy of each row of ``states`` (shape (n, 8)), J."""
     out = np.empty(states.shape[0])
+    _energies_into(model, states, p, out)
+    return out
+
+
+@numba.njit(**LEAF)
+def _energies_into(model: int, states: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+    """:func:`energies` into ``out``, compiled without reference counting: each row's two
+    views would otherwise cost four atomic updates (measured: 134 against 95 us for
+    2,001 rows)."""
     for i in range(states.shape[0]):
         out[i] = total_energy(model, states[i, :4], states[i, 4:], p)
-    return out
 
 
 @dataclass(frozen=True, init=False)

@@ -19,7 +19,10 @@ from siro.model.equations import SYMMETRIC, total_energy
 from siro.simulation.engine.records import (
     BOTH_ARMS,
     COMPRESSION,
+    CONTACT_PHASE,
+    CONTACT_STOP,
     LOCK,
+    OPEN_EVENT,
     OUT,
     RESTING,
     RESTITUTION,
@@ -46,25 +49,25 @@ def compliant_transition(y: np.ndarray, arm: int, side: int, system: System, mod
                          count: int, t: float) -> int:
     """Advance one arm's contact episode at an event of its slot ``side``; returns the event count."""
     who = BOTH_ARMS if system.arm_mode == SYMMETRIC else arm
-    episode = mode.contact_phase[arm]
+    episode = mode.ints[CONTACT_PHASE, arm]
     if episode == OUT:
-        mode.contact_stop[arm] = side
-        mode.contact_phase[arm] = COMPRESSION
-        mode.open_event[arm] = count
+        mode.ints[CONTACT_STOP, arm] = side
+        mode.ints[CONTACT_PHASE, arm] = COMPRESSION
+        mode.ints[OPEN_EVENT, arm] = count
         count = record_impact(log, count, t, who, side, y, y, 0.0)
     elif episode == COMPRESSION:
-        mode.contact_phase[arm] = RESTITUTION
+        mode.ints[CONTACT_PHASE, arm] = RESTITUTION
     elif episode == RESTITUTION:
-        close_episode(log, mode.open_event[arm], y, system)
-        mode.open_event[arm] = -1
+        close_episode(log, mode.ints[OPEN_EVENT, arm], y, system)
+        mode.ints[OPEN_EVENT, arm] = -1
         if side == 0:
-            mode.contact_phase[arm] = OUT
+            mode.ints[CONTACT_PHASE, arm] = OUT
         else:
-            mode.contact_phase[arm] = RESTING
-            count = record_transition(log, count, t, LOCK, who, mode.contact_stop[arm], y)
+            mode.ints[CONTACT_PHASE, arm] = RESTING
+            count = record_transition(log, count, t, LOCK, who, mode.ints[CONTACT_STOP, arm], y)
     else:
-        mode.contact_phase[arm] = OUT
-        count = record_transition(log, count, t, UNLOCK, who, mode.contact_stop[arm], y)
+        mode.ints[CONTACT_PHASE, arm] = OUT
+        count = record_transition(log, count, t, UNLOCK, who, mode.ints[CONTACT_STOP, arm], y)
     return count
 
 
@@ -72,5 +75,5 @@ def compliant_transition(y: np.ndarray, arm: int, side: int, system: System, mod
 def close_open_episodes(log: EventLog, mode: Mode, y: np.ndarray, system: System) -> None:
     """At the end of a run, close the episodes still open with the final state ``y``."""
     for arm in range(2):
-        if mode.open_event[arm] >= 0:
-            close_episode(log, mode.open_event[arm], y, system)
+        if mode.ints[OPEN_EVENT, arm] >= 0:
+            close_episode(log, mode.ints[OPEN_EVENT, arm], y, system)

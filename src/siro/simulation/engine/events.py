@@ -33,11 +33,14 @@ from siro.simulation.engine.isolation import bernstein, first_root
 from siro.simulation.engine.records import (
     BODY,
     COMPRESSION,
+    CONTACT_PHASE,
+    CONTACT_STOP,
     FREE,
     LOCKED_SHOULDER,
     N_FORCES,
     N_SLOTS,
     OUT,
+    PHASE,
     RESTITUTION,
     SHOULDER,
     WALL_SLOTS,
@@ -84,9 +87,9 @@ def slot_line(slot: int, system: System, mode: Mode) -> tuple[int, float, float]
     stops = system.stops
     angle, rate = 2 + arm, 6 + arm
     if system.contact.compliant:
-        episode = mode.contact_phase[arm]
+        episode = mode.ints[CONTACT_PHASE, arm]
     else:
-        if mode.phase[arm] != FREE:
+        if mode.ints[PHASE, arm] != FREE:
             return -1, 0.0, 0.0
         episode = OUT
     if episode == OUT:
@@ -94,8 +97,8 @@ def slot_line(slot: int, system: System, mode: Mode) -> tuple[int, float, float]
         if sub == 0:
             return angle, 1.0, -stops[SHOULDER]
         return angle, -1.0, stops[BODY]
-    sign = 1.0 if mode.contact_stop[arm] == SHOULDER else -1.0
-    stop = stops[mode.contact_stop[arm]]
+    sign = 1.0 if mode.ints[CONTACT_STOP, arm] == SHOULDER else -1.0
+    stop = stops[mode.ints[CONTACT_STOP, arm]]
     if episode == COMPRESSION:
         # the deepest point: minus the penetration's rate
         return (rate, -sign, 0.0) if sub == 0 else (-1, 0.0, 0.0)
@@ -112,8 +115,18 @@ def slot_values(y: np.ndarray, residual: np.ndarray, system: System, mode: Mode)
     values = np.full(N_SLOTS, NEVER)
     if system.wall.enabled:
         wall_slot_values(y, residual, system, mode, values)
+    arm_slot_values(y, residual, system, mode, values)
+    return values
+
+
+@numba.njit(**LEAF)
+def arm_slot_values(y: np.ndarray, residual: np.ndarray, system: System, mode: Mode, values: np.ndarray) -> None:
+    """The arms' slots of :func:`slot_values` (the first WALL_SLOTS) into ``values``, the
+    others left as they are: in free space, where the wall's slots stay unused, the
+    event functions of a step without an allocation or a reference count."""
+    values[:WALL_SLOTS] = NEVER
     if system.arm_mode == FIXED:
-        return values
+        return
     for slot in range(WALL_SLOTS):
         component, scale, offset = slot_line(slot, system, mode)
         if component >= 0:
@@ -121,11 +134,10 @@ def slot_values(y: np.ndarray, residual: np.ndarray, system: System, mode: Mode)
     if not system.contact.compliant:
         for arm in range(1 if system.arm_mode == SYMMETRIC else 2):
             force = residual[arm_column(system.arm_mode, arm)]
-            if mode.phase[arm] == LOCKED_SHOULDER:
+            if mode.ints[PHASE, arm] == LOCKED_SHOULDER:
                 values[2 * arm] = force
-            elif mode.phase[arm] != FREE:
+            elif mode.ints[PHASE, arm] != FREE:
                 values[2 * arm] = -force
-    return values
 
 
 @numba.njit(cache=True)
@@ -134,7 +146,7 @@ def _values(y: np.ndarray, system: System, mode: Mode, with_forces: bool) -> np.
     points resting on the wall) are left unused, which spares the solve for the
     accelerations."""
     residual = np.zeros(N_FORCES)  # the forces' layout, zero where free
-    if with_forces and not system.contact.compliant and (mode.phase[0] != FREE or mode.phase[1] != FREE
+    if with_forces and not system.contact.compliant and (mode.ints[PHASE, 0] != FREE or mode.ints[PHASE, 1] != FREE
                                                          or (system.wall.enabled and in_contact(mode))):
         _, residual = accelerations(y, system, mode.active, mode)
     return slot_values(y, residual, system, mode)
@@ -228,6 +240,40 @@ def _clear_during(step: Step, system: System, mode: Mode) -> bool:
     return smallest_gap(step.y_old[:4], p, system.wall.right, system.wall.left) > shift
 
 
+# How :func:`earliest_event` looks for a slot's crossing in a step: not at all, isolated
+# on the interpolant, sampled inside the step, bracketed by the step's ends, or by the
+# SCAN_POINTS points of the interpolant (a stage saw a stop force turn).
+_SKIP, _ISOLATE, _SCAN, _ENDS, _STAGES = 0, 1, 2, 3, 4
+
+
+@numba.njit(**LEAF)
+def _treatment(slot: int, g_old: np.ndarray, g_new: np.ndarray, system: System, mode: Mode,
+               force_range: np.ndarray) -> int:
+    """How :func:`earliest_event` looks for a crossing of ``slot`` in the step (``_SKIP`` ... ``_STAGES``)."""
+    if g_old[slot] == NEVER and g_new[slot] == NEVER:
+        return _SKIP
+    if slot < WALL_SLOTS and slot_line(slot, system, mode)[0] >= 0:
+        return _SKIP if g_old[slot] >= 0.0 else _ISOLATE
+    if _scanned(slot, system, mode):
+        return _SCAN
+    if g_old[slot] < 0.0 and g_new[slot] >= 0.0:
+        return _ENDS
+    if slot < WALL_SLOTS and g_old[slot] < 0.0 and _crossed_at_a_stage(slot, system, mode, force_range):
+        return _STAGES
+    return _SKIP
+
+
+@numba.njit(**LEAF)
+def quiet(g_old: np.ndarray, g_new: np.ndarray, system: System, mode: Mode, force_range: np.ndarray) -> bool:
+    """Whether :func:`earliest_event` has no slot to look at in the step: then it finds no
+    event and samples nothing. Compiled without reference counting (the loop asks at
+    every step; a step with an arm locked or none free asks no more)."""
+    for slot in range(N_SLOTS):
+        if _treatment(slot, g_old, g_new, system, mode, force_range) != _SKIP:
+            return False
+    return True
+
+
 @numba.njit(cache=True)
 def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: System, mode: Mode,
                    force_range: np.ndarray) -> tuple[float, int, bool]:
@@ -254,14 +300,9 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
     scanned = np.zeros(N_SLOTS, dtype=np.bool_)
     tolerance = _location_tolerance(step)
     for slot in range(N_SLOTS):
-        if g_old[slot] == NEVER and g_new[slot] == NEVER:
-            continue
-        component = -1
-        if slot < WALL_SLOTS:
+        treatment = _treatment(slot, g_old, g_new, system, mode, force_range)
+        if treatment == _ISOLATE:
             component, scale, offset = slot_line(slot, system, mode)
-        if component >= 0:
-            if g_old[slot] >= 0.0:
-                continue
             # a slot departing from zero counts as just below it, and returns only once it
             # is clearly above: the interpolant's rounding there is not a crossing
             level = DEPARTING_LEVEL if g_old[slot] == -DEPARTING else 0.0
@@ -277,13 +318,13 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
                     x = locate(slot, (low, f_low, high, f_high), step, system, mode, level)
                 if x < fraction:
                     fraction, which = x, slot
-        elif _scanned(slot, system, mode):
+        elif treatment == _SCAN:
             scanned[slot] = True
-        elif g_old[slot] < 0.0 and g_new[slot] >= 0.0:
+        elif treatment == _ENDS:
             x = locate(slot, (0.0, g_old[slot], 1.0, g_new[slot]), step, system, mode)
             if x < fraction:
                 fraction, which = x, slot
-        elif slot < WALL_SLOTS and g_old[slot] < 0.0 and _crossed_at_a_stage(slot, system, mode, force_range):
+        elif treatment == _STAGES:
             x = _force_crossing(slot, g_old[slot], step, system, mode)
             if x < fraction:
                 fraction, which = x, slot
@@ -318,10 +359,10 @@ def earliest_event(g_old: np.ndarray, g_new: np.ndarray, step: Step, system: Sys
 def _crossed_at_a_stage(slot: int, system: System, mode: Mode, force_range: np.ndarray) -> bool:
     """Whether a locked arm's stop-force slot was at or above zero at one of the step's stages."""
     arm = slot // 2
-    if system.contact.compliant or slot % 2 == 1 or mode.phase[arm] == FREE:
+    if system.contact.compliant or slot % 2 == 1 or mode.ints[PHASE, arm] == FREE:
         return False
     column = arm_column(system.arm_mode, arm)
-    if mode.phase[arm] == LOCKED_SHOULDER:
+    if mode.ints[PHASE, arm] == LOCKED_SHOULDER:
         return force_range[1, column] >= 0.0
     return force_range[0, column] <= 0.0
 

@@ -21,10 +21,12 @@ from siro.simulation.engine.dynamics import (
     active_columns,
 )
 from siro.simulation.engine.events import (
+    NO_EVENT,
+    arm_slot_values,
     departing,
     earliest_event,
     event_values,
-    interpolate_state,
+    quiet,
     slot_values,
 )
 from siro.simulation.engine.records import (
@@ -32,6 +34,7 @@ from siro.simulation.engine.records import (
     FREE,
     N_SLOTS,
     OK,
+    PHASE,
     REQUEST,
     TOO_MANY_EVENTS,
     TOO_MANY_STEPS,
@@ -56,11 +59,13 @@ from siro.simulation.engine.stepping import (
     ACCEPTED,
     REJECTED,
     RHS_EVALUATIONS,
-    advance,
+    advance_any,
+    advance_stops,
     new_scratch,
+    only_stops,
     rate,
-    stages,
     step_bound,
+    stop_bound,
 )
 from siro.simulation.engine.wall import in_contact
 from siro.simulation.engine.wall_events import (
@@ -115,12 +120,12 @@ def _handle_event(y: np.ndarray, which: int, g_old: np.ndarray, system: System, 
         return y, count
     arm = which // 2
     if not system.contact.compliant:
-        if mode.phase[arm] == FREE:
+        if mode.ints[PHASE, arm] == FREE:
             y, count = rigid_impact(y, arm, side, system, mode, log, count, t)
         else:
-            count = release(y, arm, system, mode.phase, log, count, t)
+            count = release(y, arm, system, mode.ints[PHASE, :2], log, count, t)
         if system.wall.enabled and in_contact(mode):
-            mode.active[:] = active_columns(system.arm_mode, mode.phase)
+            mode.active[:] = active_columns(system.arm_mode, mode.ints[PHASE, :2])
             y, count = settle(y, system, mode, log, count, t)
         return y, count
     count = compliant_transition(y, arm, side, system, mode, log, count, t)
@@ -159,10 +164,10 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     count = np.int64(0)
     y = y0.copy()
     mode = new_mode(active_columns(system.arm_mode, np.zeros(2, dtype=np.int64)), np.zeros(2, dtype=np.int64))
-    mode.phase[:] = initial_phase(y, system, mode)
+    mode.ints[PHASE, :2] = initial_phase(y, system, mode)
     if system.arm_mode == SYMMETRIC:
-        mode.phase[1] = mode.phase[0]
-    mode.active[:] = active_columns(system.arm_mode, mode.phase)
+        mode.ints[PHASE, 1] = mode.ints[PHASE, 0]
+    mode.active[:] = active_columns(system.arm_mode, mode.ints[PHASE, :2])
     h = min(settings.first_step, step_bound(y, settings.first_step, system, mode, settings))
     t = 0.0
     scratch = new_scratch()
@@ -171,6 +176,8 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     rate(y, system, mode, scratch, 0, scratch.forces)
     statistics[RHS_EVALUATIONS] += 1
     g_old = departing(slot_values(y, scratch.forces, system, mode))
+    # the steps' event functions in free space, written in place (g_old and g_new swap)
+    free_space, g_new = not system.wall.enabled, g_old.copy()
     next_sample = np.int64(0)  # not Literal[int](0), as count above
     while next_sample < n_samples and sample_times[next_sample] <= 0.0:
         if keeping:
@@ -187,17 +194,25 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
         if statistics[ACCEPTED] + statistics[REJECTED] >= settings.max_steps:
             status = TOO_MANY_STEPS
             break
-        h = min(h, step_bound(y, h, system, mode, settings), t_end - t)
-        norm, h, status = advance(y, t, h, system, mode, settings, scratch)
+        bound = stop_bound(system, mode, settings) if free_space else step_bound(y, h, system, mode, settings)
+        h = min(h, bound, t_end - t)
+        if only_stops(system, mode):
+            norm, h, status = advance_stops(y, t, h, system, mode, settings, scratch)
+        else:
+            norm, h, status = advance_any(y, t, h, system, mode, settings, scratch)
         if status != OK:
             break
         y_new, forces = scratch.y_new, scratch.forces
-        stages(y, h, dop853.N_STAGES + 1, dop853.N_STAGES_EXTENDED, system, mode, scratch)
-        statistics[RHS_EVALUATIONS] += dop853.N_STAGES_EXTENDED - dop853.N_STAGES - 1
         dop853.dense_coefficients(k, h, y, y_new, coefficients)
-        step = Step(coefficients, y, h, t)
-        g_new = slot_values(y_new, forces, system, mode)
-        fraction, which, sampled = earliest_event(g_old, g_new, step, system, mode, scratch.force_range)
+        if free_space:
+            arm_slot_values(y_new, forces, system, mode, g_new)
+        else:
+            g_new = slot_values(y_new, forces, system, mode)
+        if quiet(g_old, g_new, system, mode, scratch.force_range):
+            fraction, which, sampled = NO_EVENT, np.int64(-1), False
+        else:
+            fraction, which, sampled = earliest_event(g_old, g_new, Step(coefficients, y, h, t), system, mode,
+                                                      scratch.force_range)
         if sampled and h > settings.max_step:
             # the step came near the wall, whose gaps are sampled, not isolated: again, bounded
             statistics[REJECTED] += 1
@@ -219,15 +234,15 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
             t = t_next
             y[:] = y_new
             k[0] = k[dop853.N_STAGES]
-            g_old = g_new
+            g_old, g_new = g_new, g_old
             h *= dop853.step_factor(norm)
             continue
         t = t_next
-        y, count = _handle_event(interpolate_state(step, fraction), which, g_old, system, mode, log, count, t)
+        y, count = _handle_event(dop853.interpolate(coefficients, y, fraction), which, g_old, system, mode, log, count, t)
         if count > settings.event_capacity:
             status = TOO_MANY_EVENTS
             break
-        mode.active[:] = active_columns(system.arm_mode, mode.phase)
+        mode.active[:] = active_columns(system.arm_mode, mode.ints[PHASE, :2])
         rate(y, system, mode, scratch, 0, scratch.forces)
         statistics[RHS_EVALUATIONS] += 1
         g_old = departing(slot_values(y, scratch.forces, system, mode))

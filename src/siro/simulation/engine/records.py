@@ -212,48 +212,45 @@ class EngineSettings(NamedTuple):
     event_capacity: int
 
 
+#: The rows of :attr:`Mode.ints` (int64, shape (INT_ROWS, N_POINTS)): an arm's rows in
+#: columns 0 and 1, a contact point's in its column.
+PHASE = 0  # rigid stops: FREE, LOCKED_SHOULDER or LOCKED_BODY
+CONTACT_PHASE = 1  # compliant stops: OUT, COMPRESSION, RESTITUTION or RESTING
+CONTACT_STOP = 2  # compliant stops: the stop of the current episode
+OPEN_EVENT = 3  # compliant stops: the record of the episode's stop_hit, -1 if none
+WALL_PHASE = 4  # rigid wall: AWAY, STICKING, SLIDING or LEAVING; compliant: OUT, COMPRESSION or RESTITUTION
+WALL_SIDE = 5  # RIGHT_WALL or LEFT_WALL: the wall of the current contact
+WALL_EVENT = 6  # the record of the contact's wall_hit, -1 if none is open
+INT_ROWS = 7
+#: The rows of :attr:`Mode.floats` (float64, shape (FLOAT_ROWS, N_POINTS)), a point's in its column.
+SLIDE = 0  # rigid wall, sliding: the sign of the point's vertical velocity
+PEAK_FORCE = 1  # the largest normal force of the open contact so far, N
+LEAVE_GAP = 2  # rigid wall, LEAVING: the point's gap when it came off the wall, m
+FLOAT_ROWS = 3
+
+
 class Mode(NamedTuple):
-    """Each arm's discrete state; the arrays are updated in place at events.
+    """Each arm's and each contact point's discrete state; the arrays are updated in place at events.
+
+    Two tables with named rows instead of an array per quantity: numba counts a
+    reference for every array of a record at every call that takes it, and the
+    per-step functions all take the mode (three arrays here against eleven).
 
     Attributes
     ----------
     active : ndarray of bool, shape (k,)
         Which structural coordinates are free (rigid contact: not locked).
-    phase : ndarray of int, shape (2,)
-        Rigid contact: FREE, LOCKED_SHOULDER or LOCKED_BODY.
-    contact_phase : ndarray of int, shape (2,)
-        Compliant contact: OUT, COMPRESSION, RESTITUTION or RESTING.
-    contact_stop : ndarray of int, shape (2,)
-        Compliant contact: the stop of the current episode.
-    open_event : ndarray of int, shape (2,)
-        Compliant contact: the record of the episode's ``stop_hit``, -1 if none.
-    wall_phase : ndarray of int, shape (N_POINTS,)
-        Each contact point's phase on the wall: rigid AWAY, STICKING, SLIDING or
-        LEAVING; compliant OUT, COMPRESSION or RESTITUTION (1 and 2, on the wall,
-        for both laws).
-    wall_side : ndarray of int, shape (N_POINTS,)
-        The wall of the current contact: RIGHT_WALL or LEFT_WALL.
-    slide : ndarray, shape (N_POINTS,)
-        Rigid, sliding: the sign of the point's vertical velocity.
-    wall_event : ndarray of int, shape (N_POINTS,)
-        The record of the contact's ``wall_hit``, -1 if none is open.
-    peak_force : ndarray, shape (N_POINTS,)
-        The largest normal force of the open contact so far, N.
-    leave_gap : ndarray, shape (N_POINTS,)
-        Rigid, LEAVING: the point's gap when it came off the wall, m.
+    ints : ndarray of int64, shape (INT_ROWS, N_POINTS)
+        Rows PHASE, CONTACT_PHASE, CONTACT_STOP and OPEN_EVENT per arm (columns 0
+        and 1), WALL_PHASE, WALL_SIDE and WALL_EVENT per contact point; on the wall
+        means phase 1 or 2 for both laws (STICKING, SLIDING; COMPRESSION, RESTITUTION).
+    floats : ndarray, shape (FLOAT_ROWS, N_POINTS)
+        Rows SLIDE, PEAK_FORCE and LEAVE_GAP per contact point.
     """
 
     active: np.ndarray
-    phase: np.ndarray
-    contact_phase: np.ndarray
-    contact_stop: np.ndarray
-    open_event: np.ndarray
-    wall_phase: np.ndarray
-    wall_side: np.ndarray
-    slide: np.ndarray
-    wall_event: np.ndarray
-    peak_force: np.ndarray
-    leave_gap: np.ndarray
+    ints: np.ndarray
+    floats: np.ndarray
 
 
 class Step(NamedTuple):
@@ -335,10 +332,11 @@ def no_wall() -> WallLaw:
 @numba.njit(cache=True)
 def new_mode(active: np.ndarray, phase: np.ndarray) -> Mode:
     """A :class:`Mode` with these arm phases, every contact episode closed and no point on the wall."""
-    return Mode(active, phase, np.zeros(2, dtype=np.int64), np.zeros(2, dtype=np.int64),
-                np.full(2, -1, dtype=np.int64), np.zeros(N_POINTS, dtype=np.int64),
-                np.zeros(N_POINTS, dtype=np.int64), np.zeros(N_POINTS), np.full(N_POINTS, -1, dtype=np.int64),
-                np.zeros(N_POINTS), np.zeros(N_POINTS))
+    ints = np.zeros((INT_ROWS, N_POINTS), dtype=np.int64)
+    ints[PHASE, :2] = phase
+    ints[OPEN_EVENT] = -1
+    ints[WALL_EVENT] = -1
+    return Mode(active, ints, np.zeros((FLOAT_ROWS, N_POINTS)))
 
 
 @numba.njit(cache=True)

@@ -36,6 +36,7 @@ from siro.simulation.engine.records import (
     LOCK,
     LOCKED_BODY,
     LOCKED_SHOULDER,
+    PHASE,
     SHOULDER,
     UNLOCK,
     EventLog,
@@ -185,12 +186,12 @@ def _impact_velocities(y: np.ndarray, system: System, phase: np.ndarray,
 @numba.njit(cache=True)
 def rigid_impact(y: np.ndarray, arm: int, stop_side: int, system: System, mode: Mode,
                  log: EventLog, count: int, t: float) -> tuple[np.ndarray, int]:
-    """Impact of ``arm`` on ``stop_side`` at ``t``; updates ``mode.phase`` in place.
+    """Impact of ``arm`` on ``stop_side`` at ``t``; updates the arms' phases in ``mode`` in place.
 
     Records the ``stop_hit`` and any release or lock it causes; returns
     ``(state after, event count)``.
     """
-    phase = mode.phase
+    phase = mode.ints[PHASE, :2]
     symmetric = system.arm_mode == SYMMETRIC
     n_arms = 1 if symmetric else 2
     hitting, sides = _hitting_arms(y, arm, stop_side, system, phase)

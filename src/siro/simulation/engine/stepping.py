@@ -1,12 +1,14 @@
 """One step of the hybrid system's integration: its DOP853 stages and how long it may be.
 
-:func:`advance` tries steps until one meets the tolerances; :func:`stages` evaluates a
-step's stages; :func:`step_bound` says how long a step event location allows. The loop
+:func:`advance_stops` (where nothing but the rigid stops acts) and :func:`advance_any`
+try steps until one meets the tolerances; :func:`rate` evaluates the right-hand side
+into the stages; :func:`step_bound` says how long a step event location allows. The loop
 around them (event location, transitions, output) is :mod:`siro.simulation.engine.loop`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numba
@@ -22,6 +24,7 @@ from siro.simulation.engine.records import (
     FREE,
     N_FORCES,
     OK,
+    PHASE,
     STEP_TOO_SMALL,
     EngineSettings,
     Mode,
@@ -89,33 +92,26 @@ def only_stops(system: System, mode: Mode) -> bool:
     return not system.contact.compliant and not (system.wall.enabled and in_contact(mode))
 
 
-# Compiled into their callers (``inline``): a call that takes the records costs an
-# atomic reference count for every array they hold, and these run once per stage.
-@numba.njit(cache=True, inline="always")
+@numba.njit(**LEAF)
+def _stop_rate(y: np.ndarray, system: System, mode: Mode, scratch: Scratch, row: int, forces: np.ndarray) -> None:
+    """The rate at ``y`` into ``scratch.k[row]`` and the stop forces into ``forces``, where
+    :func:`only_stops`."""
+    reduced_rates(y, system, mode.active, scratch.work, scratch.k, row, forces)
+
+
+@numba.njit(cache=True)
+def _any_rate(y: np.ndarray, system: System, mode: Mode, scratch: Scratch, row: int, forces: np.ndarray) -> None:
+    """The rate at ``y`` into ``scratch.k[row]`` and the contact forces into ``forces``, in any mode."""
+    rates_into(y, system, mode.active, mode, scratch.work, scratch.k[row], forces)
+
+
+@numba.njit(cache=True)
 def rate(y: np.ndarray, system: System, mode: Mode, scratch: Scratch, row: int, forces: np.ndarray) -> None:
     """The rate at ``y`` into ``scratch.k[row]`` and the contact forces into ``forces``."""
     if only_stops(system, mode):
-        reduced_rates(y, system, mode.active, scratch.work, scratch.k, row, forces)
+        _stop_rate(y, system, mode, scratch, row, forces)
     else:
-        rates_into(y, system, mode.active, mode, scratch.work, scratch.k[row], forces)
-
-
-@numba.njit(cache=True, inline="always")
-def stages(y: np.ndarray, h: float, first: int, last: int, system: System, mode: Mode, scratch: Scratch) -> None:
-    """The stages ``first`` to ``last - 1`` of a step of ``h`` from ``y`` into ``scratch.k``,
-    their stop forces folded into ``scratch.force_range``."""
-    # the records' fields read once for all the stages, not through :func:`rate` at each:
-    # every read of an array field counts a reference (measured: 1.5 against 0.9 ms a run)
-    k, stage, work, forces, active = scratch.k, scratch.stage, scratch.work, scratch.stage_forces, mode.active
-    force_range = scratch.force_range
-    fast = only_stops(system, mode)
-    for s in range(first, last):
-        dop853.stage_state(k, s, h, y, stage)
-        if fast:
-            reduced_rates(stage, system, active, work, k, s, forces)
-        else:
-            rates_into(stage, system, active, mode, work, k[s], forces)
-        _fold_forces(forces, active, force_range)
+        _any_rate(y, system, mode, scratch, row, forces)
 
 
 @numba.njit(**LEAF)
@@ -127,30 +123,67 @@ def _fold_forces(forces: np.ndarray, active: np.ndarray, force_range: np.ndarray
             force_range[1, c] = max(force_range[1, c], forces[c])
 
 
-@numba.njit(cache=True)
-def advance(y: np.ndarray, t: float, h: float, system: System, mode: Mode, settings: EngineSettings,
-             scratch: Scratch) -> tuple[float, float, int]:
-    """Try steps from ``(t, y)`` until one meets the tolerances; ``scratch.k[0]`` holds the rate at ``y``.
+# Compiled into :func:`advance_stops` and :func:`advance_any` (``inline``) with their
+# right-hand side ``stage_rate``: the first compiled without reference counting, which
+# a call that takes the records would otherwise pay as an atomic update for every array
+# they hold, at every stage (measured: half of the loop's reference counts).
+@numba.njit(cache=True, inline="always")
+def _stages(y: np.ndarray, h: float, first: int, last: int, system: System, mode: Mode, scratch: Scratch,
+            stage_rate: Callable[..., None]) -> None:
+    """The stages ``first`` to ``last - 1`` of a step of ``h`` from ``y`` into ``scratch.k``,
+    their stop forces folded into ``scratch.force_range``."""
+    # the fields read once for all the stages: in advance_any each read of an array
+    # field counts a reference
+    k, stage, forces, force_range, active = scratch.k, scratch.stage, scratch.stage_forces, scratch.force_range, \
+        mode.active
+    for s in range(first, last):
+        dop853.stage_state(k, s, h, y, stage)
+        stage_rate(stage, system, mode, scratch, s, forces)
+        _fold_forces(forces, active, force_range)
 
-    Fills the stages, the new state ``scratch.y_new`` and its contact forces
-    ``scratch.forces``, and returns ``(error norm, h, status)`` with ``h`` the accepted
-    step (status STEP_TOO_SMALL if it shrank below 1e-14 s).
-    """
+
+@numba.njit(cache=True, inline="always")
+def _advance(y: np.ndarray, t: float, h: float, system: System, mode: Mode, settings: EngineSettings,
+             scratch: Scratch, stage_rate: Callable[..., None]) -> tuple[float, float, int]:
+    """:func:`advance_stops` with the right-hand side ``stage_rate``."""
     k, y_new, statistics = scratch.k, scratch.y_new, scratch.statistics
     while True:
         scratch.force_range[0, :] = np.inf
         scratch.force_range[1, :] = -np.inf
-        stages(y, h, 1, dop853.N_STAGES, system, mode, scratch)
+        _stages(y, h, 1, dop853.N_STAGES, system, mode, scratch, stage_rate)
         dop853.solution(k, h, y, y_new)
-        rate(y_new, system, mode, scratch, dop853.N_STAGES, scratch.forces)
+        stage_rate(y_new, system, mode, scratch, dop853.N_STAGES, scratch.forces)
         statistics[RHS_EVALUATIONS] += dop853.N_STAGES
         norm = dop853.error_norm(k, h, y, y_new, settings.rtol, settings.atol)
         if np.isfinite(norm) and norm <= 1.0:
+            # the dense output's extra stages
+            _stages(y, h, dop853.N_STAGES + 1, dop853.N_STAGES_EXTENDED, system, mode, scratch, stage_rate)
+            statistics[RHS_EVALUATIONS] += dop853.N_STAGES_EXTENDED - dop853.N_STAGES - 1
             return norm, h, OK
         statistics[REJECTED] += 1
         h *= dop853.MIN_FACTOR if not np.isfinite(norm) else dop853.step_factor(norm)
         if h < 1e-14 * max(1.0, t):
             return norm, h, STEP_TOO_SMALL
+
+
+@numba.njit(**LEAF)
+def advance_stops(y: np.ndarray, t: float, h: float, system: System, mode: Mode, settings: EngineSettings,
+                  scratch: Scratch) -> tuple[float, float, int]:
+    """Try steps from ``(t, y)`` until one meets the tolerances; ``scratch.k[0]`` holds the rate at ``y``.
+    Only where :func:`only_stops` (else :func:`advance_any`).
+
+    Fills the stages (the dense output's included), the new state ``scratch.y_new``
+    and its contact forces ``scratch.forces``, and returns ``(error norm, h, status)``
+    with ``h`` the accepted step (status STEP_TOO_SMALL if it shrank below 1e-14 s).
+    """
+    return _advance(y, t, h, system, mode, settings, scratch, _stop_rate)
+
+
+@numba.njit(cache=True)
+def advance_any(y: np.ndarray, t: float, h: float, system: System, mode: Mode, settings: EngineSettings,
+                scratch: Scratch) -> tuple[float, float, int]:
+    """:func:`advance_stops` in any mode (compliant stops, a point on the wall)."""
+    return _advance(y, t, h, system, mode, settings, scratch, _any_rate)
 
 
 @numba.njit(cache=True)
@@ -166,7 +199,8 @@ def step_bound(y: np.ndarray, h: float, system: System, mode: Mode, settings: En
     from the wall: the crossings of those slots are isolated exactly on the
     interpolant (:func:`siro.simulation.engine.events.earliest_event`), and a step
     that comes near the wall after all is taken again, bounded
-    (:func:`siro.simulation.engine.events._clear_during` decides).
+    (:func:`siro.simulation.engine.events._clear_during` decides). In free space this
+    is :func:`stop_bound`.
     """
     if system.wall.enabled:
         if in_contact(mode):
@@ -175,8 +209,16 @@ def step_bound(y: np.ndarray, h: float, system: System, mode: Mode, settings: En
         speed = p[CABLE_LENGTH] * abs(y[4]) + reach(p) * abs(y[5]) + p[ARM_LENGTH] * (abs(y[6]) + abs(y[7]))
         if smallest_gap(y[:4], p, system.wall.right, system.wall.left) <= WALL_MARGIN * speed * h:
             return settings.max_step
+    return stop_bound(system, mode, settings)
+
+
+@numba.njit(**LEAF)
+def stop_bound(system: System, mode: Mode, settings: EngineSettings) -> float:
+    """The stops' part of :func:`step_bound`: ``max_step / WIDEST_NODE_GAP`` while a rigid
+    arm is locked, else unbounded. Compiled without reference counting, for the steps
+    in free space."""
     if not system.contact.compliant and system.arm_mode != FIXED:
         for arm in range(2):
-            if mode.phase[arm] != FREE:
+            if mode.ints[PHASE, arm] != FREE:
                 return settings.max_step / WIDEST_NODE_GAP
     return np.inf

@@ -33,14 +33,18 @@ from siro.model.equations import LEAF, constrained_accelerations, mass_and_forci
 from siro.simulation.engine.records import (
     AWAY,
     COMPRESSION,
+    LEAVE_GAP,
     LEAVING,
     LEFT_WALL,
     N_FORCES,
     RESTITUTION,
     RIGHT_WALL,
+    SLIDE,
     SLIDING,
     STICKING,
     WALL_FORCES,
+    WALL_PHASE,
+    WALL_SIDE,
     WALL_SLOTS,
     Mode,
     System,
@@ -92,7 +96,7 @@ def on_wall(phase: int) -> bool:
 def in_contact(mode: Mode) -> bool:
     """Whether any point is on the wall (any law)."""
     for point in range(N_POINTS):
-        if on_wall(mode.wall_phase[point]):
+        if on_wall(mode.ints[WALL_PHASE, point]):
             return True
     return False
 
@@ -151,9 +155,9 @@ def constraint_rows(q: np.ndarray, qd: np.ndarray, system: System, mode: Mode,
     positions, jacobians, biases = contact_kinematics(q, qd, system.p)
     n_rows = 0
     for point in range(N_POINTS):
-        if mode.wall_phase[point] == STICKING:
+        if mode.ints[WALL_PHASE, point] == STICKING:
             n_rows += 2
-        elif mode.wall_phase[point] == SLIDING:
+        elif mode.ints[WALL_PHASE, point] == SLIDING:
             n_rows += 1
     rows = np.empty((n_rows, 4))
     directions = np.empty((n_rows, 4))
@@ -162,10 +166,10 @@ def constraint_rows(q: np.ndarray, qd: np.ndarray, system: System, mode: Mode,
     row = 0
     mu = system.wall.friction
     for point in range(N_POINTS):
-        phase = mode.wall_phase[point]
+        phase = mode.ints[WALL_PHASE, point]
         if not on_wall(phase):
             continue
-        wall = mode.wall_side[point]
+        wall = mode.ints[WALL_SIDE, point]
         n_x = inward(wall)
         normal = n_x * jacobians[point, 0]
         rows[row] = normal
@@ -175,7 +179,7 @@ def constraint_rows(q: np.ndarray, qd: np.ndarray, system: System, mode: Mode,
             targets[row] = -n_x * biases[point, 0] - BAUMGARTE * (2.0 * rate + BAUMGARTE * gap(positions[point, 0],
                                                                                               wall, system))
         if phase == SLIDING:
-            directions[row] = normal - mu * mode.slide[point] * jacobians[point, 1]
+            directions[row] = normal - mu * mode.floats[SLIDE, point] * jacobians[point, 1]
             row += 1
             continue
         directions[row] = normal
@@ -242,8 +246,8 @@ def held_accelerations(mass: np.ndarray, forcing: np.ndarray, q: np.ndarray, qd:
     for j in range(owners.shape[0]):
         forces[WALL_FORCES + owners[j]] = multipliers[j]
         point = owners[j] // 2
-        if mode.wall_phase[point] == SLIDING:
-            forces[WALL_FORCES + owners[j] + 1] = -system.wall.friction * mode.slide[point] * multipliers[j]
+        if mode.ints[WALL_PHASE, point] == SLIDING:
+            forces[WALL_FORCES + owners[j] + 1] = -system.wall.friction * mode.floats[SLIDE, point] * multipliers[j]
     return qdd, forces
 
 
@@ -255,17 +259,17 @@ def free_gap_acceleration(y: np.ndarray, point: int, system: System, mode: Mode)
     sign of its normal force, decides the contact: where sliding friction makes the
     constrained problem inconsistent (Painleve's paradox) the multiplier's sign lies.
     """
-    phase = mode.wall_phase[point]
-    mode.wall_phase[point] = AWAY
+    phase = mode.ints[WALL_PHASE, point]
+    mode.ints[WALL_PHASE, point] = AWAY
     q, qd = y[:4], y[4:]
     mass, forcing = mass_and_forcing(system.model, q, qd, system.p)
     if in_contact(mode):
         qdd, _ = held_accelerations(mass, forcing, q, qd, system, mode.active, mode)
     else:
         qdd, _ = constrained_accelerations(mass, forcing, system.basis, mode.active, np.zeros(system.basis.shape[1]))
-    mode.wall_phase[point] = phase
+    mode.ints[WALL_PHASE, point] = phase
     _, jacobians, biases = contact_kinematics(q, qd, system.p)
-    return inward(mode.wall_side[point]) * (jacobians[point, 0] @ qdd + biases[point, 0])
+    return inward(mode.ints[WALL_SIDE, point]) * (jacobians[point, 0] @ qdd + biases[point, 0])
 
 
 @numba.njit(cache=True)
@@ -294,16 +298,16 @@ def wall_slot_values(y: np.ndarray, forces: np.ndarray, system: System, mode: Mo
     positions, jacobians, _ = contact_kinematics(q, qd, system.p)
     for point in range(N_POINTS):
         slot = WALL_SLOTS + 2 * point
-        phase = mode.wall_phase[point]
+        phase = mode.ints[WALL_PHASE, point]
         x = positions[point, 0]
         if phase == AWAY:
             values[slot] = -gap(x, RIGHT_WALL, system)
             values[slot + 1] = -gap(x, LEFT_WALL, system)
             continue
-        wall = mode.wall_side[point]
+        wall = mode.ints[WALL_SIDE, point]
         if phase == LEAVING:
             values[slot] = gap(x, wall, system) - CONTACT_DEPTH
-            values[slot + 1] = mode.leave_gap[point] - CONTACT_DEPTH - gap(x, wall, system)
+            values[slot + 1] = mode.floats[LEAVE_GAP, point] - CONTACT_DEPTH - gap(x, wall, system)
             continue
         velocity = jacobians[point] @ qd
         if system.contact.compliant:
@@ -319,13 +323,13 @@ def wall_slot_values(y: np.ndarray, forces: np.ndarray, system: System, mode: Mo
         if phase == STICKING:
             values[slot + 1] = abs(forces[WALL_FORCES + 2 * point + 1]) - system.wall.friction * normal
         else:
-            values[slot + 1] = -mode.slide[point] * velocity[1]
+            values[slot + 1] = -mode.floats[SLIDE, point] * velocity[1]
 
 
 @numba.njit(**LEAF)
 def state_only(slot: int, system: System, mode: Mode) -> bool:
     """Whether a wall slot depends on the state alone (then sampled inside a step)."""
-    phase = mode.wall_phase[(slot - WALL_SLOTS) // 2]
+    phase = mode.ints[WALL_PHASE, (slot - WALL_SLOTS) // 2]
     if system.contact.compliant or phase == AWAY or phase == LEAVING:
         return True
     return slot % 2 == 1 and phase == SLIDING

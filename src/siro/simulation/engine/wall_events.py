@@ -43,18 +43,25 @@ from siro.simulation.engine.records import (
     BOTH_ARMS,
     COMPRESSION,
     FREE,
+    LEAVE_GAP,
     LEAVING,
     LEFT_WALL,
     LOCKED_SHOULDER,
     OUT,
+    PEAK_FORCE,
+    PHASE,
     RESTITUTION,
     RIGHT_WALL,
     SHOULDER,
+    SLIDE,
     SLIDING,
     STICKING,
     UNLOCK,
+    WALL_EVENT,
     WALL_FORCES,
     WALL_LEAVE,
+    WALL_PHASE,
+    WALL_SIDE,
     WALL_SLIP,
     WALL_STICK,
     EventLog,
@@ -92,25 +99,25 @@ def _forces(y: np.ndarray, system: System, mode: Mode) -> np.ndarray:
 @numba.njit(cache=True)
 def _start_leaving(y: np.ndarray, point: int, system: System, mode: Mode) -> None:
     """``point`` comes off its wall at the state ``y``: LEAVING, from its gap there."""
-    mode.wall_phase[point] = LEAVING
-    mode.leave_gap[point] = gap(contact_positions(y[:4], system.p)[point, 0], mode.wall_side[point], system)
+    mode.ints[WALL_PHASE, point] = LEAVING
+    mode.floats[LEAVE_GAP, point] = gap(contact_positions(y[:4], system.p)[point, 0], mode.ints[WALL_SIDE, point], system)
 
 
 @numba.njit(cache=True)
 def _close(log: EventLog, mode: Mode, point: int) -> None:
     """Give the open ``wall_hit`` of ``point`` its peak force; no contact is open after."""
-    index = mode.wall_event[point]
+    index = mode.ints[WALL_EVENT, point]
     if 0 <= index < log.time.shape[0]:
-        log.peak_force[index] = mode.peak_force[point]
-    mode.wall_event[point] = -1
-    mode.peak_force[point] = 0.0
+        log.peak_force[index] = mode.floats[PEAK_FORCE, point]
+    mode.ints[WALL_EVENT, point] = -1
+    mode.floats[PEAK_FORCE, point] = 0.0
 
 
 @numba.njit(cache=True)
 def _leave(y: np.ndarray, point: int, system: System, mode: Mode, log: EventLog, count: int, t: float) -> int:
     _close(log, mode, point)
     _start_leaving(y, point, system, mode)
-    return record_wall_change(log, count, t, WALL_LEAVE, mode.wall_side[point], point, y)
+    return record_wall_change(log, count, t, WALL_LEAVE, mode.ints[WALL_SIDE, point], point, y)
 
 
 @numba.njit(cache=True)
@@ -209,10 +216,10 @@ def wall_impact(y: np.ndarray, point: int, wall: int, system: System, mode: Mode
     for choice in range(4):
         released[0] = choice == 1 or choice == 3
         released[1] = choice == 2 or choice == 3
-        if (released[0] and (n_arms < 1 or mode.phase[0] == FREE)) or \
-                (released[1] and (n_arms < 2 or mode.phase[1] == FREE)):
+        if (released[0] and (n_arms < 1 or mode.ints[PHASE, 0] == FREE)) or \
+                (released[1] and (n_arms < 2 or mode.ints[PHASE, 1] == FREE)):
             continue
-        trial = mode.phase.copy()
+        trial = mode.ints[PHASE, :2].copy()
         for arm in range(n_arms):
             if released[arm]:
                 trial[arm] = FREE
@@ -221,37 +228,37 @@ def wall_impact(y: np.ndarray, point: int, wall: int, system: System, mode: Mode
         active = active_columns(system.arm_mode, trial)
         change, residual, multipliers, owners, friction_sign = _stick_or_slide(y, point, wall, target, system, mode,
                                                                                 active)
-        if _consistent(change, residual, y, system, mode.phase, released):
+        if _consistent(change, residual, y, system, mode.ints[PHASE, :2], released):
             break
     for arm in range(n_arms):
-        if released[arm] and mode.phase[arm] != FREE:
-            stop = SHOULDER if mode.phase[arm] == LOCKED_SHOULDER else BODY
+        if released[arm] and mode.ints[PHASE, arm] != FREE:
+            stop = SHOULDER if mode.ints[PHASE, arm] == LOCKED_SHOULDER else BODY
             count = record_transition(log, count, t, UNLOCK, BOTH_ARMS if n_arms == 1 else arm, stop, y)
-            mode.phase[arm] = FREE
+            mode.ints[PHASE, arm] = FREE
     if system.arm_mode == SYMMETRIC:
-        mode.phase[1] = mode.phase[0]
-    mode.active[:] = active_columns(system.arm_mode, mode.phase)
+        mode.ints[PHASE, 1] = mode.ints[PHASE, 0]
+    mode.active[:] = active_columns(system.arm_mode, mode.ints[PHASE, :2])
     # another point on the wall that the impulse would have to pull leaves it
     first = 1 if friction_sign != 0.0 else 2
     for j in range(first, owners.shape[0]):
         other = owners[j] // 2
-        if owners[j] % 2 == 0 and multipliers[j] < 0.0 and on_wall(mode.wall_phase[other]):
+        if owners[j] % 2 == 0 and multipliers[j] < 0.0 and on_wall(mode.ints[WALL_PHASE, other]):
             count = _leave(y, other, system, mode, log, count, t)
     after = y.copy()
     after[4:] = qd + change
     lost = total_energy(system.model, q, qd, system.p) - total_energy(system.model, q, after[4:], system.p)
     count = record_wall_hit(log, count, t, wall, point, y, after, lost)
     record_approach(log, count - 1, -approach, multipliers[0])
-    mode.wall_side[point] = wall
+    mode.ints[WALL_SIDE, point] = wall
     _start_leaving(after, point, system, mode)  # a bounce
     if resting:
-        mode.wall_event[point] = count - 1
-        mode.peak_force[point] = 0.0
+        mode.ints[WALL_EVENT, point] = count - 1
+        mode.floats[PEAK_FORCE, point] = 0.0
         if friction_sign == 0.0:
-            mode.wall_phase[point] = STICKING
+            mode.ints[WALL_PHASE, point] = STICKING
         else:
-            mode.wall_phase[point] = SLIDING
-            mode.slide[point] = _sign(jacobians[point, 1] @ after[4:])
+            mode.ints[WALL_PHASE, point] = SLIDING
+            mode.floats[SLIDE, point] = _sign(jacobians[point, 1] @ after[4:])
     return after, count
 
 
@@ -268,9 +275,9 @@ def settle(y: np.ndarray, system: System, mode: Mode, log: EventLog, count: int,
         _, jacobians, _ = contact_kinematics(y[:4], y[4:], system.p)
         into = -1
         for point in range(N_POINTS):
-            if not on_wall(mode.wall_phase[point]):
+            if not on_wall(mode.ints[WALL_PHASE, point]):
                 continue
-            rate = inward(mode.wall_side[point]) * (jacobians[point, 0] @ y[4:])
+            rate = inward(mode.ints[WALL_SIDE, point]) * (jacobians[point, 0] @ y[4:])
             if rate > RESTING_SPEED:
                 count = _leave(y, point, system, mode, log, count, t)
             elif rate < -RESTING_SPEED:
@@ -297,7 +304,7 @@ def settle(y: np.ndarray, system: System, mode: Mode, log: EventLog, count: int,
         forces = _forces(y, system, mode)
         changed = False
         for point in range(N_POINTS):
-            phase = mode.wall_phase[point]
+            phase = mode.ints[WALL_PHASE, point]
             if not on_wall(phase):
                 continue
             normal = forces[WALL_FORCES + 2 * point]
@@ -306,17 +313,17 @@ def settle(y: np.ndarray, system: System, mode: Mode, log: EventLog, count: int,
                 count = _leave(y, point, system, mode, log, count, t)
             elif phase == STICKING and (normal < 0.0 or abs(tangential) > system.wall.friction * normal):
                 # it slips the way the friction gives, unless sliding would pull too
-                mode.wall_phase[point] = SLIDING
-                mode.slide[point] = -_sign(tangential)
+                mode.ints[WALL_PHASE, point] = SLIDING
+                mode.floats[SLIDE, point] = -_sign(tangential)
                 if _forces(y, system, mode)[WALL_FORCES + 2 * point] < 0.0:
-                    mode.wall_phase[point] = STICKING
+                    mode.ints[WALL_PHASE, point] = STICKING
                     continue
-                count = record_wall_change(log, count, t, WALL_SLIP, mode.wall_side[point], point, y)
+                count = record_wall_change(log, count, t, WALL_SLIP, mode.ints[WALL_SIDE, point], point, y)
             elif phase == SLIDING and normal < 0.0:
                 # pressed in, yet sliding would have to pull: Painleve's paradox of a
                 # sliding contact with friction; the wall holds the point (it sticks)
-                mode.wall_phase[point] = STICKING
-                count = record_wall_change(log, count, t, WALL_STICK, mode.wall_side[point], point, y)
+                mode.ints[WALL_PHASE, point] = STICKING
+                count = record_wall_change(log, count, t, WALL_STICK, mode.ints[WALL_SIDE, point], point, y)
             else:
                 continue
             changed = True
@@ -330,66 +337,66 @@ def settle(y: np.ndarray, system: System, mode: Mode, log: EventLog, count: int,
 def rigid_wall_transition(y: np.ndarray, point: int, slot: int, system: System, mode: Mode, log: EventLog,
                           count: int, t: float) -> tuple[np.ndarray, int]:
     """The transition at an event of wall slot ``slot`` (0 or 1) of ``point``."""
-    phase = mode.wall_phase[point]
+    phase = mode.ints[WALL_PHASE, point]
     if phase == AWAY:
         return wall_impact(y, point, RIGHT_WALL if slot == 0 else LEFT_WALL, system, mode, log, count, t)
     if phase == LEAVING:
         if slot == 0:  # clear of the wall: a new contact may begin
-            mode.wall_phase[point] = AWAY
+            mode.ints[WALL_PHASE, point] = AWAY
             return y, count
-        return wall_impact(y, point, mode.wall_side[point], system, mode, log, count, t)
+        return wall_impact(y, point, mode.ints[WALL_SIDE, point], system, mode, log, count, t)
     if slot == 0:
         return y, _leave(y, point, system, mode, log, count, t)
     if phase == SLIDING:
         # the slide stops: stick if the cone holds, else slide back
-        mode.wall_phase[point] = STICKING
+        mode.ints[WALL_PHASE, point] = STICKING
         forces = _forces(y, system, mode)
         normal, tangential = forces[WALL_FORCES + 2 * point], forces[WALL_FORCES + 2 * point + 1]
         if abs(tangential) <= system.wall.friction * normal:
-            return y, record_wall_change(log, count, t, WALL_STICK, mode.wall_side[point], point, y)
-        mode.wall_phase[point] = SLIDING
-        mode.slide[point] = -_sign(tangential)
-        return y, record_wall_change(log, count, t, WALL_SLIP, mode.wall_side[point], point, y)
+            return y, record_wall_change(log, count, t, WALL_STICK, mode.ints[WALL_SIDE, point], point, y)
+        mode.ints[WALL_PHASE, point] = SLIDING
+        mode.floats[SLIDE, point] = -_sign(tangential)
+        return y, record_wall_change(log, count, t, WALL_SLIP, mode.ints[WALL_SIDE, point], point, y)
     forces = _forces(y, system, mode)
-    mode.wall_phase[point] = SLIDING
-    mode.slide[point] = -_sign(forces[WALL_FORCES + 2 * point + 1])
-    return y, record_wall_change(log, count, t, WALL_SLIP, mode.wall_side[point], point, y)
+    mode.ints[WALL_PHASE, point] = SLIDING
+    mode.floats[SLIDE, point] = -_sign(forces[WALL_FORCES + 2 * point + 1])
+    return y, record_wall_change(log, count, t, WALL_SLIP, mode.ints[WALL_SIDE, point], point, y)
 
 
 @numba.njit(cache=True)
 def compliant_wall_transition(y: np.ndarray, point: int, slot: int, system: System, mode: Mode, log: EventLog,
                               count: int, t: float) -> int:
     """Advance ``point``'s compliant episode at an event of its wall slot ``slot``; returns the event count."""
-    phase = mode.wall_phase[point]
+    phase = mode.ints[WALL_PHASE, point]
     if phase == OUT:
         wall = RIGHT_WALL if slot == 0 else LEFT_WALL
         _, jacobians, _ = contact_kinematics(y[:4], y[4:], system.p)
         approach = -inward(wall) * (jacobians[point, 0] @ y[4:])
         if approach <= 0.0:
             return count  # moving off the wall already: no contact begins
-        mode.wall_side[point] = wall
-        mode.wall_phase[point] = COMPRESSION
-        mode.wall_event[point] = count
-        mode.peak_force[point] = 0.0
+        mode.ints[WALL_SIDE, point] = wall
+        mode.ints[WALL_PHASE, point] = COMPRESSION
+        mode.ints[WALL_EVENT, point] = count
+        mode.floats[PEAK_FORCE, point] = 0.0
         count = record_wall_hit(log, count, t, wall, point, y, y, 0.0)
         record_approach(log, count - 1, approach, np.nan)
         return count
     note_peak(y, point, system, mode, np.zeros(0))
     if phase == COMPRESSION:
-        mode.wall_phase[point] = RESTITUTION
+        mode.ints[WALL_PHASE, point] = RESTITUTION
         return count
     if slot == 1:
-        mode.wall_phase[point] = COMPRESSION
+        mode.ints[WALL_PHASE, point] = COMPRESSION
         return count
     _end_episode(log, mode, point, y, system)
-    mode.wall_phase[point] = OUT
-    return record_wall_change(log, count, t, WALL_LEAVE, mode.wall_side[point], point, y)
+    mode.ints[WALL_PHASE, point] = OUT
+    return record_wall_change(log, count, t, WALL_LEAVE, mode.ints[WALL_SIDE, point], point, y)
 
 
 @numba.njit(cache=True)
 def _end_episode(log: EventLog, mode: Mode, point: int, y: np.ndarray, system: System) -> None:
     """Compliant: give the episode's ``wall_hit`` its "after" state ``y``, energy loss and peak force."""
-    index = mode.wall_event[point]
+    index = mode.ints[WALL_EVENT, point]
     if 0 <= index < log.time.shape[0]:
         log.after[index] = y
         before = log.before[index]
@@ -406,17 +413,17 @@ def note_peak(y: np.ndarray, point: int, system: System, mode: Mode, forces: np.
     evaluates its force law.
     """
     if system.contact.compliant:
-        force = normal_force(y, point, mode.wall_side[point], system)
+        force = normal_force(y, point, mode.ints[WALL_SIDE, point], system)
     else:
         force = forces[WALL_FORCES + 2 * point]
-    mode.peak_force[point] = max(mode.peak_force[point], force)
+    mode.floats[PEAK_FORCE, point] = max(mode.floats[PEAK_FORCE, point], force)
 
 
 @numba.njit(cache=True)
 def note_peaks(y: np.ndarray, system: System, mode: Mode, forces: np.ndarray) -> None:
     """:func:`note_peak` for every point in contact (after each accepted step)."""
     for point in range(N_POINTS):
-        if on_wall(mode.wall_phase[point]):
+        if on_wall(mode.ints[WALL_PHASE, point]):
             note_peak(y, point, system, mode, forces)
 
 
@@ -424,7 +431,7 @@ def note_peaks(y: np.ndarray, system: System, mode: Mode, forces: np.ndarray) ->
 def close_wall_contacts(log: EventLog, mode: Mode, y: np.ndarray, system: System) -> None:
     """At the end of a run, close the contacts still open with the final state ``y``."""
     for point in range(N_POINTS):
-        if mode.wall_event[point] < 0:
+        if mode.ints[WALL_EVENT, point] < 0:
             continue
         if system.contact.compliant:
             _end_episode(log, mode, point, y, system)
