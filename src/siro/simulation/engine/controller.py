@@ -31,7 +31,7 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
-from siro.simulation.engine.records import FREE, HANGING_POINT, Mode, System
+from siro.simulation.engine.records import FREE, HANGING_POINT, PHASE, Mode, System
 
 #: The controller's state ``x``, the columns of its gains.
 STATE_NAMES: tuple[str, ...] = ("theta", "psi", "alpha1_error", "alpha2_error", "x_p",
@@ -229,7 +229,7 @@ def tick(controller: Controller, t: float, y: np.ndarray, system: System, mode: 
     command[2] += goal[R_X_P_DDOT - 1]
     hold = (1.0 - w) * controller.holding[i0] + w * controller.holding[i1]
     for arm in range(2):
-        if mode.phase[arm] != FREE:
+        if mode.ints[PHASE, arm] != FREE:
             command[arm] = 0.0
         else:
             command[arm] = _clip_hinge(command[arm] + hold, y[6 + arm], controller.limits)
