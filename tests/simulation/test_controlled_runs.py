@@ -71,7 +71,7 @@ def test_a_controlled_run_is_the_actuated_model_under_the_logged_inputs(robot, s
 def test_a_controller_that_does_nothing_leaves_the_passive_run(robot):
     """Zero gains and no feedforward: every step is cut at the ticks, the motion is the same."""
     idle = SampledLaw(alphas=np.zeros(1), gains=np.zeros((1, len(INPUT_NAMES), len(STATE_NAMES))),
-                      holding=np.zeros(1))
+                      holding=np.zeros(1), hinges="none")
     passive = simulate(robot, theta0=THETA0, duration=5.0, sample_rate=100, wall=False, solver=TIGHT)
     idled = simulate(robot, theta0=THETA0, duration=5.0, sample_rate=100, wall=False, solver=TIGHT, controller=idle)
     np.testing.assert_allclose(idled.states, passive.states, atol=1e-7)
@@ -108,3 +108,22 @@ def test_a_brake_only_resists(robot):
 def test_the_paper_model_refuses_a_controller(robot):
     with pytest.raises(ValueError, match="model = 'paper'"):
         simulate(robot, arms="symmetric", model="paper", controller=design(robot, "driven-opening"))
+
+
+@pytest.mark.parametrize("strategy", ["driven-opening", "shaped-opening", "brake-opening", "combined"])
+def test_a_driven_opening_reaches_the_stop_slowly_and_within_the_motors_speed(robot, strategy):
+    """The passive arms hit the shoulder at about 6 rad/s; a planned opening arrives below
+    0.5 rad/s, and while a drive acts an arm stays within the motor's speed (a tick late
+    at most: gravity's acceleration over one period)."""
+    result = simulate(robot, theta0=THETA0, duration=12.0, sample_rate=1000, controller=design(robot, strategy))
+    hits = [e for e in result.events if e.kind == "stop_hit" and e.stop == "shoulder"]
+    assert {e.arm for e in hits} == {1, 2}
+    first = {arm: next(e for e in hits if e.arm == arm) for arm in (1, 2)}
+    for arm, hit in first.items():
+        assert abs(hit.state_before[f"alpha{arm}_dot"]) < 0.5
+    opening = result.time < min(hit.time for hit in first.values())
+    slack = robot.gravity / (robot.arms.length / 2) * result.actuation.law.period  # an arm falling freely, one tick
+    assert np.abs(result.states[opening, 6:8]).max() <= robot.actuators.hinge_speed + slack
+    passive = simulate(robot, theta0=THETA0, duration=3.0, sample_rate=100)
+    passive_hit = next(e for e in passive.events if e.kind == "stop_hit" and e.stop == "shoulder")
+    assert abs(passive_hit.state_before[f"alpha{passive_hit.arm}_dot"]) > 3.0

@@ -220,7 +220,7 @@ def _print_summary(summary: dict[str, Any]) -> None:
 def _print_actuation(result: SimulationResult) -> None:
     """What the controller's actuators applied at most, against the robot's limits."""
     log, limits = result.actuation, result.robot.actuators
-    torque = limits.brake_torque if log.law.brake_only else limits.hinge_torque
+    torque = limits.brake_torque if log.law.hinges == "brake" else limits.hinge_torque
     typer.echo(f"controller {log.law.name!r}: {log.time.size} ticks of {log.law.period:g} s; peak hinge torque "
                f"{abs(log.inputs[:, :2]).max():.4g} of {torque:g} N m, hanging point up to "
                f"{abs(log['x_p']).max():.3g} of {limits.trolley_stroke:g} m, {abs(log['x_p_dot']).max():.3g} of "

@@ -97,18 +97,18 @@ class Strategy:
             schedule = design_lqr(robot, _SCHEDULE, arms="driven" if self.hinges != "none" else "held",
                                   inputs=inputs, tolerances=self.tolerances)
             law = feedback_law(schedule, reference=reference, period=self.period, name=self.name,
-                               brake_only=self.hinges == "brake")
+                               hinges=self.hinges)
         else:
-            law = _plain_law(reference, self.period, self.name)
+            law = _plain_law(reference, self.period, self.name, self.hinges)
         if self.trolley == "energy":
             law = _with_trolley_gains(law, robot, self)
         return law
 
 
-def _plain_law(reference: np.ndarray | None, period: float, name: str) -> SampledLaw:
+def _plain_law(reference: np.ndarray | None, period: float, name: str, hinges: str) -> SampledLaw:
     """A law with no feedback yet (one schedule angle, zero gains)."""
     return SampledLaw(alphas=np.zeros(1), gains=np.zeros((1, len(INPUT_NAMES), len(STATE_NAMES))),
-                      holding=np.zeros(1), reference=reference, period=period, name=name)
+                      holding=np.zeros(1), reference=reference, period=period, name=name, hinges=hinges)
 
 
 def _with_trolley_gains(law: SampledLaw, robot: Robot, strategy: Strategy) -> SampledLaw:
@@ -123,7 +123,7 @@ def _with_trolley_gains(law: SampledLaw, robot: Robot, strategy: Strategy) -> Sa
     centring = math.sqrt(robot.gravity / robot.cable.length) / 10.0
     gains[:, row, position], gains[:, row, speed] = centring**2, 2.0 * centring
     return SampledLaw(alphas=law.alphas, gains=gains, holding=law.holding, reference=law.reference,
-                      period=law.period, brake_only=law.brake_only, name=law.name)
+                      period=law.period, hinges=law.hinges, name=law.name)
 
 
 #: Every strategy by name, at its documented defaults.

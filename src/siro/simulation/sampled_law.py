@@ -29,9 +29,15 @@ from siro.simulation.engine.controller import (
     REFERENCE_COLUMNS,
     SCRATCH_SIZE,
     STATE_NAMES,
+    BRAKE,
+    MOTOR,
+    NO_HINGE_DRIVE,
     Controller,
     seed_noise,
 )
+
+#: A law's hinge actuators, as the engine codes them.
+HINGE_KINDS: dict[str, float] = {"motor": MOTOR, "brake": BRAKE, "none": NO_HINGE_DRIVE}
 
 __all__ = ["INPUT_NAMES", "REFERENCE_COLUMNS", "STATE_NAMES", "Actuation", "SampledLaw", "engine_controller",
            "law_to_toml", "load_law"]
@@ -57,8 +63,9 @@ class SampledLaw:
         centre at rest).
     period : float
         Sampling period, s.
-    brake_only : bool
-        The hinge actuators are brakes: a torque only resists the arm's motion.
+    hinges : {"motor", "brake", "none"}
+        What the hinge actuators are: motors, brakes (a torque only resists the arm's
+        motion) or none (the arms are passive whatever the gains say).
     lag : float
         First-order lag of every actuator, s (0: none).
     delay : int
@@ -76,7 +83,7 @@ class SampledLaw:
     holding: np.ndarray
     reference: np.ndarray | None = None
     period: float = 0.01
-    brake_only: bool = False
+    hinges: str = "motor"
     lag: float = 0.0
     delay: int = 0
     noise: tuple[float, float] = (0.0, 0.0)
@@ -104,6 +111,8 @@ class SampledLaw:
                 "controller.period", self.period, "must be a positive number of seconds")
         require(isinstance(self.lag, int | float) and math.isfinite(self.lag) and self.lag >= 0,
                 "controller.lag", self.lag, "must be a number of seconds >= 0")
+        require(self.hinges in HINGE_KINDS, "controller.hinges", self.hinges,
+                f"must be one of {', '.join(HINGE_KINDS)}")
         require(isinstance(self.delay, int) and not isinstance(self.delay, bool) and self.delay >= 0,
                 "controller.delay", self.delay, "must be a whole number of ticks >= 0")
         require(len(self.noise) == 2 and all(math.isfinite(v) and v >= 0 for v in self.noise),
@@ -153,8 +162,8 @@ def engine_controller(law: SampledLaw, robot: Robot, duration: float) -> Control
     """The engine's record of ``law`` for a run of ``duration`` seconds of ``robot``."""
     limits = robot.actuators
     values = np.zeros(N_LIMITS)
-    values[:] = (limits.brake_torque if law.brake_only else limits.hinge_torque, limits.hinge_speed,
-                 1.0 if law.brake_only else 0.0, limits.trolley_acceleration, limits.trolley_speed,
+    values[:] = (limits.brake_torque if law.hinges == "brake" else limits.hinge_torque, limits.hinge_speed,
+                 HINGE_KINDS[law.hinges], limits.trolley_acceleration, limits.trolley_speed,
                  limits.trolley_stroke)
     reference = np.zeros((0, len(REFERENCE_COLUMNS))) if law.reference is None else np.ascontiguousarray(law.reference, dtype=float)
     ticks = int(math.ceil(duration / law.period)) + 2
@@ -200,7 +209,7 @@ def law_to_toml(law: SampledLaw, *, comment: str = "") -> str:
     lines += ["# siro controller: a sampled state-feedback law (siro simulate --controller FILE)",
               f"# gains: rows {', '.join(INPUT_NAMES)}; columns {', '.join(STATE_NAMES)} (SI, per rad)", "",
               "[controller]", f"name = {law.name!r}".replace("'", '"'), f"period = {law.period!r}",
-              f"brake_only = {'true' if law.brake_only else 'false'}", f"lag = {law.lag!r}", f"delay = {law.delay}",
+              f'hinges = "{law.hinges}"', f"lag = {law.lag!r}", f"delay = {law.delay}",
               f"noise = {numbers(law.noise)}", f"seed = {law.seed}", "",
               "[schedule]", f"alphas_deg = {numbers(np.degrees(law.alphas))}", f"holding = {numbers(law.holding)}",
               "gains = ["]
@@ -248,7 +257,7 @@ def load_law(path: str | os.PathLike[str]) -> SampledLaw:
     try:
         return SampledLaw(alphas=np.radians(np.array(schedule.get("alphas_deg"), dtype=float)), gains=gains,
                           holding=np.array(schedule.get("holding"), dtype=float), reference=reference,
-                          period=controller.get("period", 0.01), brake_only=bool(controller.get("brake_only", False)),
+                          period=controller.get("period", 0.01), hinges=controller.get("hinges", "motor"),
                           lag=controller.get("lag", 0.0), delay=controller.get("delay", 0),
                           noise=tuple(controller.get("noise", (0.0, 0.0))), seed=int(controller.get("seed", 0)),
                           name=str(controller.get("name", "sampled law")))

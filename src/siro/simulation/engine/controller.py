@@ -46,7 +46,9 @@ REFERENCE_COLUMNS: tuple[str, ...] = ("time", "alpha", "alpha_dot", "x_p", "x_p_
 R_ALPHA, R_ALPHA_DOT, R_X_P, R_X_P_DOT, R_X_P_DDOT = range(1, 6)
 
 # Controller.limits
-HINGE_TORQUE, HINGE_SPEED, BRAKE_ONLY, TROLLEY_ACCELERATION, TROLLEY_SPEED, TROLLEY_STROKE = range(6)
+HINGE_TORQUE, HINGE_SPEED, HINGE_KIND, TROLLEY_ACCELERATION, TROLLEY_SPEED, TROLLEY_STROKE = range(6)
+#: Controller.limits[HINGE_KIND]: what the hinge actuators are
+NO_HINGE_DRIVE, MOTOR, BRAKE = 0.0, 1.0, 2.0
 N_LIMITS = 6
 # Controller.memory: the hanging point, the next tick, the ticks logged, the lagged inputs
 X_P, X_P_DOT, NEXT_TICK, LOGGED = range(4)
@@ -81,9 +83,9 @@ class Controller(NamedTuple):
         (r = 0): the arms' reference is their measured mean (no arm error) and the
         hanging point's its centre at rest.
     limits : ndarray, shape (N_LIMITS,)
-        Hinge torque (N m), hinge speed (rad/s), brake only (1.0: a torque only
-        resists the arm's motion), the trolley's acceleration (m/s^2), speed (m/s) and
-        stroke (m, each way).
+        Hinge torque (N m), hinge speed (rad/s), what the hinge actuators are
+        (NO_HINGE_DRIVE, MOTOR or BRAKE: a torque that only resists the arm's motion),
+        the trolley's acceleration (m/s^2), speed (m/s) and stroke (m, each way).
     lag : float
         Time constant of the actuators' first-order lag, s (0: none).
     noise : ndarray, shape (2,)
@@ -145,11 +147,16 @@ def _reference(reference: np.ndarray, t: float, out: np.ndarray) -> None:
 
 @numba.njit(cache=True)
 def _clip_hinge(torque: float, rate: float, limits: np.ndarray) -> float:
-    """A hinge drive's torque within its limits: magnitude, speed (above it the drive
-    only brakes), and a brake's passivity (it only resists the motion)."""
+    """A hinge drive's torque within its limits: none without a drive; magnitude; a
+    brake's passivity (it only resists the motion); and the speed: at or above it a motor
+    brakes with all its torque, so that gravity cannot carry the arm much past it."""
+    if limits[HINGE_KIND] == NO_HINGE_DRIVE:
+        return 0.0
     largest = limits[HINGE_TORQUE]
     torque = min(max(torque, -largest), largest)
-    if (limits[BRAKE_ONLY] > 0.0 or abs(rate) >= limits[HINGE_SPEED]) and torque * rate > 0.0:
+    if abs(rate) >= limits[HINGE_SPEED]:
+        return -largest if rate > 0.0 else largest
+    if limits[HINGE_KIND] == BRAKE and torque * rate > 0.0:
         return 0.0
     return torque
 
