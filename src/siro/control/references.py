@@ -100,10 +100,10 @@ def opening_motion(robot: Robot, duration: float, *, overshoot: float = math.rad
         For a duration that is not positive, or an opening faster than the hinge
         motors' speed limit allows.
     """
-    arms = robot.arms
-    move = quintic_move(arms.release_angle, arms.stop_angle + overshoot, duration) if duration > 0 else None
-    if move is None or not math.isfinite(duration):
+    if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration = {duration!r}: must be a positive number of seconds")
+    arms = robot.arms
+    move = quintic_move(arms.release_angle, arms.stop_angle + overshoot, duration)
     peak = 15.0 / 8.0 * (arms.stop_angle + overshoot - arms.release_angle) / duration
     if peak > robot.actuators.hinge_speed:
         raise ValueError(f"duration = {duration:g} s: the opening's peak rate {math.degrees(peak):.4g} deg/s exceeds "
