@@ -127,3 +127,17 @@ def test_a_driven_opening_reaches_the_stop_slowly_and_within_the_motors_speed(ro
     passive = simulate(robot, theta0=THETA0, duration=3.0, sample_rate=100)
     passive_hit = next(e for e in passive.events if e.kind == "stop_hit" and e.stop == "shoulder")
     assert abs(passive_hit.state_before[f"alpha{passive_hit.arm}_dot"]) > 3.0
+
+
+def test_a_controlled_runs_netcdf_holds_what_the_actuators_applied(robot, tmp_path):
+    import xarray as xr
+
+    from siro.simulation.io import write_result
+
+    result = simulate(robot, theta0=THETA0, duration=2.0, sample_rate=100, controller=design(robot, "combined"))
+    write_result(result, tmp_path / "run.nc")
+    with xr.open_dataset(tmp_path / "run.nc") as stored:
+        np.testing.assert_array_equal(stored["tick"].values, result.actuation.time)
+        for name in ("tau1", "tau2", "x_p_ddot", "x_p", "x_p_dot"):
+            np.testing.assert_array_equal(stored[name].values, result.actuation[name])
+        assert stored["tau1"].attrs["units"] == "N m"

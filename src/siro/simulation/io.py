@@ -118,11 +118,17 @@ def _suffix(path: pathlib.Path, what: str) -> str:
 
 
 def to_dataset(result: SimulationResult) -> xarray.Dataset:
-    """The result as an :class:`xarray.Dataset` indexed by time, with units and its document."""
+    """The result as an :class:`xarray.Dataset` indexed by time, with units and its document;
+    a controlled run adds what its actuators applied along ``tick``."""
     import xarray as xr
 
     variables = {name: ("t", result[name], {"units": UNITS[name]}) for name in COLUMNS if name != "t"}
-    dataset = xr.Dataset(variables, coords={"t": ("t", result.time, {"units": UNITS["t"]})})
+    coords = {"t": ("t", result.time, {"units": UNITS["t"]})}
+    if result.actuation is not None:  # what a controller's actuators applied, tick by tick
+        log = result.actuation
+        coords["tick"] = ("tick", log.time, {"units": "s", "long_name": f"ticks of the controller {log.law.name!r}"})
+        variables.update({name: ("tick", log[name], {"units": unit}) for name, unit in ACTUATION_UNITS.items()})
+    dataset = xr.Dataset(variables, coords=coords)
     document = result.document()
     events = document.pop("events")
     # the robot twice: as TOML for a person reading the attributes, inside the metadata for reading back
@@ -131,6 +137,10 @@ def to_dataset(result: SimulationResult) -> xarray.Dataset:
     dataset.attrs[_METADATA_ATTRIBUTE] = json.dumps(document)
     dataset.attrs[_EVENTS_ATTRIBUTE] = json.dumps(events)
     return dataset
+
+
+#: The actuation log's variables in a netCDF result, along ``tick``, and their units.
+ACTUATION_UNITS: dict[str, str] = {"tau1": "N m", "tau2": "N m", "x_p_ddot": "m/s^2", "x_p": "m", "x_p_dot": "m/s"}
 
 
 def write_netcdf(result: SimulationResult, path: str | os.PathLike) -> None:
