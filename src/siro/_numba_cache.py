@@ -40,6 +40,7 @@ COMPILED_SOURCES = (
     "simulation/metric_layout.py",
     "simulation/engine/records.py",
     "simulation/engine/drive.py",
+    "simulation/engine/hook.py",
     "simulation/engine/controller.py",
     "simulation/engine/dynamics.py",
     "simulation/engine/isolation.py",

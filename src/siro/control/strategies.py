@@ -14,12 +14,15 @@ shaped-opening     the same opening, input-shaped (ZVD) for the robot's linear m
 brake-opening      brakes instead of motors: the arms fall, held back to the same plan
 trolley-lqr        the arms fall; the hanging point moves by LQR on the swing
 trolley-energy     the arms fall; the hanging point follows the swing to drain its energy
+hook-lock          the arms fall; once both rest on their shoulders the hook locks
+combined-hook-lock the combined strategy, the hook locked once the arms are open
 combined           driven opening, with LQR on the hinges and the hanging point together
 =================  ==========================================================================
 
-Two strategies of issue 13 are not here yet, because the engine lacks their actuator:
-winch pumping (the cable's length as an input) and the hook lock (an impulsive lock of
-``psi - theta``). The model has both (:mod:`siro.model.actuation`). A shaped move of
+One strategy of issue 13 is not here yet, because the engine lacks its actuator: winch
+pumping (the cable's length as an input; the model has it, :mod:`siro.model.actuation`).
+The hook locks at a tick where the relative rate ``psi' - theta'`` passes zero, so that
+the lock's impulse is almost nothing (:mod:`siro.simulation.engine.hook`). A shaped move of
 the hanging point (:func:`siro.control.references.trolley_motion`) is no strategy for
 these scenarios: it moves the robot without making it swing, but leaves a swing that
 is already there as it was (superposition; see its module).
@@ -27,6 +30,7 @@ is already there as it was (superposition; see its module).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -64,6 +68,8 @@ class Strategy:
         linear modes at the release angle.
     period : float
         Sampling period of the controller, s.
+    hook : bool
+        Whether the hook locks once both arms rest on their shoulders.
     energy_gain : float
         ``trolley-energy``: the hanging point's acceleration per unit of the hook's
         speed, 1/s (clipped at the limit: bang-bang for a large swing).
@@ -79,13 +85,14 @@ class Strategy:
     opening: float = 5.0
     shaper: str | None = None
     period: float = 0.01
+    hook: bool = False
     energy_gain: float = 2.0
     tolerances: Tolerances = Tolerances()
     summary: str = ""
 
     def law(self, robot: Robot) -> SampledLaw | None:
         """The law the engine runs for ``robot`` (its nominal model), or ``None``: passive."""
-        if self.hinges == "none" and self.trolley == "none":
+        if self.hinges == "none" and self.trolley == "none" and not self.hook:
             return None
         arms = None
         if self.hinges != "none":
@@ -102,7 +109,7 @@ class Strategy:
             law = _plain_law(reference, self.period, self.name, self.hinges)
         if self.trolley == "energy":
             law = _with_trolley_gains(law, robot, self)
-        return law
+        return dataclasses.replace(law, hook_after=0.0) if self.hook else law
 
 
 def _plain_law(reference: np.ndarray | None, period: float, name: str, hinges: str) -> SampledLaw:
@@ -134,8 +141,11 @@ STRATEGIES: dict[str, Strategy] = {s.name: s for s in (
     Strategy("brake-opening", hinges="brake", summary="brakes hold the falling arms back to the same plan"),
     Strategy("trolley-lqr", trolley="lqr", summary="the arms fall; LQR moves the hanging point"),
     Strategy("trolley-energy", trolley="energy", summary="the arms fall; the hanging point drains the swing"),
+    Strategy("hook-lock", hook=True, summary="the arms fall; the hook locks once they rest on their shoulders"),
     Strategy("combined", hinges="motor", trolley="lqr",
              summary="driven opening, LQR on the hinges and the hanging point together"),
+    Strategy("combined-hook-lock", hinges="motor", trolley="lqr", hook=True,
+             summary="the combined strategy, the hook locked once the arms are open"),
 )}
 
 

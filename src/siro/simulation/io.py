@@ -140,7 +140,8 @@ def to_dataset(result: SimulationResult) -> xarray.Dataset:
 
 
 #: The actuation log's variables in a netCDF result, along ``tick``, and their units.
-ACTUATION_UNITS: dict[str, str] = {"tau1": "N m", "tau2": "N m", "x_p_ddot": "m/s^2", "x_p": "m", "x_p_dot": "m/s"}
+ACTUATION_UNITS: dict[str, str] = {"tau1": "N m", "tau2": "N m", "x_p_ddot": "m/s^2", "x_p": "m", "x_p_dot": "m/s",
+                                   "hook_torque": "N m"}
 
 
 def write_netcdf(result: SimulationResult, path: str | os.PathLike) -> None:

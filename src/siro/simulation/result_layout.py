@@ -26,7 +26,8 @@ __all__ = ["COLUMNS", "EVENT_KINDS", "FORMAT_VERSION", "STATE_NAMES", "STOP_NAME
 
 #: The layout of the result files this siro writes; raised when the layout changes.
 #: 2: the silo (``silo``, null for free space) and the wall events' fields.
-FORMAT_VERSION = 2
+#: 3: the hook lock's events (``hook_lock``, ``hook_release`` at the stop ``hook``).
+FORMAT_VERSION = 3
 
 #: The eight states of the planar model, in the order of every state vector.
 STATE_NAMES: tuple[str, ...] = (
@@ -41,8 +42,9 @@ UNITS: dict[str, str] = {
     "energy": "J",
 }
 #: What an event is (its ``kind``) and which stop it is at, as the files name them.
-EVENT_KINDS: tuple[str, ...] = ("stop_hit", "lock", "unlock", "wall_hit", "wall_leave", "wall_stick", "wall_slip")
-STOP_NAMES: tuple[str, ...] = ("shoulder", "body", "right_wall", "left_wall")
+EVENT_KINDS: tuple[str, ...] = ("stop_hit", "lock", "unlock", "wall_hit", "wall_leave", "wall_stick", "wall_slip",
+                                "hook_lock", "hook_release")
+STOP_NAMES: tuple[str, ...] = ("shoulder", "body", "right_wall", "left_wall", "hook")
 
 # The record of the layout and of the writer: a side file's keys and a netCDF file's attributes.
 FORMAT_KEY, WRITER_KEY = "format_version", "written_by"

@@ -68,6 +68,11 @@ class SampledLaw:
         motion) or none (the arms are passive whatever the gains say).
     lag : float
         First-order lag of every actuator, s (0: none).
+    hook_after : float or None
+        The hook lock: from this time on (s) the hook locks at the first tick with both
+        arms on their shoulders and the relative rate ``psi' - theta'`` through zero
+        (:mod:`siro.simulation.engine.controller`); ``None``: the hook stays free. It
+        releases when a point meets the wall.
     delay : int
         Measurement delay, in ticks.
     noise : tuple of float
@@ -85,6 +90,7 @@ class SampledLaw:
     period: float = 0.01
     hinges: str = "motor"
     lag: float = 0.0
+    hook_after: float | None = None
     delay: int = 0
     noise: tuple[float, float] = (0.0, 0.0)
     seed: int = 0
@@ -111,6 +117,9 @@ class SampledLaw:
                 "controller.period", self.period, "must be a positive number of seconds")
         require(isinstance(self.lag, int | float) and math.isfinite(self.lag) and self.lag >= 0,
                 "controller.lag", self.lag, "must be a number of seconds >= 0")
+        require(self.hook_after is None or (isinstance(self.hook_after, int | float) and math.isfinite(self.hook_after)
+                                            and self.hook_after >= 0), "controller.hook_after", self.hook_after,
+                "must be a number of seconds >= 0, or absent (the hook stays free)")
         require(self.hinges in HINGE_KINDS, "controller.hinges", self.hinges,
                 f"must be one of {', '.join(HINGE_KINDS)}")
         require(isinstance(self.delay, int) and not isinstance(self.delay, bool) and self.delay >= 0,
@@ -132,12 +141,15 @@ class Actuation:
         :data:`INPUT_NAMES` as applied from each tick to the next (N m, N m, m/s^2).
     trolley : ndarray, shape (n, 2)
         The hanging point's position (m) and speed (m/s) at each tick.
+    hook_torque : ndarray, shape (n,)
+        The hook lock's torque at each tick, N m (0 while the hook is free).
     law : SampledLaw
     """
 
     time: np.ndarray
     inputs: np.ndarray
     trolley: np.ndarray
+    hook_torque: np.ndarray
     law: SampledLaw
 
     def hanging_point(self, times: np.ndarray) -> np.ndarray:
@@ -150,12 +162,15 @@ class Actuation:
         return self.trolley[tick, 0] + self.trolley[tick, 1] * elapsed + 0.5 * self.inputs[tick, 2] * elapsed**2
 
     def __getitem__(self, name: str) -> np.ndarray:
-        """A column of the log by name (``tau1``, ``tau2``, ``x_p_ddot``, ``x_p``, ``x_p_dot``)."""
+        """A column of the log by name (``tau1``, ``tau2``, ``x_p_ddot``, ``x_p``, ``x_p_dot``, ``hook_torque``)."""
         if name not in LOG_COLUMNS:
             raise KeyError(f"{name!r}: not a column; columns are {', '.join(LOG_COLUMNS)}")
         column = LOG_COLUMNS.index(name)
-        return self.time if column == 0 else (self.inputs if column <= N_INPUT else self.trolley)[
-            :, column - 1 if column <= N_INPUT else column - 1 - N_INPUT]
+        if column == 0:
+            return self.time
+        if column <= N_INPUT:
+            return self.inputs[:, column - 1]
+        return self.hook_torque if name == "hook_torque" else self.trolley[:, column - 1 - N_INPUT]
 
 
 def engine_controller(law: SampledLaw, robot: Robot, duration: float) -> Controller:
@@ -170,7 +185,8 @@ def engine_controller(law: SampledLaw, robot: Robot, duration: float) -> Control
     seed_noise(int(law.seed))
     return Controller(float(law.period), np.ascontiguousarray(law.alphas, dtype=float),
                       np.ascontiguousarray(law.gains, dtype=float), np.ascontiguousarray(law.holding, dtype=float),
-                      reference, values, float(law.lag), np.array(law.noise, dtype=float),
+                      reference, values, float(law.lag), math.inf if law.hook_after is None else float(law.hook_after),
+                      np.array(law.noise, dtype=float),
                       np.zeros((law.delay + 1, 8)), np.zeros(MEMORY_SIZE), np.zeros((ticks, len(LOG_COLUMNS))),
                       np.zeros(SCRATCH_SIZE))
 
@@ -180,7 +196,7 @@ def actuation_of(controller: Controller, law: SampledLaw) -> Actuation:
     rows = int(controller.memory[LOGGED])
     log = controller.log[:rows]
     return Actuation(time=log[:, 0].copy(), inputs=log[:, 1:1 + N_INPUT].copy(),
-                     trolley=log[:, 1 + N_INPUT:].copy(), law=law)
+                     trolley=log[:, 1 + N_INPUT:3 + N_INPUT].copy(), hook_torque=log[:, 3 + N_INPUT].copy(), law=law)
 
 
 # -- controller files ----------------------------------------------------------------
@@ -210,6 +226,7 @@ def law_to_toml(law: SampledLaw, *, comment: str = "") -> str:
               f"# gains: rows {', '.join(INPUT_NAMES)}; columns {', '.join(STATE_NAMES)} (SI, per rad)", "",
               "[controller]", f"name = {law.name!r}".replace("'", '"'), f"period = {law.period!r}",
               f'hinges = "{law.hinges}"', f"lag = {law.lag!r}", f"delay = {law.delay}",
+              *([] if law.hook_after is None else [f"hook_after = {law.hook_after!r}"]),
               f"noise = {numbers(law.noise)}", f"seed = {law.seed}", "",
               "[schedule]", f"alphas_deg = {numbers(np.degrees(law.alphas))}", f"holding = {numbers(law.holding)}",
               "gains = ["]
@@ -258,7 +275,8 @@ def load_law(path: str | os.PathLike[str]) -> SampledLaw:
         return SampledLaw(alphas=np.radians(np.array(schedule.get("alphas_deg"), dtype=float)), gains=gains,
                           holding=np.array(schedule.get("holding"), dtype=float), reference=reference,
                           period=controller.get("period", 0.01), hinges=controller.get("hinges", "motor"),
-                          lag=controller.get("lag", 0.0), delay=controller.get("delay", 0),
+                          lag=controller.get("lag", 0.0), hook_after=controller.get("hook_after"),
+                          delay=controller.get("delay", 0),
                           noise=tuple(controller.get("noise", (0.0, 0.0))), seed=int(controller.get("seed", 0)),
                           name=str(controller.get("name", "sampled law")))
     except (DescriptionError, TypeError, ValueError) as error:

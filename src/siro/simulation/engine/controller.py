@@ -31,7 +31,8 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
-from siro.simulation.engine.records import FREE, HANGING_POINT, PHASE, Mode, System
+from siro.model.equations import FIXED, SYMMETRIC
+from siro.simulation.engine.records import FREE, HANGING_POINT, HOOK_LOCKED, LOCKED_SHOULDER, PHASE, Mode, System
 
 #: The controller's state ``x``, the columns of its gains.
 STATE_NAMES: tuple[str, ...] = ("theta", "psi", "alpha1_error", "alpha2_error", "x_p",
@@ -50,10 +51,13 @@ HINGE_TORQUE, HINGE_SPEED, HINGE_KIND, TROLLEY_ACCELERATION, TROLLEY_SPEED, TROL
 #: Controller.limits[HINGE_KIND]: what the hinge actuators are
 NO_HINGE_DRIVE, MOTOR, BRAKE = 0.0, 1.0, 2.0
 N_LIMITS = 6
-# Controller.memory: the hanging point, the next tick, the ticks logged, the lagged inputs
+# Controller.memory: the hanging point, the next tick, the ticks logged, the lagged inputs,
+# the relative rate psi' - theta' at the last tick, whether the hook should lock now
 X_P, X_P_DOT, NEXT_TICK, LOGGED = range(4)
 APPLIED = 4  # memory[APPLIED:APPLIED + N_INPUT]
-MEMORY_SIZE = APPLIED + N_INPUT
+RELATIVE_RATE = APPLIED + N_INPUT
+LOCK_NOW = RELATIVE_RATE + 1
+MEMORY_SIZE = LOCK_NOW + 1
 # Controller.scratch: the measured state, the reference now, the controller's state, the command
 N_GOAL = 5
 S_MEASURED, S_GOAL = 0, 8
@@ -61,7 +65,9 @@ S_STATE = S_GOAL + N_GOAL
 S_COMMAND = S_STATE + N_STATE
 SCRATCH_SIZE = S_COMMAND + N_INPUT
 # Controller.log columns
-LOG_COLUMNS: tuple[str, ...] = ("time", *INPUT_NAMES, "x_p", "x_p_dot")
+LOG_COLUMNS: tuple[str, ...] = ("time", *INPUT_NAMES, "x_p", "x_p_dot", "hook_torque")
+#: The log's column of the hook lock's torque (N m, 0 while unlocked), written after the tick's solve.
+HOOK_TORQUE_COLUMN = LOG_COLUMNS.index("hook_torque")
 
 
 class Controller(NamedTuple):
@@ -88,6 +94,10 @@ class Controller(NamedTuple):
         the trolley's acceleration (m/s^2), speed (m/s) and stroke (m, each way).
     lag : float
         Time constant of the actuators' first-order lag, s (0: none).
+    hook_after : float
+        The hook locks at the first tick from this time on (s; ``inf``: never) at which
+        both arms rest on their shoulders and the relative rate ``psi' - theta'`` has
+        changed sign since the last tick, so that it locks with almost no impulse.
     noise : ndarray, shape (2,)
         Standard deviations of the measurement noise on angles (rad) and rates (rad/s).
     history : ndarray, shape (delay + 1, 8)
@@ -105,6 +115,7 @@ class Controller(NamedTuple):
     reference: np.ndarray
     limits: np.ndarray
     lag: float
+    hook_after: float
     noise: np.ndarray
     history: np.ndarray
     memory: np.ndarray
@@ -117,7 +128,7 @@ def no_controller() -> Controller:
     """The :class:`Controller` of a passive run (never ticks)."""
     return Controller(np.inf, np.zeros(1), np.zeros((1, N_INPUT, N_STATE)), np.zeros(1),
                       np.zeros((0, len(REFERENCE_COLUMNS))),
-                      np.zeros(N_LIMITS), 0.0, np.zeros(2), np.zeros((1, 8)), np.zeros(MEMORY_SIZE),
+                      np.zeros(N_LIMITS), 0.0, np.inf, np.zeros(2), np.zeros((1, 8)), np.zeros(MEMORY_SIZE),
                       np.zeros((0, len(LOG_COLUMNS))), np.zeros(SCRATCH_SIZE))
 
 
@@ -256,4 +267,30 @@ def tick(controller: Controller, t: float, y: np.ndarray, system: System, mode: 
         log[row, 1 + N_INPUT] = memory[X_P]
         log[row, 2 + N_INPUT] = memory[X_P_DOT]
         memory[LOGGED] += 1
+    relative = y[5] - y[4]
+    memory[LOCK_NOW] = 0.0
+    if (t >= controller.hook_after and drive[HOOK_LOCKED] == 0.0 and memory[LOGGED] > 1
+            and relative * memory[RELATIVE_RATE] <= 0.0 and _on_shoulders(system, mode)):
+        memory[LOCK_NOW] = 1.0
+    memory[RELATIVE_RATE] = relative
     memory[NEXT_TICK] = t + controller.period
+
+
+@numba.njit(cache=True)
+def note_hook_torque(controller: Controller, torque: float) -> None:
+    """The hook lock's torque after this tick's solve (N m), into the tick's log row."""
+    row = int(controller.memory[LOGGED]) - 1
+    if 0 <= row < controller.log.shape[0]:
+        controller.log[row, HOOK_TORQUE_COLUMN] = torque
+
+
+@numba.njit(cache=True)
+def _on_shoulders(system: System, mode: Mode) -> bool:
+    """Whether the arms rest on their shoulders (fixed arms always do for the lock)."""
+    if system.arm_mode == FIXED:
+        return True
+    arms = 1 if system.arm_mode == SYMMETRIC else 2
+    for arm in range(arms):
+        if mode.ints[PHASE, arm] != LOCKED_SHOULDER:
+            return False
+    return True

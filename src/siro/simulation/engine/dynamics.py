@@ -35,6 +35,7 @@ from siro.simulation.engine.records import (
     System,
 )
 from siro.simulation.engine.drive import drive_forces, driven
+from siro.simulation.engine.hook import expand_locked, hook_locked, lock_reduction
 from siro.simulation.engine.wall import (
     add_compliant_forces,
     held_accelerations,
@@ -72,7 +73,7 @@ def active_columns(arm_mode: int, phase: np.ndarray) -> np.ndarray:
 #: mass matrix (rows 0-3, as :func:`~siro.model.equations.reduced_equations` and
 #: :func:`~siro.model.equations.solve_active` lay it out), the reduced forcing, the
 #: reduced accelerations, then an applied generalised force.
-WORK_ROWS = 7
+WORK_ROWS = 9  # rows 7 and 8 for the hook's lock (siro.simulation.engine.hook.SAVED_ROW)
 _FORCING, _UDD, _APPLIED = FORCING_ROW, ACCELERATION_ROW, 6
 
 
@@ -98,10 +99,23 @@ def reduced_rates(y: np.ndarray, system: System, active: np.ndarray, work: np.nd
     reduced_equations(system.model, arm_mode, y, system.p, work)
     if driven(system):
         add_drive(y, system, work)
-    solve_active(work, active, forces)
+    _solve(work, active, forces, system)
     _expand(y, arm_mode, work, rates, row)
     for i in range(active.shape[0], forces.shape[0]):
         forces[i] = 0.0
+
+
+@numba.njit(**LEAF)
+def _solve(work: np.ndarray, active: np.ndarray, forces: np.ndarray, system: System) -> None:
+    """:func:`~siro.model.equations.solve_active`, on the merged columns while the hook is
+    locked (:mod:`siro.simulation.engine.hook`), the forces in the unlocked layout."""
+    if hook_locked(system):
+        k = active.shape[0]
+        lock_reduction(work, k)
+        solve_active(work, active[1:], forces)  # psi's column stands for the merged one: free
+        expand_locked(work, k, forces)
+    else:
+        solve_active(work, active, forces)
 
 
 @numba.njit(**LEAF)
@@ -188,7 +202,7 @@ def rates_into(y: np.ndarray, system: System, active: np.ndarray, mode: Mode, wo
             forcing[3] += applied[3]
         elif arm_mode == SYMMETRIC:
             forcing[2] += applied[2] + applied[3]
-    solve_active(work, active, forces)
+    _solve(work, active, forces, system)
     _expand(y, arm_mode, work, rates, 0)
     forces[active.shape[0]:] = 0.0
 

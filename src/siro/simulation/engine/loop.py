@@ -17,7 +17,10 @@ import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.equations import SYMMETRIC
 from siro.simulation import dop853
 from siro.simulation.engine.compliant import close_open_episodes, compliant_transition
-from siro.simulation.engine.controller import NEXT_TICK, Controller, no_controller, tick
+from siro.simulation.engine.controller import LOCK_NOW, NEXT_TICK, Controller, no_controller, note_hook_torque, tick
+from siro.simulation.engine.hook import hook_locked
+from siro.simulation.engine.hook import lock as lock_hook
+from siro.simulation.engine.hook import release as release_hook
 from siro.simulation.engine.dynamics import (
     active_columns,
 )
@@ -259,6 +262,8 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
             h *= dop853.step_factor(norm)
             if ticking and t >= controller.memory[NEXT_TICK] * (1.0 - 1e-15):
                 tick(controller, t, y, system, mode)
+                if controller.memory[LOCK_NOW] > 0.0:
+                    y, count = lock_hook(y, system, mode.active, log, count, t)
                 # the rate at y under the new inputs: the next step's first stage
                 rate(y, system, mode, scratch, 0, scratch.forces)
                 statistics[RHS_EVALUATIONS] += 1
@@ -266,10 +271,18 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
                     y, count = _released_at_tick(y, scratch.forces, system, mode, log, count, t)
                     mode.active[:] = active_columns(system.arm_mode, mode.ints[PHASE, :2])
                     rate(y, system, mode, scratch, 0, scratch.forces)
+                if hook_locked(system):
+                    note_hook_torque(controller, scratch.forces[1])
                 g_old = departing(slot_values(y, scratch.forces, system, mode))
             continue
         t = t_next
-        y, count = _handle_event(dop853.interpolate(coefficients, y, fraction), which, g_old, system, mode, log, count, t)
+        y = dop853.interpolate(coefficients, y, fraction)
+        if which >= WALL_SLOTS and hook_locked(system):
+            count = release_hook(y, system, log, count, t)  # the lock lets go on the wall
+        y, count = _handle_event(y, which, g_old, system, mode, log, count, t)
+        if hook_locked(system) and y[5] != y[4]:
+            # an arm's impulse, taken with the hook free: the lock takes it too
+            y, count = lock_hook(y, system, mode.active, log, count, t)
         if count > settings.event_capacity:
             status = TOO_MANY_EVENTS
             break

@@ -46,11 +46,12 @@ SLIDING = 2
 LEAVING = 3  # just off the wall (a bounce, a leave): not yet clear of it by CONTACT_DEPTH
 
 # what an event concerns: the two stops of an arm (also the index into
-# System.stops), then the two walls
+# System.stops), then the two walls, then the hook's lock
 SHOULDER = 0
 BODY = 1
 RIGHT_WALL = 2
 LEFT_WALL = 3
+HOOK = 4
 
 # event kinds, and the arm of an event that concerns both arms or neither (a point
 # of the body on the wall)
@@ -61,6 +62,8 @@ WALL_HIT = 3
 WALL_LEAVE = 4
 WALL_STICK = 5
 WALL_SLIP = 6
+HOOK_LOCK = 7
+HOOK_RELEASE = 8
 BOTH_ARMS = 2
 NO_ARM = 3
 
@@ -163,9 +166,11 @@ class WallLaw(NamedTuple):
     slip_speed: float
 
 
-#: Where ``System.drive`` keeps the hanging point's position, after the three inputs.
+#: Where ``System.drive`` keeps the hanging point's position, after the three inputs,
+#: and whether the hook is locked (1.0: ``psi - theta`` held, :mod:`siro.simulation.engine.hook`).
 HANGING_POINT = 3
-DRIVE_SIZE = 4
+HOOK_LOCKED = 4
+DRIVE_SIZE = 5
 
 
 class System(NamedTuple):
@@ -187,8 +192,9 @@ class System(NamedTuple):
         What the actuators apply now: the hinge torques ``tau1, tau2`` (N m, positive
         opens the arm) and the hanging point's acceleration ``x_p''`` (m/s^2), then
         the hanging point's position at the last tick (m, at HANGING_POINT: the walls
-        are that much nearer on its side, until the next tick); zero in a passive run,
-        written by a controller's ticks (:mod:`siro.simulation.engine.controller`).
+        are that much nearer on its side, until the next tick), and at HOOK_LOCKED
+        1.0 while the hook joint is locked; zero in a passive run, written by a
+        controller's ticks (:mod:`siro.simulation.engine.controller`).
     """
 
     model: int
