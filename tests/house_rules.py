@@ -33,7 +33,8 @@ FACADES: frozenset[tuple[str, str]] = frozenset({
 CONFINED: dict[str, tuple[str, ...]] = {
     "sympy": ("siro.model.derivation", "siro.model.codegen"),
     "mujoco": ("siro.engines.mujoco",),
-    "matplotlib": ("siro.presentation", "siro.studies.paper.figures", "siro.studies.operation.figures"),
+    "matplotlib": ("siro.presentation", "siro.studies.paper.figures", "siro.studies.operation.figures",
+                   "siro.studies.control.figures"),
 }
 
 

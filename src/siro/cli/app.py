@@ -14,7 +14,7 @@ import gc
 
 import typer
 
-from siro.cli import animate, paper, params, plan, plot, render, simulate, sweep
+from siro.cli import animate, control, paper, params, plan, plot, render, simulate, sweep
 from siro.cli.common import interruptible
 
 app = typer.Typer(
@@ -31,7 +31,7 @@ app = typer.Typer(
 # finaliser, which an exit does not promise anyway (siro's files are closed by `with`).
 atexit.register(gc.freeze)
 
-for _module in (params, simulate, plot, paper, animate, render, sweep, plan):
+for _module in (params, simulate, plot, paper, animate, render, sweep, plan, control):
     # the command's name is its module's: siro.cli.plan is `siro plan`
     app.command(_module.__name__.rpartition(".")[2], context_settings=getattr(_module, "CONTEXT_SETTINGS", None))(
         interruptible(_module.command))
