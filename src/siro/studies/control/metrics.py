@@ -49,8 +49,8 @@ CONTROL_METRICS: tuple[Metric, ...] = (
     Metric("peak_psi_after_opening", "rad", "Largest |psi| over the samples from the opening to the end."),
     Metric("peak_psi", "rad", "Largest |psi| over the whole run."),
     Metric("opening_time", "s", "Both arms at their shoulders (NaN: not open by the end)."),
-    Metric("settle_time", "s", "From when the robot is open and |theta|, |psi| stay below 1 deg to the end "
-           "(inf: not by the end of the run)."),
+    Metric("settle_time", "s", "The later of the opening and the first sample from which |theta| and |psi| "
+           "stay below 1 deg to the end (inf: not by the end of the run, or never open)."),
     Metric("peak_hinge_torque", "N m", "Largest |tau| of either hinge actuator over the ticks."),
     Metric("hinge_saturation", "1", "Share of the ticks with a hinge torque applied at which it sits on its limit."),
     Metric("peak_hinge_speed", "rad/s", "Largest |alpha'| of either arm over the samples (a motor's shaft speed)."),
@@ -93,7 +93,7 @@ def held_inputs(actuation: Actuation, times: np.ndarray) -> np.ndarray:
 
 def settle_time(time: np.ndarray, theta: np.ndarray, psi: np.ndarray, opened_at: float,
                 angle: float = SETTLE_ANGLE) -> float:
-    """The first sample time from which the robot is open and |theta|, |psi| < ``angle`` to the end.
+    """The later of ``opened_at`` and the first sample from which |theta|, |psi| < ``angle`` to the end, s.
 
     ``inf`` when the last sample is outside, or the robot never opens (``opened_at`` NaN).
     """

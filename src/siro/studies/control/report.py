@@ -46,7 +46,7 @@ def _number(value: float, digits: int = 3) -> str:
 
 
 def _millimetres(value: float) -> str:
-    return "n/a" if math.isnan(value) else f"{value * 1000:.0f}"
+    return "n/a" if math.isnan(value) else f"{round(value * 1000):d}"  # an int: no "-0"
 
 
 def _goal_table(study: ControlStudy) -> Table:
@@ -156,7 +156,7 @@ def _answer(study: ControlStudy) -> Paragraph:
     timing = study.timings
     text = (f"At theta0 = {study.settings.focus / DEG:g} deg the passive robot tilts up to "
             f"{_deg(passive['peak_psi'], 1)} deg. "
-            + (f"{', '.join(met)} meet{'s' if len(met) == 1 else ''} the goal of issue 13. " if met else
+            + (f"Meeting the goal of issue 13: {', '.join(met)}. " if met else
                "No strategy meets the whole goal of issue 13. ")
             + f"The best, {best}, keeps peak |psi| at {_deg(v['peak_psi'])} deg, settles below 1 deg at "
               f"{_seconds(v['settle_time'])} s and stays {_millimetres(v['min_wall_clearance'])} mm from the wall; "
@@ -201,7 +201,8 @@ def _method() -> Paragraph:
         "with the silo's wall, sampled at its period with a zero-order hold and clipped to the actuators' limits. "
         "Peaks are over the 100 Hz samples (the hinge torques and the trolley's inputs over the ticks); 'during "
         "the opening' is before both arms reach their shoulders, 'after' from then on. The settling time is the "
-        "first sample from which the robot is open and |theta| and |psi| stay below 1 deg to the end of the run. "
+        "later of the opening and the first sample from which |theta| and |psi| stay below 1 deg to the end of the "
+        "run. "
         "The energy used is the actuators' positive work: the hinges' tau times the change of alpha over each "
         "sampling interval (exact under the hold), the trolley's force times the hanging point's speed (trapezoid "
         "rule); the trolley's force is the actuated model's reaction on x_p (siro.model.actuation.accelerations), "
@@ -224,8 +225,7 @@ def build_document(study: ControlStudy, folder: pathlib.Path, progress: Callable
     actuators = (figures.actuator_figure(study, folder),) if controlled else ()
     filmstrip = (figures.filmstrip_figure(study, folder, best),) if best in study.runs else ()
     errors = tuple(f"{label}: {error}" for label, error in sorted(study.errors.items()))
-    design_errors = tuple(f"{name} at theta0 = {theta0 / DEG:g} deg: {error}"
-                          for (name, theta0), error in sorted(study.design_errors.items()))
+    design_errors = tuple(f"{name}: {error}" for (name, _), error in sorted(study.design_errors.items()))
     sections = (
         Section("The answer", (_answer(study), _goal_table(study), _why(study))),
         Section("The strategies compared", (_comparison_table(study), _scenario_table(study),

@@ -206,8 +206,10 @@ class ControlStudy:
 
     def verdict(self, strategy: str) -> tuple[GoalCheck, ...]:
         """:func:`goal_verdict` of a strategy at the focus scenario."""
-        robust = (self.robustness["peak_psi"].sel(strategy=strategy, theta0=self.settings.focus).values
-                  if self.robustness.sizes.get("case") else np.zeros(0))
+        # a passive robot has no law for a law's case to perturb: those were not run
+        passive = self.laws.get((strategy, self.settings.focus)) is None
+        cases = [case.name for case in self.cases if not (passive and case.law)]
+        robust = self.robustness["peak_psi"].sel(strategy=strategy, theta0=self.settings.focus, case=cases).values
         error = self.design_errors.get((strategy, self.settings.focus))
         return goal_verdict(self.row(strategy), robust, exceeded(self.row(strategy), self.robot,
                                                                  hinges=self.hinges(strategy)),
