@@ -74,14 +74,16 @@ def robustness_cases(robot: Robot) -> tuple[Perturbation, ...]:
     def scaled(key: str, factor: float) -> Perturbation:
         section, name = key.split(".")
         value = getattr(getattr(robot, section), name)
-        return Perturbation(f"{key} {factor - 1:+.0%}", robot=((key, value * factor),))
+        # an arm's inertia left out of a file follows its mass: held, so that one thing changes
+        held = (("arms.inertia", robot.arms.inertia),) if key == "arms.mass" else ()
+        return Perturbation(f"{key} {factor - 1:+.0%}", robot=((key, value * factor), *held))
 
     cases = [scaled(key, factor) for key in ("cable.hook_mass", "platform.mass", "platform.inertia", "arms.mass",
                                              "arms.inertia") for factor in (0.8, 1.2)]
     cases += [scaled("cable.length", factor) for factor in (0.9, 1.1)]
     cases += [Perturbation(f"damping.arms = {c:g} N m s/rad", robot=(("damping.arms", c),)) for c in (5.0, 20.0)]
     cases += [Perturbation(f"contact.restitution = {e:g}", robot=(("contact.restitution", e),)) for e in (0.25, 0.5)]
-    cases += [Perturbation("sensor noise 0.1 deg, 0.5 deg/s", law=(("noise", (0.1 * DEG, 0.5 * DEG)), ("seed", 1))),
+    cases += [Perturbation("sensor noise 0.1 deg, 0.5 deg/s", law=(("noise", (0.1 * DEG, 0.5 * DEG)),)),
               Perturbation("delay 20 ms (2 ticks)", law=(("delay", 2),)),
               Perturbation("actuator lag 50 ms", law=(("lag", 0.05),))]
     return tuple(cases)
