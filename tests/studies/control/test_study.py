@@ -10,15 +10,9 @@ import pytest
 
 from siro.control.strategies import design
 from siro.description import default_robot
-from siro.studies.control.study import (
-    DEG,
-    Goal,
-    goal_verdict,
-    insensitivity,
-    quick_settings,
-    robustness_cases,
-    run_study,
-)
+from siro.studies.control.cases import DEG, robustness_cases
+from siro.studies.control.goal import Goal, goal_verdict
+from siro.studies.control.study import insensitivity, quick_settings, run_study
 
 GOAL = Goal()
 MEETS = {"peak_psi": 1.9 * DEG, "settle_time": 9.5}

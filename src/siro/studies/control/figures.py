@@ -218,14 +218,13 @@ def filmstrip_figure(study: ControlStudy, folder: pathlib.Path, name: str, frame
     figure, axes = subplots(1, frames, figsize=(2.0 * frames, 4.2), sharey=True)
     depth = run.robot.cable.length
     for k, axis in enumerate(axes):
-        def xy(key: str) -> np.ndarray:
-            return points[key][k] + np.array([shift[k], 0.0])
+        frame = {key: values[k] + np.array([shift[k], 0.0]) for key, values in points.items()}
 
-        axis.plot([shift[k], xy("hook")[0]], [0.0, xy("hook")[1]], color="0.3", linewidth=0.8)
+        axis.plot([shift[k], frame["hook"][0]], [0.0, frame["hook"][1]], color="0.3", linewidth=0.8)
         for a, b in (("hook", "hinge_depth"), ("hinge1", "hinge2")):
-            axis.plot(*np.array([xy(a), xy(b)]).T, color="0.2", linewidth=2.5)
+            axis.plot(*np.array([frame[a], frame[b]]).T, color="0.2", linewidth=2.5)
         for arm, colour in ((1, "tab:blue"), (2, "tab:green")):
-            axis.plot(*np.array([xy(f"hinge{arm}"), xy(f"tip{arm}")]).T, color=colour, linewidth=2)
+            axis.plot(*np.array([frame[f"hinge{arm}"], frame[f"tip{arm}"]]).T, color=colour, linewidth=2)
         for wall in (right, -left):
             axis.axvline(wall, color="0.45", linewidth=3)
         axis.plot([shift[k]], [0.0], "v", color="tab:red", markersize=5)

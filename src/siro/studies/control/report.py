@@ -16,7 +16,14 @@ from collections.abc import Callable
 
 from siro._files import atomic_folder, claim_folder
 from siro.control.strategies import STRATEGIES
-from siro.presentation.document import Document, Paragraph, Section, Table, to_html, to_markdown
+from siro.presentation.document import (
+    Document,
+    Paragraph,
+    Section,
+    Table,
+    to_html,
+    to_markdown,
+)
 from siro.simulation.sampled_law import law_to_toml
 from siro.studies.control import figures
 from siro.studies.control.metrics import exceeded, limit_of
@@ -104,20 +111,20 @@ def _scenario_table(study: ControlStudy) -> Table:
 
 
 def _actuator_table(study: ControlStudy) -> Table:
+    def against(v: dict[str, float], hinges: str, metric: str, scale: float = 1.0) -> str:
+        limit = limit_of(metric, study.robot, hinges=hinges)
+        shown = _number(v[metric] * scale)
+        return shown if math.isnan(limit) else f"{shown} of {_number(limit * scale)}"
+
     rows = []
     for name in study.settings.strategies:
         v, hinges = study.row(name), study.hinges(name)
 
-        def against(metric: str, scale: float = 1.0, digits: int = 3) -> str:
-            limit = limit_of(metric, study.robot, hinges=hinges)
-            shown = _number(v[metric] * scale, digits)
-            return shown if math.isnan(limit) else f"{shown} of {_number(limit * scale, digits)}"
-
         passed = exceeded(v, study.robot, hinges=hinges)
-        rows.append((name, hinges, against("peak_hinge_torque"), f"{v['hinge_saturation']:.0%}",
-                     against("peak_hinge_speed", 1 / DEG),
-                     _number(v["peak_hinge_power"]), against("peak_trolley_acceleration"),
-                     against("peak_trolley_speed"), against("peak_trolley_stroke"),
+        rows.append((name, hinges, against(v, hinges, "peak_hinge_torque"), f"{v['hinge_saturation']:.0%}",
+                     against(v, hinges, "peak_hinge_speed", 1 / DEG),
+                     _number(v["peak_hinge_power"]), against(v, hinges, "peak_trolley_acceleration"),
+                     against(v, hinges, "peak_trolley_speed"), against(v, hinges, "peak_trolley_stroke"),
                      _number(v["peak_trolley_force"]), _number(v["peak_trolley_power"]),
                      ", ".join(passed) if passed else "none"))
     return Table(("strategy", "hinge actuators", "peak hinge torque (N m)", "ticks at the torque limit",

@@ -12,7 +12,6 @@ numbers alone. The runs go to a pool of worker processes; the study returns data
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import itertools
 import math
@@ -30,84 +29,13 @@ from siro.description import Robot
 from siro.description.silo import Silo, default_silo
 from siro.simulation import SimulationResult, simulate
 from siro.simulation.sampled_law import SampledLaw
+from siro.studies.control.cases import DEG, SCENARIOS, Perturbation, robustness_cases
+from siro.studies.control.goal import Goal, GoalCheck, goal_verdict
 from siro.studies.control.metrics import CONTROL_METRICS, METRIC_NAMES, exceeded
 from siro.sweeps.backends import default_workers, map_parallel
 
-DEG = math.pi / 180
-
 StageProgress = Callable[[str, int, int], None]
 """``progress(stage, done, total)``."""
-
-#: The initial swings of issue 13, rad.
-SCENARIOS: tuple[float, ...] = (0.5 * DEG, 2.5 * DEG, 6.0 * DEG)
-
-
-@dataclass(frozen=True)
-class Perturbation:
-    """One robustness case: the plant or the law differs from what the controller was designed for.
-
-    Attributes
-    ----------
-    name : str
-        Short, for tables (``"platform.mass +20%"``).
-    robot : tuple of (str, float)
-        Robot keys and their values (SI, as :meth:`siro.description.Robot.replace` takes them).
-    law : tuple of (str, object)
-        Fields of the :class:`~siro.simulation.sampled_law.SampledLaw` changed.
-    """
-
-    name: str
-    robot: tuple[tuple[str, float], ...] = ()
-    law: tuple[tuple[str, Any], ...] = ()
-
-    def plant(self, robot: Robot) -> Robot:
-        """The robot the run simulates."""
-        return robot.replace(**dict(self.robot)) if self.robot else robot
-
-    def controller(self, law: SampledLaw | None) -> SampledLaw | None:
-        """The law the run applies (a passive run has none to change)."""
-        return dataclasses.replace(law, **dict(self.law)) if law is not None and self.law else law
-
-
-def robustness_cases(robot: Robot) -> tuple[Perturbation, ...]:
-    """Issue 13's cases, one parameter at a time, about ``robot``'s own values."""
-    def scaled(key: str, factor: float) -> Perturbation:
-        section, name = key.split(".")
-        value = getattr(getattr(robot, section), name)
-        # an arm's inertia left out of a file follows its mass: held, so that one thing changes
-        held = (("arms.inertia", robot.arms.inertia),) if key == "arms.mass" else ()
-        return Perturbation(f"{key} {factor - 1:+.0%}", robot=((key, value * factor), *held))
-
-    cases = [scaled(key, factor) for key in ("cable.hook_mass", "platform.mass", "platform.inertia", "arms.mass",
-                                             "arms.inertia") for factor in (0.8, 1.2)]
-    cases += [scaled("cable.length", factor) for factor in (0.9, 1.1)]
-    cases += [Perturbation(f"damping.arms = {c:g} N m s/rad", robot=(("damping.arms", c),)) for c in (5.0, 20.0)]
-    cases += [Perturbation(f"contact.restitution = {e:g}", robot=(("contact.restitution", e),)) for e in (0.25, 0.5)]
-    cases += [Perturbation("sensor noise 0.1 deg, 0.5 deg/s", law=(("noise", (0.1 * DEG, 0.5 * DEG)),)),
-              Perturbation("delay 20 ms (2 ticks)", law=(("delay", 2),)),
-              Perturbation("actuator lag 50 ms", law=(("lag", 0.05),))]
-    return tuple(cases)
-
-
-@dataclass(frozen=True)
-class Goal:
-    """Issue 13's goal for the best strategy (angles in rad, times in s)."""
-
-    peak_psi: float = 2.0 * DEG
-    settle_time: float = 10.0
-    robust_peak_psi: float = 4.0 * DEG
-
-
-@dataclass(frozen=True)
-class GoalCheck:
-    """One criterion of the goal: the value found, the limit, whether it is met."""
-
-    name: str
-    value: float
-    limit: float
-    passed: bool
-    note: str = ""
-
 
 @dataclass(frozen=True)
 class ControlSettings:
@@ -140,7 +68,7 @@ class ControlSettings:
     robustness: bool = True
     case_names: tuple[str, ...] | None = None
     workers: int = field(default_factory=default_workers)
-    goal: Goal = Goal()
+    goal: Goal = field(default_factory=Goal)
 
     def __post_init__(self) -> None:
         unknown = [name for name in self.strategies if name not in STRATEGIES]
@@ -154,8 +82,8 @@ class ControlSettings:
 
 def quick_settings(**changes: Any) -> ControlSettings:
     """Three strategies, the focus scenario only and three robustness cases: a check of the pipeline."""
-    settings = dict(strategies=("passive", "driven-opening", "combined"), theta0_values=(), duration=12.0,
-                    case_names=("platform.mass +20%", "delay 20 ms (2 ticks)", "contact.restitution = 0.5"))
+    settings = {"strategies": ("passive", "driven-opening", "combined"), "theta0_values": (), "duration": 12.0,
+                "case_names": ("platform.mass +20%", "delay 20 ms (2 ticks)", "contact.restitution = 0.5")}
     return ControlSettings(**{**settings, **changes})
 
 
@@ -224,45 +152,6 @@ class ControlStudy:
             return (-sum(check.passed for check in self.verdict(name)), peak if math.isfinite(peak) else math.inf)
 
         return min(self.settings.strategies, key=rank)
-
-
-def goal_verdict(values: dict[str, float], robust_peaks: np.ndarray, passed_limits: list[str], goal: Goal,
-                 *, design_error: str | None = None) -> tuple[GoalCheck, ...]:
-    """Each criterion of the goal judged from a run's metrics and its robustness cases' peak |psi|.
-
-    Parameters
-    ----------
-    values : dict
-        :func:`~siro.studies.control.metrics.control_metrics` of the nominal run.
-    robust_peaks : ndarray
-        Peak |psi| of every robustness case, rad (NaN: a failed run, which fails the criterion).
-    passed_limits : list of str
-        The actuator metrics past their limit (:func:`~siro.studies.control.metrics.exceeded`).
-    goal : Goal
-    design_error : str, optional
-        The strategy could not be designed: every criterion fails with this note.
-
-    Returns
-    -------
-    tuple of GoalCheck
-        Peak |psi|, settling time, actuator limits, robustness, in that order.
-    """
-    peaks = np.asarray(robust_peaks, dtype=float)
-    worst = float(np.max(peaks)) if peaks.size and not np.isnan(peaks).any() else (
-        math.nan if peaks.size else math.inf)
-    checks = (
-        GoalCheck("peak |psi|", values["peak_psi"], goal.peak_psi, bool(values["peak_psi"] <= goal.peak_psi)),
-        GoalCheck("settled below 1 deg", values["settle_time"], goal.settle_time,
-                  bool(values["settle_time"] <= goal.settle_time)),
-        GoalCheck("actuator limits", float(len(passed_limits)), 0.0, not passed_limits,
-                  ", ".join(passed_limits) + " past the limit" if passed_limits else ""),
-        GoalCheck("peak |psi| in every robustness case", worst, goal.robust_peak_psi,
-                  bool(peaks.size and worst <= goal.robust_peak_psi),
-                  "" if peaks.size else "no robustness case was run"),
-    )
-    if design_error is not None:
-        return tuple(dataclasses.replace(check, passed=False, note=design_error) for check in checks)
-    return checks
 
 
 # -- the runs -----------------------------------------------------------------------
@@ -386,7 +275,11 @@ def run_study(robot: Robot, settings: ControlSettings = ControlSettings(), *, si
                         runs=runs, cases=cases, errors=errors, timings=timings)
 
 
-def insensitivity(robot: Robot, ratios: np.ndarray = np.linspace(0.5, 1.5, 201)) -> xr.Dataset:
+#: The true/model frequency ratios of the insensitivity curves.
+RATIOS = np.linspace(0.5, 1.5, 201)
+
+
+def insensitivity(robot: Robot, ratios: np.ndarray = RATIOS) -> xr.Dataset:
     """Residual vibration of each shaper design against the true/model frequency ratio, at both modes.
 
     The shapers are those of the shaped trolley move: for the robot's two linear modes
