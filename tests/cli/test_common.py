@@ -24,6 +24,7 @@ LONG_COMMANDS = [
       "--out", "{tmp}/r.csv"], "siro.engines.mujoco.simulate_mujoco", None),
     (["paper", "--quick", "--out", "{tmp}/paper"], "siro.studies.paper.study.run_study", None),
     (["plan", "--out", "{tmp}/plan"], "siro.studies.operation.plan.make_plan", None),
+    (["control", "--quick", "--out", "{tmp}/control"], "siro.studies.control.study.run_study", None),
     (["sweep", "{tmp}/s.toml", "--out", "{tmp}/s.nc"], "siro.sweeps.runner.run_sweep",
      # interrupted before any run finished: nothing was written, and the line says so
      "no run had finished: {tmp}/s.nc not written"),
@@ -53,7 +54,7 @@ def test_the_note_of_one_command_does_not_reach_the_next(run, tmp_path, monkeypa
 
 def test_every_command_is_a_module_registered_the_same_way():
     names = [info.name for info in app_module.app.registered_commands]
-    assert names == ["params", "simulate", "plot", "paper", "animate", "render", "sweep", "plan"]
+    assert names == ["params", "simulate", "plot", "paper", "animate", "render", "sweep", "plan", "control"]
     for info in app_module.app.registered_commands:
         module = getattr(app_module, info.name)
         assert info.callback.__wrapped__ is module.command  # wrapped by interruptible, nothing else
