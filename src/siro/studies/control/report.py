@@ -180,24 +180,39 @@ def _why(study: ControlStudy) -> Paragraph:
     hinge = [n for n in v if study.hinges(n) != "none"]
     trolley_only = [n for n in v if study.hinges(n) == "none" and n != "passive"]
     parts = []
+    def span(names: list[str], metric: str, digits: int) -> str:
+        values = [v[n][metric] for n in names if math.isfinite(v[n][metric])]
+        return f"{_deg(min(values), digits)} to {_deg(max(values), digits)}" if values else "n/a"
+
     if trolley_only:
-        worst = max(trolley_only, key=lambda n: v[n]["peak_psi"] if math.isfinite(v[n]["peak_psi"]) else -1)
         parts.append(f"The strategies that let the arms fall and move only the hanging point ({', '.join(trolley_only)}) "
-                     f"leave peak |psi| between {min(_deg(v[n]['peak_psi'], 1) for n in trolley_only)} and "
-                     f"{_deg(v[worst]['peak_psi'], 1)} deg against the passive {_deg(passive, 1)} deg: the arms' "
-                     "impacts on their shoulders, not the initial swing, make the tilt, and the trolley cannot act "
-                     "before them.")
+                     f"leave peak |psi| at {span(trolley_only, 'peak_psi', 1)} deg against the passive "
+                     f"{_deg(passive, 1)} deg: the arms' impacts on their shoulders make the tilt, and the trolley "
+                     "within its limits does not undo it.")
     if hinge:
         parts.append(f"Driving or braking the hinges ({', '.join(hinge)}) removes those impacts: the arms reach "
-                     f"the stop at {min(_deg(v[n]['impact_speed'], 0) for n in hinge)} to "
-                     f"{max(_deg(v[n]['impact_speed'], 0) for n in hinge)} deg/s instead of "
-                     f"{_deg(v['passive']['impact_speed'], 0)} deg/s. The hinge torques are internal, so alone they "
-                     "barely reach the cable's swing; the hanging point's motion does.")
+                     f"the stop at {span(hinge, 'impact_speed', 0)} deg/s instead of "
+                     f"{_deg(v['passive']['impact_speed'], 0)} deg/s, and peak |psi| is {span(hinge, 'peak_psi', 1)} "
+                     "deg. The hinge torques are internal, so alone they barely reach the cable's swing (it still "
+                     "swings after the opening)"
+                     + ("; the hanging point's motion does (combined)." if "combined" in v else "."))
+    saturated = [n for n in hinge if v[n]["hinge_saturation"] > 0.5]
+    if saturated:
+        parts.append(f"The hinge servos of {', '.join(saturated)} sit on their torque limit in "
+                     f"{min(v[n]['hinge_saturation'] for n in saturated):.0%} to "
+                     f"{max(v[n]['hinge_saturation'] for n in saturated):.0%} of the ticks they act: the LQR's gains "
+                     "ask for more than the motors give, and the torque switches between its limits from one tick to "
+                     "the next (the actuator figure). The numbers hold for this bang-bang drive; a real one would "
+                     "need softer gains or a filter.")
+    speeding = [n for n in hinge if "peak_hinge_speed" in exceeded(v[n], study.robot, hinges=study.hinges(n))]
+    if speeding:
+        parts.append(f"The arms of {', '.join(speeding)} outrun the motors' {study.robot.actuators.hinge_speed / DEG:g} "
+                     "deg/s (gravity back-drives them): a limit passed.")
     penetrating = [n for n in v if v[n]["min_wall_clearance"] < -1e-3]
     if penetrating:
         parts.append(f"Caution: the wall clearance is negative for {', '.join(penetrating)} (down to "
                      f"{_millimetres(min(v[n]['min_wall_clearance'] for n in penetrating))} mm): once a point "
-                     "touches the wall while the trolley moves the hanging point, the engine lets it into the wall. "
+                     "has hit the wall while the trolley moves the hanging point, the engine lets the robot into it. "
                      "Their runs after the first wall hit are not physical; the strategies fail the goal before it.")
     return Paragraph(" ".join(parts))
 
