@@ -22,7 +22,8 @@ from siro._files import MARKER, OutputError, claim_file
 from siro.description import default_robot
 
 #: The report commands and the options that keep them short (both are refused before computing).
-REPORTS = {"plan": ("plan",), "paper": ("paper", "--quick", "--workers", "1")}
+REPORTS = {"plan": ("plan",), "paper": ("paper", "--quick", "--workers", "1"),
+           "control": ("control", "--quick", "--workers", "1")}
 
 
 @pytest.fixture
@@ -50,11 +51,13 @@ def no_computation(monkeypatch: pytest.MonkeyPatch) -> None:
         pytest.fail("the command computed before refusing its output")
 
     # the studies bind siro.simulation.simulate when imported: import them before it is replaced
+    import siro.studies.control.study
     import siro.studies.operation.plan
     import siro.studies.paper.study  # noqa: F401
 
     for name in ("siro.simulation.simulate", "siro.studies.paper.study.run_study",
-                 "siro.studies.operation.plan.make_plan"):
+                 "siro.studies.operation.plan.make_plan", "siro.studies.control.study.run_study",
+                 "siro.studies.control.study.simulate"):
         monkeypatch.setattr(name, computed)
 
 

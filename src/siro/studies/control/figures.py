@@ -78,8 +78,8 @@ def swing_figure(study: ControlStudy, folder: pathlib.Path) -> Figure:
     theta0 = study.settings.focus / DEG
     figure.suptitle(rf"Each strategy (blue) against the passive robot (grey, clipped: its peak |$\psi$| is "
                     rf"{float(np.abs(passive['psi']).max()) / DEG:.1f} deg), $\theta_0$ = {theta0:g} deg" "\n"
-                    f"dotted green: 1 deg (settled); dashed red: the goal's {goal:g} deg; vertical lines: impacts on "
-                    "the shoulder (red) and on the body (purple, dashed), wall hits (brown, dotted)", fontsize=10)
+                    f"dotted green: 1 deg (settled); dashed red: the goal's {goal:g} deg; vertical lines (the controlled "
+                    "run's): impacts on the shoulder (red) and on the body (purple, dashed), wall hits (brown, dotted)", fontsize=10)
     return _save(figure, _runs_dataset(study, ["passive", *names]), folder, "swing",
                  f"The cable angle and the body tilt of each strategy at theta0 = {theta0:g} deg, each panel "
                  "scaled to the controlled run (the passive swing, in grey, runs off the scale).")
