@@ -94,3 +94,10 @@ def test_ctrl_c_exits_130_and_leaves_nothing_half_written(run, tmp_path, monkeyp
     result = run("control", "--out", tmp_path / "report", "--quick", "--workers", "1")
     assert result.exit_code == 130 and result.output.splitlines()[-1] == "error: interrupted"  # after the bars
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_help_names_every_strategy(run):
+    from siro.control.strategies import STRATEGIES
+
+    text = " ".join(run("control", "--help").output.split())
+    assert all(name in text.replace("- ", "-") for name in STRATEGIES)

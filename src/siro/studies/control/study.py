@@ -31,7 +31,12 @@ from siro.simulation import SimulationResult, simulate
 from siro.simulation.sampled_law import SampledLaw
 from siro.studies.control.cases import DEG, SCENARIOS, Perturbation, robustness_cases
 from siro.studies.control.goal import Goal, GoalCheck, goal_verdict
-from siro.studies.control.metrics import CONTROL_METRICS, METRIC_NAMES, exceeded
+from siro.studies.control.metrics import (
+    CONTROL_METRICS,
+    METRIC_NAMES,
+    control_metrics,
+    exceeded,
+)
 from siro.sweeps.backends import default_workers, map_parallel
 
 StageProgress = Callable[[str, int, int], None]
@@ -182,8 +187,6 @@ def _design(task: tuple[Robot, str, float]) -> SampledLaw | None | str:
 
 def _run(task: _Task) -> tuple[dict[str, float] | str, SimulationResult | None]:
     """The metrics of one run (or its error line) and, if asked, the result."""
-    from siro.studies.control.metrics import control_metrics
-
     try:
         result = simulate(task.robot, theta0=task.theta0, duration=task.duration, sample_rate=task.sample_rate,
                           silo=task.silo, controller=task.law)
