@@ -13,6 +13,7 @@ import pathlib
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure as MplFigure
+from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
 from siro.model.kinematics import robot_points
 from siro.presentation.canvas import subplots, write_png
@@ -189,6 +190,10 @@ def comparison_figure(study: ControlStudy, folder: pathlib.Path) -> Figure:
                 bar.set_hatch("//")
     axes[0].axhline(study.settings.goal.peak_psi / DEG, **_LIMIT, label="goal")
     axes[0].set_yscale("log")
+    # plain degrees on the log axis (not 2 x 10^0)
+    axes[0].yaxis.set_major_locator(FixedLocator([0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50]))
+    axes[0].yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    axes[0].yaxis.set_minor_formatter(NullFormatter())
     axes[0].set_ylabel(r"peak $|\psi|$ (deg, log scale)")
     axes[1].axhline(study.settings.goal.settle_time, **_LIMIT, label="goal")
     axes[1].axhline(study.settings.duration, color="0.3", linewidth=0.8)

@@ -82,13 +82,18 @@ LIMITS: dict[str, str] = {
 _LIMIT_ROUNDING = 1e-9
 
 
+def _last_tick(actuation: Actuation, times: np.ndarray) -> np.ndarray:
+    """The index of the tick at or before each of ``times`` (s); a run logs at least one."""
+    tick = np.searchsorted(actuation.time, np.asarray(times) + _TICK_TOLERANCE * actuation.law.period,
+                           side="right") - 1
+    return np.clip(tick, 0, actuation.time.size - 1)
+
+
 def held_inputs(actuation: Actuation, times: np.ndarray) -> np.ndarray:
     """The inputs applied at ``times`` (s): the last tick's, shape ``(len(times), 3)``."""
     if actuation.time.size == 0:
         return np.zeros((np.size(times), 3))
-    period = actuation.law.period
-    tick = np.searchsorted(actuation.time, np.asarray(times) + _TICK_TOLERANCE * period, side="right") - 1
-    return actuation.inputs[np.clip(tick, 0, actuation.time.size - 1)]
+    return actuation.inputs[_last_tick(actuation, times)]
 
 
 def settle_time(time: np.ndarray, theta: np.ndarray, psi: np.ndarray, opened_at: float,
@@ -137,8 +142,7 @@ def trolley_force(result: SimulationResult) -> np.ndarray:
 
 def _hanging_point_speed(actuation: Actuation, times: np.ndarray) -> np.ndarray:
     """x_p' at ``times``: the last tick's speed plus the held acceleration since, m/s."""
-    tick = np.clip(np.searchsorted(actuation.time, times + _TICK_TOLERANCE * actuation.law.period,
-                                   side="right") - 1, 0, actuation.time.size - 1)
+    tick = _last_tick(actuation, times)
     return actuation.trolley[tick, 1] + actuation.inputs[tick, 2] * (times - actuation.time[tick])
 
 
