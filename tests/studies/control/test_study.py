@@ -122,3 +122,9 @@ def test_the_insensitivity_curves_vanish_at_the_model_frequency():
     assert float(residual.sel(shaper="ZV", ratio=0.7).min()) > 0.05
     # the closed-form ZV of one mode: |cos(pi r / 2)| times the other mode's factor (at most 1)
     assert float(residual.sel(shaper="ZV", ratio=1.3, mode="lower (cable)")) <= abs(math.cos(math.pi * 1.3 / 2)) + 1e-9
+
+
+def test_two_workers_give_the_numbers_of_one(quick):
+    """The pool only moves the runs: the tables are bit for bit those of a serial study."""
+    parallel = run_study(default_robot(), quick_settings(workers=2))
+    assert parallel.metrics.identical(quick.metrics) and parallel.robustness.identical(quick.robustness)

@@ -208,6 +208,11 @@ def _why(study: ControlStudy) -> Paragraph:
     if speeding:
         parts.append(f"The arms of {', '.join(speeding)} outrun the motors' {study.robot.actuators.hinge_speed / DEG:g} "
                      "deg/s (gravity back-drives them): a limit passed.")
+    pushing = [n for n in hinge if study.hinges(n) == "brake" and v[n]["energy_used"] > 0.01]
+    if pushing:
+        parts.append(f"The brakes of {', '.join(pushing)} do {_number(max(v[n]['energy_used'] for n in pushing))} J of "
+                     "positive work, which no brake can: the engine holds a brake's torque for a whole tick and "
+                     "checks that it resists only at the tick, so an arm that reverses within the tick is pushed.")
     penetrating = [n for n in v if v[n]["min_wall_clearance"] < -1e-3]
     if penetrating:
         parts.append(f"Caution: the wall clearance is negative for {', '.join(penetrating)} (down to "
