@@ -91,7 +91,7 @@ def test_a_quick_study_fills_every_table(quick):
     assert set(quick.runs) == set(settings.strategies) and not quick.errors
     # the passive robot is run on the robot cases only
     passive = quick.robustness["peak_psi"].sel(strategy="passive", theta0=settings.focus)
-    assert np.isnan(passive.sel(case="delay 20 ms (2 ticks)")) and np.isfinite(passive.sel(case="platform.mass +20%"))
+    assert np.isnan(passive.sel(case="delay 20 ms = 2 ticks")) and np.isfinite(passive.sel(case="platform.mass +20%"))
     assert quick.timings["runs"] == 3 + 3 * 3 - 1
 
 

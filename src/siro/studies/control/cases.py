@@ -65,6 +65,6 @@ def robustness_cases(robot: Robot) -> tuple[Perturbation, ...]:
     cases += [Perturbation(f"damping.arms = {c:g} N m s/rad", robot=(("damping.arms", c),)) for c in (5.0, 20.0)]
     cases += [Perturbation(f"contact.restitution = {e:g}", robot=(("contact.restitution", e),)) for e in (0.25, 0.5)]
     cases += [Perturbation("sensor noise 0.1 deg, 0.5 deg/s", law=(("noise", (0.1 * DEG, 0.5 * DEG)),)),
-              Perturbation("delay 20 ms (2 ticks)", law=(("delay", 2),)),
+              Perturbation("delay 20 ms = 2 ticks", law=(("delay", 2),)),
               Perturbation("actuator lag 50 ms", law=(("lag", 0.05),))]
     return tuple(cases)

@@ -104,10 +104,25 @@ def _scenario_table(study: ControlStudy) -> Table:
                 cells.append("not designed")
                 continue
             v = study.row(name, float(theta0))
-            cells.append(f"{_deg(v['peak_psi'])} / {_seconds(v['settle_time'])}")
+            cells.append(f"{_deg(v['peak_psi'])} / {_seconds(v['settle_time'])} / {_worst_case(study, name, theta0)}")
         rows.append(tuple(cells))
-    return Table(("strategy", *(f"theta0 = {t / DEG:g} deg: peak |psi| (deg) / settled at (s)" for t in thetas)),
-                 tuple(rows), "Every scenario.")
+    return Table(("strategy", *(f"theta0 = {t / DEG:g} deg: peak |psi| (deg) / settled at (s) / worst case"
+                                for t in thetas)),
+                 tuple(rows), "Every scenario: the nominal run, and the robustness case with the largest peak |psi| "
+                              "(n/a: a case's run failed).")
+
+
+def _worst_case(study: ControlStudy, name: str, theta0: float) -> str:
+    """The robustness case of largest peak |psi| for a strategy and a scenario, with that peak."""
+    if not study.cases:
+        return "none run"
+    peaks = study.robustness["peak_psi"].sel(strategy=name, theta0=theta0)
+    if name == "passive":
+        peaks = peaks.sel(case=[case.name for case in study.cases if not case.law])
+    if bool(peaks.isnull().any()):
+        return "n/a"
+    worst = peaks.idxmax("case")
+    return f"{_deg(float(peaks.max()))} deg ({worst.item()})"
 
 
 def _actuator_table(study: ControlStudy) -> Table:
@@ -166,7 +181,8 @@ def _answer(study: ControlStudy) -> Paragraph:
             + (f"Meeting the goal of issue 13: {', '.join(met)}. " if met else
                "No strategy meets the whole goal of issue 13. ")
             + f"The best, {best}, keeps peak |psi| at {_deg(v['peak_psi'])} deg, settles below 1 deg at "
-              f"{_seconds(v['settle_time'])} s and stays {_millimetres(v['min_wall_clearance'])} mm from the wall; "
+              f"{_seconds(v['settle_time'])} s and stays {_millimetres(v['min_wall_clearance'])} mm from the wall "
+              f"(worst robustness case: {_worst_case(study, best, study.settings.focus)}); "
             + ("; ".join(f"{c.name}: {'met' if c.passed else 'not met'}" for c in checks)) + ". "
             + f"{timing['runs']:.0f} runs took {timing['simulation']:.1f} s on {study.settings.workers} worker "
               f"process(es), the designs {timing['design']:.1f} s.")

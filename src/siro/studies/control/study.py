@@ -88,7 +88,7 @@ class ControlSettings:
 def quick_settings(**changes: Any) -> ControlSettings:
     """Three strategies, the focus scenario only and three robustness cases: a check of the pipeline."""
     settings = {"strategies": ("passive", "driven-opening", "combined"), "theta0_values": (), "duration": 12.0,
-                "case_names": ("platform.mass +20%", "delay 20 ms (2 ticks)", "contact.restitution = 0.5")}
+                "case_names": ("platform.mass +20%", "delay 20 ms = 2 ticks", "contact.restitution = 0.5")}
     return ControlSettings(**{**settings, **changes})
 
 
