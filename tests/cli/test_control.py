@@ -26,13 +26,14 @@ def report(tmp_path_factory):
 def test_the_quick_command_writes_every_promised_file(report):
     out, output = report
     files = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
-    figures = {"comparison", "swing", "actuators", "filmstrip", "insensitivity"}
-    assert files == {"report.html", "report.md", "robot.toml", MARKER, "data/metrics.nc", "data/robustness.nc",
+    figures = {"comparison", "swing", "actuators", "insensitivity"}
+    assert files == {"report.html", "report.md", "robot.toml", MARKER, "animation.gif", "data/metrics.nc",
+                     "data/robustness.nc",
                      "controllers/driven-opening.toml", "controllers/combined.toml",
                      *(f"figures/{name}.png" for name in figures), *(f"data/{name}.nc" for name in figures)}
     page = (out / "report.html").read_text()
     assert not re.search(r'(src|href)="(?!data:)', page)  # self-contained
-    assert page.count("data:image/png;base64,") == len(figures)
+    assert page.count("data:image/png;base64,") == len(figures) and page.count("data:image/gif;base64,") == 1
     markdown = (out / "report.md").read_text()
     for title in ("The answer", "The strategies compared", "The actuators against their limits", "Robustness",
                   "Input shapers", "Not evaluated", "winch pumping", "hook lock"):
@@ -90,7 +91,7 @@ def test_ctrl_c_exits_130_and_leaves_nothing_half_written(run, tmp_path, monkeyp
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt  # Ctrl-C while the report is written, some figures already there
 
-    monkeypatch.setattr(figures, "filmstrip_figure", interrupted)
+    monkeypatch.setattr(figures, "insensitivity_figure", interrupted)
     result = run("control", "--out", tmp_path / "report", "--quick", "--workers", "1")
     assert result.exit_code == 130 and result.output.splitlines()[-1] == "error: interrupted"  # after the bars
     assert list(tmp_path.iterdir()) == []

@@ -301,3 +301,27 @@ def test_a_wall_hit_is_marked_where_and_when_the_point_touched(narrow):
     times = [line.get_xdata()[0] for line in at.findobj(lambda artist: artist.get_gid() == "wall_hit_time")]
     assert times == pytest.approx([e.time for e in narrow.events if e.kind == "wall_hit"])
     assert "wall (dotted)" in at.axes[1].get_title()
+
+
+def test_a_trolley_carries_the_drawn_robot_with_the_hanging_point():
+    """A controlled run whose hanging point moves: every point drawn shifts by x_p, the cable hangs from it."""
+    import math
+
+    from siro.control.strategies import design
+    from siro.description import default_robot
+    from siro.simulation import simulate
+
+    robot = default_robot()
+    theta0 = math.radians(2.5)
+    run = simulate(robot, theta0=theta0, duration=3.0, sample_rate=100, controller=design(robot, "combined"))
+    time = 1.0
+    shift = float(run.actuation.hanging_point(np.array([time]))[0])
+    assert abs(shift) > 0.05  # the trolley has moved by then
+    state = np.array([np.interp(time, run.time, column) for column in run.states.T])
+    points = robot_points(robot, state[:4])
+    figure = still(run, None, time=time)
+    cable = _line(figure, "cable")
+    np.testing.assert_allclose(_start(cable), [shift, 0.0], atol=1e-12)
+    np.testing.assert_allclose(_end(cable), points["hook"] + [shift, 0.0], atol=1e-12)
+    np.testing.assert_allclose(_end(_line(figure, "arm1")), points["tip1"] + [shift, 0.0], atol=1e-12)
+    np.testing.assert_allclose(_start(_line(figure, "hanging_point")), [shift, 0.0], atol=1e-12)

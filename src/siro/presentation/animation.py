@@ -3,7 +3,8 @@
 Every frame shows, on the left, the silo to scale (the cable pivot O0 at the origin,
 the walls at ``x = right`` and ``x = -left`` of :meth:`siro.description.silo.Silo.wall_distances`,
 the roof) with the cable, the hook, the body and both arms in the state of that
-instant, and a mark where each point that has met the wall so far touched it (a ring
+instant (the cable hung from where a controller's trolley has moved the hanging point,
+marked by a red triangle, when it moves), and a mark where each point that has met the wall so far touched it (a ring
 flashes round it for :data:`WALL_FLASH` s); on the right, theta and psi against time
 with a cursor at that instant and the stop and wall impacts marked as in
 :mod:`siro.presentation.timeplot`.
@@ -236,11 +237,23 @@ class _Trace:
     tip2: np.ndarray
 
 
+def _hanging_point(result: SimulationResult, times: np.ndarray) -> np.ndarray:
+    """Where the cable hangs from at ``times`` (s), m along x: O0, unless a controller's trolley moved it."""
+    times = np.asarray(times, dtype=float)
+    return np.zeros(times.shape) if result.actuation is None else result.actuation.hanging_point(times)
+
+
+def _points(result: SimulationResult, states: np.ndarray, times: np.ndarray) -> dict[str, np.ndarray]:
+    """:func:`robot_points` of ``states`` at ``times``, carried along x with the hanging point."""
+    shift = _hanging_point(result, times)[..., None] * np.array([1.0, 0.0])
+    return {name: points + shift for name, points in robot_points(result.robot, states).items()}
+
+
 def _wall_hits(result: SimulationResult) -> tuple[np.ndarray, np.ndarray]:
     """When (k,), s, and where (k, 2), m, the result's ``wall_hit`` events put the point touching."""
     hits = [event for event in result.events if event.kind == "wall_hit"]
-    points = [robot_points(result.robot, np.array([event.state_before[name] for name in STATE_NAMES[:4]]))
-              [event.point] for event in hits]
+    points = [_points(result, np.array([event.state_before[name] for name in STATE_NAMES[:4]]),
+                      np.array(event.time))[event.point] for event in hits]
     return np.array([event.time for event in hits]), np.array(points).reshape(-1, 2)
 
 
@@ -270,7 +283,9 @@ class _Scene:
         self.robot = robot
         # Every sample's points, once: they set the view (nothing drawn is ever clipped)
         # and supply the trails.
-        self._sampled = robot_points(robot, result.states)
+        self._sampled = _points(result, result.states, result.time)
+        # a trolley's hanging point is drawn where it is; O0 stays the trolley's centre
+        self._trolley = result.actuation is not None and bool(np.any(result.actuation.trolley[:, 0]))
         self._view = _SiloView.fit(robot, self._sampled, silo)
         self._hit_times, self._hit_points = _wall_hits(result)
         self.figure = Figure(figsize=_FIGURE_SIZE, dpi=_ANIMATION_DPI, layout="constrained")
@@ -361,6 +376,8 @@ class _Scene:
         }
         self.hook = silo.plot(empty, empty, marker="o", color="black", markersize=4, linestyle="none",
                               zorder=5, gid="hook")[0]
+        self.hanging = silo.plot(empty, empty, marker="v", color=_LOCKED_COLOUR, markersize=6, linestyle="none",
+                                 zorder=6, gid="hanging_point")[0]
         # over the wall's line and the arms, so that a tip resting on the wall shows its mark
         self.wall_marks = silo.plot(empty, empty, marker="D", markersize=4, color=WALL_HIT_COLOUR,
                                     markeredgecolor="black", markeredgewidth=0.5, linestyle="none", zorder=6,
@@ -385,7 +402,7 @@ class _Scene:
         self.dots = history.plot(empty, empty, marker="o", markersize=4, linestyle="none", color="black",
                                  zorder=5, gid="now")[0]
         return [*self.trails.values(), self.cable, self.body, self.crossbar, *self.arms.values(), self.hook,
-                self.wall_marks, self.wall_flash, self.clock, self.cursor, self.dots]
+                self.hanging, self.wall_marks, self.wall_flash, self.clock, self.cursor, self.dots]
 
     def set_time_resolution(self, step: float) -> None:
         """Print the clock to enough decimals that successive frames ``step`` s apart differ."""
@@ -406,10 +423,12 @@ class _Scene:
         list of Artist
             The artists that changed, to be redrawn.
         """
-        points = robot_points(self.robot, state[:4])
+        points = _points(self.result, state[:4], np.array(time))
         hook = points["hook"]
-        self.cable.set_data([0.0, hook[0]], [0.0, hook[1]])
+        top = float(_hanging_point(self.result, np.array(time)))
+        self.cable.set_data([top, hook[0]], [0.0, hook[1]])
         self.hook.set_data([hook[0]], [hook[1]])
+        self.hanging.set_data(*(([top], [0.0]) if self._trolley else ([], [])))
         self.body.set_data([hook[0], points["hinge_depth"][0]], [hook[1], points["hinge_depth"][1]])
         self.crossbar.set_data([points["hinge2"][0], points["hinge1"][0]],
                                [points["hinge2"][1], points["hinge1"][1]])

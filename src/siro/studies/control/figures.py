@@ -15,11 +15,9 @@ import xarray as xr
 from matplotlib.figure import Figure as MplFigure
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
-from siro.model.kinematics import robot_points
 from siro.presentation.canvas import subplots, write_png
 from siro.presentation.document import Figure
 from siro.presentation.timeplot import mark_impacts, mark_wall_hits
-from siro.simulation import SimulationResult
 from siro.studies.control.metrics import SETTLE_ANGLE, limit_of
 from siro.studies.control.study import DEG, ControlStudy
 
@@ -209,42 +207,4 @@ def comparison_figure(study: ControlStudy, folder: pathlib.Path) -> Figure:
                     "the strategy could not be designed there", fontsize=10)
     return _save(figure, metrics[["peak_psi", "settle_time"]], folder, "comparison",
                  "Peak body tilt and settling time of each strategy for each initial swing.")
-
-
-def filmstrip_figure(study: ControlStudy, folder: pathlib.Path, name: str, frames: int = 8) -> Figure:
-    """The robot in the silo at a few instants of one run, its hanging point where the trolley put it."""
-    run: SimulationResult = study.runs[name]
-    times = np.linspace(0.0, min(run.time[-1], max(6.0, 1.5 * run.opened_at() if math.isfinite(run.opened_at())
-                                                    else 6.0)), frames)
-    states = np.array([np.interp(times, run.time, run.states[:, i]) for i in range(4)]).T
-    points = robot_points(run.robot, states)
-    shift = run.actuation.hanging_point(times) if run.actuation is not None else np.zeros(frames)
-    right, left = run.silo.wall_distances()
-    figure, axes = subplots(1, frames, figsize=(2.0 * frames, 4.2), sharey=True)
-    depth = run.robot.cable.length
-    for k, axis in enumerate(axes):
-        frame = {key: values[k] + np.array([shift[k], 0.0]) for key, values in points.items()}
-
-        axis.plot([shift[k], frame["hook"][0]], [0.0, frame["hook"][1]], color="0.3", linewidth=0.8)
-        for a, b in (("hook", "hinge_depth"), ("hinge1", "hinge2")):
-            axis.plot(*np.array([frame[a], frame[b]]).T, color="0.2", linewidth=2.5)
-        for arm, colour in ((1, "tab:blue"), (2, "tab:green")):
-            axis.plot(*np.array([frame[f"hinge{arm}"], frame[f"tip{arm}"]]).T, color=colour, linewidth=2)
-        for wall in (right, -left):
-            axis.axvline(wall, color="0.45", linewidth=3)
-        axis.plot([shift[k]], [0.0], "v", color="tab:red", markersize=5)
-        axis.set_xlim(-left - 0.1, right + 0.1)
-        axis.set_ylim(-depth - 2.0, 0.3)
-        axis.set_aspect("equal")
-        axis.set_title(f"t = {times[k]:.1f} s", fontsize=9)
-        axis.set_xlabel("x (m)")
-    axes[0].set_ylabel("y (m), cable pivot at 0")
-    figure.suptitle(f"{name}, theta0 = {study.settings.focus / DEG:g} deg, in the silo: the robot at "
-                    f"{frames} instants (red: the hanging point, moved by the trolley)", fontsize=10)
-    data = xr.Dataset({"state": (("t", "coordinate"), states, {"units": "rad"}),
-                       "x_p": ("t", shift, {"units": "m"})},
-                      coords={"t": ("t", times, {"units": "s"}), "coordinate": ["theta", "psi", "alpha1", "alpha2"]})
-    return _save(figure, data, folder, "filmstrip",
-                 f"The best strategy's run ({name}) as a filmstrip; an animation would draw the hanging point "
-                 "fixed, which it is not with a trolley, so the frames are drawn here with it where it was.")
 

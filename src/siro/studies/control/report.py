@@ -3,6 +3,7 @@
 :func:`write_report` writes, into one folder built beside the target and swapped in
 whole, ``report.html`` (self-contained), ``report.md``, ``figures/*.png``,
 ``data/*.nc`` (the metrics table, the robustness table and each figure's data),
+``animation.gif`` (the best strategy's run),
 ``controllers/NAME.toml`` (each designed law of the focus scenario, for
 ``siro simulate --controller``) and ``robot.toml``.
 """
@@ -16,8 +17,10 @@ from collections.abc import Callable
 
 from siro._files import atomic_folder, claim_folder
 from siro.control.strategies import STRATEGIES
+from siro.presentation.animation import animate
 from siro.presentation.document import (
     Document,
+    Figure,
     Paragraph,
     Section,
     Table,
@@ -253,6 +256,21 @@ def _method() -> Paragraph:
         "shoulder hit.")
 
 
+#: The animation of the best run: frames per second and how many (the opening and the settling).
+_ANIMATION_FPS = 10
+_ANIMATION_FRAMES = 100
+
+
+def _animation(study: ControlStudy, folder: pathlib.Path, name: str) -> Figure:
+    """The best strategy's run as a GIF beside its theta and psi, the hanging point drawn where the trolley put it."""
+    run = study.runs[name]
+    animate(run, folder / "animation.gif", fps=_ANIMATION_FPS, max_frames=_ANIMATION_FRAMES)
+    shown = min(run.time[-1], (_ANIMATION_FRAMES - 1) / _ANIMATION_FPS)
+    return Figure(path="animation.gif", caption=f"The best strategy, {name}, at theta0 = "
+                  f"{study.settings.focus / DEG:g} deg in the silo, the first {shown:.0f} s in real time (red "
+                  "triangle: the hanging point, moved by the trolley; O0 its centre).")
+
+
 def build_document(study: ControlStudy, folder: pathlib.Path, progress: Callable[[str], None] | None = None
                    ) -> Document:
     """The report's content; the figures are written into ``folder`` on the way."""
@@ -260,19 +278,19 @@ def build_document(study: ControlStudy, folder: pathlib.Path, progress: Callable
         if progress is not None:
             progress(name)
 
-    stage("figures")
+    stage("figures and the animation")
     best = study.best()
     # the time plots need a controlled run beside the passive one (not so for --strategy passive)
     controlled = "passive" in study.runs and any(name != "passive" for name in study.runs)
     swing = (figures.swing_figure(study, folder),) if controlled else ()
     actuators = (figures.actuator_figure(study, folder),) if controlled else ()
-    filmstrip = (figures.filmstrip_figure(study, folder, best),) if best in study.runs else ()
+    movie = (_animation(study, folder, best),) if best in study.runs else ()
     errors = tuple(f"{label}: {error}" for label, error in sorted(study.errors.items()))
     design_errors = tuple(f"{name}: {error}" for (name, _), error in sorted(study.design_errors.items()))
     sections = (
         Section("The answer", (_answer(study), _goal_table(study), _why(study))),
         Section("The strategies compared", (_comparison_table(study), _scenario_table(study),
-                                            figures.comparison_figure(study, folder), *swing, *filmstrip)),
+                                            figures.comparison_figure(study, folder), *swing, *movie)),
         Section("The actuators against their limits", (_actuator_table(study), *actuators)),
         Section("Robustness", (_robustness_table(study),
                                Paragraph("Failed runs: " + ("; ".join(errors) if errors else "none") + "."),
