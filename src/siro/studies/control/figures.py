@@ -18,8 +18,9 @@ from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 from siro.presentation.canvas import subplots, write_png
 from siro.presentation.document import Figure
 from siro.presentation.timeplot import mark_impacts, mark_wall_hits
+from siro.studies.control.cases import DEG
 from siro.studies.control.metrics import SETTLE_ANGLE, limit_of
-from siro.studies.control.study import DEG, ControlStudy
+from siro.studies.control.study import ControlStudy
 
 _PASSIVE = {"color": "0.6", "linewidth": 0.9}
 _LIMIT = {"color": "tab:red", "linestyle": "--", "linewidth": 0.9}

@@ -29,8 +29,9 @@ from siro.presentation.document import (
 )
 from siro.simulation.sampled_law import law_to_toml
 from siro.studies.control import figures
+from siro.studies.control.cases import DEG
 from siro.studies.control.metrics import exceeded, limit_of
-from siro.studies.control.study import DEG, ControlStudy, insensitivity
+from siro.studies.control.study import ControlStudy, insensitivity
 
 #: What the engine cannot evaluate yet, and why: said in every report.
 NOT_EVALUATED = (
