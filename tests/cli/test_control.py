@@ -97,8 +97,9 @@ def test_ctrl_c_exits_130_and_leaves_nothing_half_written(run, tmp_path, monkeyp
     assert list(tmp_path.iterdir()) == []
 
 
-def test_the_help_names_every_strategy(run):
+def test_an_unknown_strategy_is_told_every_strategy(run, tmp_path):
     from siro.control.strategies import STRATEGIES
 
-    text = " ".join(run("control", "--help").output.split())
-    assert all(name in text.replace("- ", "-") for name in STRATEGIES)
+    result = run("control", "--strategy", "hover", "--out", tmp_path / "report")
+    assert result.exit_code == 2 and result.output.strip() == (
+        f"error: strategy = 'hover': must be one of {', '.join(STRATEGIES)} or all")

@@ -28,9 +28,8 @@ def command(
     robot: RobotArgument = None,
     out: ReportFolder = ...,
     strategy: Annotated[str, typer.Option(
-        "--strategy", help="A strategy of siro.control (passive, driven-opening, shaped-opening, brake-opening, "
-                           "trolley-lqr, trolley-energy, trolley-shaped, combined), or all; the passive baseline "
-                           "always runs too.")] = "all",
+        "--strategy", help="A strategy of siro.control.strategies by name (docs/control.md lists them; an unknown "
+                           "name is refused with the list), or all; the passive baseline always runs too.")] = "all",
     theta0: Annotated[float, typer.Option(
         "--theta0", help="Initial cable swing of the goal, the time plots and the controllers written, deg "
                          "(the scenarios 0.5, 2.5 and 6 deg are run as well).")] = 2.5,

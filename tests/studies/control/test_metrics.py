@@ -33,10 +33,9 @@ THETA0 = math.radians(2.5)
 @pytest.fixture(scope="module")
 def runs():
     robot = default_robot()
-    return {name: simulate(robot, theta0=THETA0, duration=12.0, sample_rate=rate,
-                           controller=design(robot, name, theta0=THETA0))
-            for name, rate in (("passive", 100.0), ("driven-opening", 100.0), ("combined", 100.0),
-                               ("trolley-shaped", 1000.0))}
+    return {key: simulate(robot, theta0=THETA0, duration=12.0, sample_rate=rate, controller=design(robot, name))
+            for key, name, rate in (("passive", "passive", 100.0), ("driven-opening", "driven-opening", 100.0),
+                                    ("combined", "combined", 100.0), ("combined at 1 kHz", "combined", 1000.0))}
 
 
 def _losses(result) -> float:
@@ -120,7 +119,7 @@ def _centres_of_mass(robot, states, shift):
 
 def test_the_trolley_force_is_the_rate_of_the_robots_horizontal_momentum(runs):
     """Off the wall the hanging point is the only horizontal force on the robot: F = sum m x''."""
-    result = runs["trolley-shaped"]  # the arms lock at 1.45 s; the trolley moves until about 7 s
+    result = runs["combined at 1 kHz"]  # the trolley works hardest in the first seconds; the arms lock at 4.2 s
     robot = result.robot
     h = np.diff(result.time[:2])[0]
     shift = result.actuation.hanging_point(result.time)
@@ -128,7 +127,7 @@ def test_the_trolley_force_is_the_rate_of_the_robots_horizontal_momentum(runs):
     force = trolley_force(result)
     first_wall = min((e.time for e in result.events if e.kind == "wall_hit"), default=result.time[-1])
     # away from the stop impacts and the ticks' jumps in acceleration, which a difference smears
-    window = (result.time > 2.0) & (result.time < min(first_wall, 6.0))
+    window = (result.time > 0.2) & (result.time < min(first_wall, 4.0))
     ticks = result.actuation.time
     near_tick = np.abs(result.time[:, None] - ticks[None, :]).min(axis=1) < 2.5 * h
     chosen = window & ~near_tick

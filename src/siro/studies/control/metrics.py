@@ -162,7 +162,7 @@ def _saturation(torques: np.ndarray, result: SimulationResult) -> float:
     if result.actuation is None:
         return 0.0
     limits = result.robot.actuators
-    largest = limits.brake_torque if result.actuation.law.brake_only else limits.hinge_torque
+    largest = limits.brake_torque if result.actuation.law.hinges == "brake" else limits.hinge_torque
     applied = np.any(torques != 0.0, axis=1)
     at_limit = np.any(np.abs(torques) >= largest * (1.0 - _LIMIT_ROUNDING), axis=1)
     return float(at_limit[applied].mean()) if applied.any() else 0.0

@@ -176,11 +176,11 @@ class _Task:
     keep: bool  # return the result too (the focus scenario's nominal runs)
 
 
-def _design(task: tuple[Robot, str, float]) -> SampledLaw | None | str:
+def _design(task: tuple[Robot, str]) -> SampledLaw | None | str:
     """A strategy's law, or the one line saying why it cannot be designed."""
-    robot, name, theta0 = task
+    robot, name = task
     try:
-        return design(robot, name, theta0=theta0)
+        return design(robot, name)
     except ValueError as error:
         return str(error)
 
@@ -227,11 +227,13 @@ def run_study(robot: Robot, settings: ControlSettings = ControlSettings(), *, si
 
     timings: dict[str, float] = {}
     started = clock.perf_counter()
+    # a law is designed on the nominal robot once, whatever the scenario
+    designed = dict(zip(settings.strategies, map_parallel(_design, [(robot, name) for name in settings.strategies],
+                                                          workers=settings.workers,
+                                                          progress=stage("designing the controllers"))))
     keys = [(name, theta0) for name in settings.strategies for theta0 in settings.theta0_values]
-    designed = map_parallel(_design, [(robot, name, theta0) for name, theta0 in keys], workers=settings.workers,
-                            progress=stage("designing the controllers"))
-    laws = {key: law for key, law in zip(keys, designed) if not isinstance(law, str)}
-    design_errors = {key: law for key, law in zip(keys, designed) if isinstance(law, str)}
+    laws = {key: designed[key[0]] for key in keys if not isinstance(designed[key[0]], str)}
+    design_errors = {key: designed[key[0]] for key in keys if isinstance(designed[key[0]], str)}
     timings["design"] = clock.perf_counter() - started
 
     cases = tuple(case for case in robustness_cases(robot) if settings.robustness
