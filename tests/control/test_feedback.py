@@ -24,6 +24,25 @@ def test_the_closed_loop_is_stable_at_every_scheduled_angle(arms, inputs):
         assert np.linalg.eigvals(plant.a - plant.b @ gain).real.max() < 0.0
 
 
+@pytest.mark.parametrize("period", [0.01, 0.04])
+def test_a_sampled_design_is_stable_under_its_zero_order_hold(period):
+    """The discrete design's loop, rebuilt here with scipy's exact ZOH discretisation, has
+    every pole inside the unit circle at every angle; the poles reported are their logs."""
+    from scipy.linalg import expm
+
+    robot = default_robot()
+    inputs = ("tau1", "tau2", "x_p_ddot")
+    schedule = design_lqr(robot, GRID, arms="driven", inputs=inputs, period=period)
+    for alpha, gain, reported in zip(GRID, schedule.gains, schedule.closed_loop_poles):
+        plant = linear_plant(robot, alpha, arms="driven", inputs=inputs)
+        n, m = plant.b.shape
+        block = expm(np.block([[plant.a, plant.b], [np.zeros((m, n + m))]]) * period)
+        phi, gamma = block[:n, :n], block[:n, n:]
+        z = np.linalg.eigvals(phi - gamma @ gain)
+        assert np.abs(z).max() < 1.0
+        np.testing.assert_allclose(np.sort_complex(np.log(z.astype(complex)) / period), reported, atol=1e-6)
+
+
 def test_only_the_hanging_point_reaches_the_cable_swing_quickly():
     """Hinge torques are internal: they reach the cable's swing only through the body's
     coupling, so with the same weights the slowest closed-loop mode decays more than ten

@@ -6,6 +6,15 @@ and python-control's ``lqr`` gives the gain ``K`` of ``u = -K x`` that minimises
 ``R = diag(1 / u_max^2)``: each deviation and each input counted against how large it may
 become, the inputs' limits read from the robot's ``[actuators]``. Between grid angles the
 gain is interpolated linearly, entry by entry (gain scheduling on the measured alpha).
+
+A controller that samples every ``period`` seconds and holds its output (the engine's,
+:mod:`siro.simulation.engine.controller`) is designed for what it is: the plant is
+discretised with a zero-order hold at that period and python-control's ``dlqr`` gives
+the gain. A continuous design sampled at 100 Hz asks the hinge motors for more than the
+sampling can deliver (measured on the combined strategy: the hinge torques sat on their
+limits and switched sign from tick to tick); the discrete design does not. The
+closed-loop poles are reported in the s-plane either way (``log(z) / period`` for a
+discrete design), so "stable" is a negative real part.
 """
 
 from __future__ import annotations
@@ -101,7 +110,8 @@ def _weights(robot: Robot, plant: LinearPlant, tolerances: Tolerances) -> tuple[
 
 
 def design_lqr(robot: Robot, alphas: np.ndarray, *, arms: str = "held",
-               inputs: tuple[str, ...] = ("x_p_ddot",), tolerances: Tolerances = Tolerances()) -> ScheduledGain:
+               inputs: tuple[str, ...] = ("x_p_ddot",), tolerances: Tolerances = Tolerances(),
+               period: float | None = None) -> ScheduledGain:
     """LQR gains at each opening angle of a grid.
 
     Parameters
@@ -114,6 +124,9 @@ def design_lqr(robot: Robot, alphas: np.ndarray, *, arms: str = "held",
         As :func:`siro.control.plant.linear_plant`.
     tolerances : Tolerances
         The deviations the weights count against.
+    period : float, optional
+        The controller's sampling period, s: a discrete design for a zero-order hold
+        (module docstring); ``None``: continuous.
 
     Returns
     -------
@@ -128,11 +141,18 @@ def design_lqr(robot: Robot, alphas: np.ndarray, *, arms: str = "held",
     grid = np.asarray(alphas, dtype=float).ravel()
     if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(np.diff(grid) <= 0):
         raise ValueError(f"alphas = {grid!r}: must be a non-empty ascending grid of finite angles in rad")
+    if period is not None and not (math.isfinite(period) and period > 0):
+        raise ValueError(f"period = {period!r}: must be a positive number of seconds, or None")
     gains, poles, holding = [], [], []
     for alpha in grid:
         plant = linear_plant(robot, float(alpha), arms=arms, inputs=inputs)
         q, r = _weights(robot, plant, tolerances)
-        k, _, eigenvalues = control.lqr(plant.a, plant.b, q, r)
+        if period is None:
+            k, _, eigenvalues = control.lqr(plant.a, plant.b, q, r)
+        else:
+            held = control.c2d(control.ss(plant.a, plant.b, np.eye(plant.a.shape[0]), 0.0), period, method="zoh")
+            k, _, eigenvalues = control.dlqr(held.A, held.B, q, r)
+            eigenvalues = np.log(np.asarray(eigenvalues, dtype=complex)) / period
         gains.append(np.asarray(k))
         poles.append(np.sort_complex(np.asarray(eigenvalues)))
         holding.append(plant.holding_torque)

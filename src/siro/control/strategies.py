@@ -67,7 +67,8 @@ class Strategy:
         ``"zv"``, ``"zvd"`` or ``"ei"``: the planned opening is shaped for the robot's
         linear modes at the release angle.
     period : float
-        Sampling period of the controller, s.
+        Sampling period of the controller, s (the LQR is designed for it: a discrete
+        design with a zero-order hold).
     hook : bool
         Whether the hook locks once both arms rest on their shoulders.
     energy_gain : float
@@ -102,7 +103,7 @@ class Strategy:
         inputs = (("tau1", "tau2") if self.hinges != "none" else ()) + (("x_p_ddot",) if self.trolley == "lqr" else ())
         if inputs:
             schedule = design_lqr(robot, _SCHEDULE, arms="driven" if self.hinges != "none" else "held",
-                                  inputs=inputs, tolerances=self.tolerances)
+                                  inputs=inputs, tolerances=self.tolerances, period=self.period)
             law = feedback_law(schedule, reference=reference, period=self.period, name=self.name,
                                hinges=self.hinges)
         else:
