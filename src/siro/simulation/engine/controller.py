@@ -13,8 +13,9 @@ acceleration, clips it to the actuators' limits, passes
 it through the actuators' first-order lag and writes it into ``system.drive``, which
 the right-hand side reads until the next tick (:mod:`siro.simulation.engine.dynamics`).
 
-The hinge drives act while an arm is free; an arm resting on a stop idles its drive
-(the stop holds it). The hanging point moves at the commanded acceleration between
+The hinge drives act while an arm is free or rests on the body (a drive opens it off
+there: the stop's force turns tensile and the loop releases it); an arm resting on its
+shoulder idles its drive (the stop holds it open). The hanging point moves at the commanded acceleration between
 ticks; its position and speed are integrated exactly here (a quadratic between ticks)
 and each tick is logged: time, the three inputs applied, ``x_p`` and ``x_p'``. The
 silo's walls are placed from the hanging point's position at the last tick until the
@@ -247,7 +248,7 @@ def tick(controller: Controller, t: float, y: np.ndarray, system: System, mode: 
     command[2] += goal[R_X_P_DDOT - 1]
     hold = (1.0 - w) * controller.holding[i0] + w * controller.holding[i1]
     for arm in range(2):
-        if mode.ints[PHASE, arm] != FREE:
+        if mode.ints[PHASE, arm] == LOCKED_SHOULDER:
             command[arm] = 0.0
         else:
             command[arm] = _clip_hinge(command[arm] + hold, y[6 + arm], controller.limits)
