@@ -4,8 +4,8 @@
 
 Compiles in a fresh numba cache for a generic CPU of this architecture (the CPU the
 shipped code must run on; see ``siro/_numba_cache.py``), running what the commands run:
-``siro simulate`` in the silo and in free space, and the batch engine of ``siro sweep``
-and ``siro paper``. Every function compiled from Python (not from compiled code) is an
+``siro simulate`` in the silo and in free space, the batch engine of ``siro sweep``
+and ``siro paper``, and ``siro control``'s designs and a controlled run. Every function compiled from Python (not from compiled code) is an
 entry point; their cache files go to ``src/siro/_compiled/<key>.zip``, the key naming
 the source digest, numba, Python and platform. An archive whose key no longer matches
 (after any edit to a module of ``COMPILED_SOURCES``) is ignored: rerun this and commit
@@ -65,6 +65,15 @@ def workload() -> None:
     robot = siro.default_robot()
     for model in equations.MODEL_IDS:
         modes.linearise(robot, robot.arms.stop_angle, model=model)
+    # what siro control calls: the designs (the actuated model from Python) and a controlled run
+    # with every actuator, the hook lock included, and the wall clearance that follows the trolley
+    from siro.control import design
+    from siro.simulation.sampled_law import law_to_toml
+
+    with open(f"{out}/combined.toml", "w", encoding="utf-8") as handle:
+        handle.write(law_to_toml(design(robot, "combined-hook-lock")))
+    app(["simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "1", "--controller", f"{out}/combined.toml",
+         "--out", f"{out}/controlled.csv"], standalone_mode=False)
 
 
 #: Functions that the commands call from Python but that an earlier entry point already
