@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import importlib
 import math
+
+import numpy as np
 import os
 import sys
 import tempfile
@@ -74,6 +76,14 @@ def workload() -> None:
         handle.write(law_to_toml(design(robot, "combined-hook-lock")))
     app(["simulate", "--theta0", "2.5", "--psi0", "0", "--duration", "1", "--controller", f"{out}/combined.toml",
          "--out", f"{out}/controlled.csv"], standalone_mode=False)
+    # what a run that stops early calls from Python to name the stiff key (siro.simulation.diagnosis)
+    from siro.simulation.diagnosis import stop_message
+    from siro.simulation.engine.records import STEP_TOO_SMALL
+    from siro.simulation.simulate import engine_inputs
+    from siro.simulation.settings import SolverSettings
+
+    system = engine_inputs(robot, arms="independent", model="rigid-body", solver=SolverSettings()).system
+    stop_message(STEP_TOO_SMALL, 1.0, system, np.array([0.04, 0.0, 0.5, 0.5, 0.0, 0.0, 0.0, 0.0]), None)
 
 
 #: Functions that the commands call from Python but that an earlier entry point already

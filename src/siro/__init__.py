@@ -7,6 +7,8 @@ The public API::
     silo = siro.default_silo()                   # or siro.load_silo("silo.toml")
     result = siro.simulate(robot, theta0=0.0436, silo=silo)  # radians inside, SI units
     result.to_dataframe(); result.to_netcdf("run.nc"); result.plot("run.png")
+    law = siro.control.design(robot, "combined")  # a controller (siro.control.STRATEGIES)
+    controlled = siro.simulate(robot, theta0=0.0436, controller=law); controlled.actuation
 
 The names are imported on first use (PEP 562), so that ``import siro`` and the
 command line's help and checks load neither numpy nor numba; ``siro.simulate`` loads
@@ -51,11 +53,12 @@ _HOMES: dict[str, str] = {
     "SolverSettings": "siro.simulation",
     "read_result": "siro.simulation",
     "simulate": "siro.simulation",
+    "control": "siro.control",
 }
 
 __all__ = [
-    "DescriptionError", "Robot", "Silo", "SimulationError", "SimulationResult", "SolverSettings", "default_robot",
-    "default_silo", "load_robot", "load_silo", "read_result", "robot_from_dict", "simulate",
+    "DescriptionError", "Robot", "Silo", "SimulationError", "SimulationResult", "SolverSettings", "control",
+    "default_robot", "default_silo", "load_robot", "load_silo", "read_result", "robot_from_dict", "simulate",
 ]
 __version__ = "0.1.0"
 

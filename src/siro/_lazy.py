@@ -23,7 +23,9 @@ def lazy_names(package: str, homes: dict[str, str]) -> tuple[Callable[[str], Any
         home = homes.get(name)
         if home is None:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
-        value = getattr(importlib.import_module(home), name)
+        module = importlib.import_module(home)
+        # a subpackage is its own home (``siro.control``): the module itself
+        value = module if home == f"{package}.{name}" else getattr(module, name)
         namespace[name] = value  # looked up once: from now on an ordinary attribute
         return value
 

@@ -162,4 +162,7 @@ def design(robot: Robot, strategy: str | Strategy) -> SampledLaw | None:
         if strategy not in STRATEGIES:
             raise ValueError(f"strategy = {strategy!r}: must be one of {', '.join(STRATEGIES)}")
         strategy = STRATEGIES[strategy]
+    if not isinstance(strategy, Strategy):
+        raise ValueError(f"strategy = {strategy!r}: must be a name of STRATEGIES ({', '.join(STRATEGIES)}) "
+                         "or a Strategy")
     return strategy.law(robot)

@@ -33,7 +33,6 @@ from siro.simulation.engine.controller import (
     MOTOR,
     NO_HINGE_DRIVE,
     Controller,
-    seed_noise,
 )
 
 #: A law's hinge actuators, as the engine codes them.
@@ -182,11 +181,10 @@ def engine_controller(law: SampledLaw, robot: Robot, duration: float) -> Control
                  limits.trolley_stroke)
     reference = np.zeros((0, len(REFERENCE_COLUMNS))) if law.reference is None else np.ascontiguousarray(law.reference, dtype=float)
     ticks = int(math.ceil(duration / law.period)) + 2
-    seed_noise(int(law.seed))
     return Controller(float(law.period), np.ascontiguousarray(law.alphas, dtype=float),
                       np.ascontiguousarray(law.gains, dtype=float), np.ascontiguousarray(law.holding, dtype=float),
                       reference, values, float(law.lag), math.inf if law.hook_after is None else float(law.hook_after),
-                      np.array(law.noise, dtype=float),
+                      np.array(law.noise, dtype=float), int(law.seed),
                       np.zeros((law.delay + 1, 8)), np.zeros(MEMORY_SIZE), np.zeros((ticks, len(LOG_COLUMNS))),
                       np.zeros(SCRATCH_SIZE))
 
@@ -242,6 +240,14 @@ def law_to_toml(law: SampledLaw, *, comment: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
+#: The keys of each table of a controller file.
+_FILE_KEYS: dict[str, set[str]] = {
+    "controller": {"name", "period", "hinges", "lag", "hook_after", "delay", "noise", "seed"},
+    "schedule": {"alphas_deg", "holding", "gains"},
+    "reference": {"columns", "rows"},
+}
+
+
 def load_law(path: str | os.PathLike[str]) -> SampledLaw:
     """Read a controller file (:func:`law_to_toml`).
 
@@ -256,6 +262,14 @@ def load_law(path: str | os.PathLike[str]) -> SampledLaw:
     for name, table in (("controller", controller), ("schedule", schedule)):
         if not isinstance(table, dict):
             raise DescriptionError(f"{source}: [{name}]: missing required section", key=name, source=source)
+    for name, table in data.items():
+        known = _FILE_KEYS.get(name)
+        unknown = sorted(set(table) - known) if known is not None and isinstance(table, dict) else [name]
+        if unknown:
+            what = f"{name}.{unknown[0]}" if known is not None else name
+            allowed = ", ".join(sorted(known)) if known is not None else ", ".join(_FILE_KEYS)
+            raise DescriptionError(line(f"{source}: {what}", "given", f"unknown key (the keys are {allowed})"),
+                                   key=what, source=source)
     k = len(schedule.get("alphas_deg", []))
     try:
         gains = np.array(schedule.get("gains", []), dtype=float).reshape(k, N_INPUT, N_STATE)

@@ -101,6 +101,9 @@ class Controller(NamedTuple):
         changed sign since the last tick, so that it locks with almost no impulse.
     noise : ndarray, shape (2,)
         Standard deviations of the measurement noise on angles (rad) and rates (rad/s).
+    seed : int
+        Of the noise: the run seeds numba's generator with it in the thread it runs in
+        (the generator's state is the thread's), so a run's noise is the same every time.
     history : ndarray, shape (delay + 1, 8)
         The last measurements, newest first (``delay`` ticks of measurement delay).
     memory : ndarray, shape (MEMORY_SIZE,)
@@ -118,6 +121,7 @@ class Controller(NamedTuple):
     lag: float
     hook_after: float
     noise: np.ndarray
+    seed: int
     history: np.ndarray
     memory: np.ndarray
     log: np.ndarray
@@ -129,14 +133,8 @@ def no_controller() -> Controller:
     """The :class:`Controller` of a passive run (never ticks)."""
     return Controller(np.inf, np.zeros(1), np.zeros((1, N_INPUT, N_STATE)), np.zeros(1),
                       np.zeros((0, len(REFERENCE_COLUMNS))),
-                      np.zeros(N_LIMITS), 0.0, np.inf, np.zeros(2), np.zeros((1, 8)), np.zeros(MEMORY_SIZE),
+                      np.zeros(N_LIMITS), 0.0, np.inf, np.zeros(2), 0, np.zeros((1, 8)), np.zeros(MEMORY_SIZE),
                       np.zeros((0, len(LOG_COLUMNS))), np.zeros(SCRATCH_SIZE))
-
-
-@numba.njit(cache=True)
-def seed_noise(seed: int) -> None:
-    """Seed the measurement noise of the runs that follow (numba's own generator)."""
-    np.random.seed(seed)
 
 
 @numba.njit(cache=True)

@@ -189,6 +189,8 @@ def run(y0: np.ndarray, sample_times: np.ndarray, t_end: float, system: System, 
     system.drive[:] = 0.0
     ticking = controller.period < np.inf
     if ticking:
+        if controller.noise[0] > 0.0 or controller.noise[1] > 0.0:
+            np.random.seed(controller.seed)  # here: the generator is this thread's
         tick(controller, 0.0, y, system, mode)
     h = min(settings.first_step, step_bound(y, settings.first_step, system, mode, settings))
     t = 0.0

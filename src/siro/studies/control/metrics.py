@@ -36,6 +36,10 @@ __all__ = ["CONTROL_METRICS", "LIMITS", "SETTLE_ANGLE", "control_metrics", "exce
 
 #: Below this, in |theta| and |psi|, to the end of the run, the robot has settled, rad.
 SETTLE_ANGLE = math.radians(1.0)
+#: How long a swing must stay below SETTLE_ANGLE to the end of the run to count as settled, s:
+#: longer than the robot's slowest swing (4.8 s on the default robot), so that one that
+#: merely passes through small angles as the run ends is not called settled.
+SETTLE_HOLD = 5.0
 
 # A sample that falls on a tick takes that tick's inputs, even where the two clocks'
 # sums of periods differ in the last bits (1e-13 s after 2000 ticks).
@@ -100,13 +104,14 @@ def settle_time(time: np.ndarray, theta: np.ndarray, psi: np.ndarray, opened_at:
                 angle: float = SETTLE_ANGLE) -> float:
     """The later of ``opened_at`` and the first sample from which |theta|, |psi| < ``angle`` to the end, s.
 
-    ``inf`` when the last sample is outside, or the robot never opens (``opened_at`` NaN).
+    ``inf`` when that stretch is shorter than :data:`SETTLE_HOLD` (the last sample outside
+    among them), or the robot never opens (``opened_at`` NaN).
     """
     outside = np.flatnonzero(np.maximum(np.abs(theta), np.abs(psi)) >= angle)
     if math.isnan(opened_at) or (outside.size and outside[-1] == time.size - 1):
         return math.inf
-    calm = float(time[outside[-1] + 1]) if outside.size else float(time[0])
-    return max(calm, opened_at)
+    calm = max(float(time[outside[-1] + 1]) if outside.size else float(time[0]), opened_at)
+    return calm if time[-1] - calm >= SETTLE_HOLD else math.inf
 
 
 def _on_stop(robot: Robot, alpha: np.ndarray, rate: np.ndarray) -> np.ndarray:

@@ -36,8 +36,8 @@ from siro.studies.control.study import ControlStudy, insensitivity
 #: What the engine cannot evaluate yet, and why: said in every report.
 NOT_EVALUATED = (
     ("winch pumping", "not evaluated: the engine lacks the actuator (the cable's length as an input)"),
-    ("hook lock", "not evaluated: the engine lacks the actuator (an impulsive lock of psi - theta)"),
-    ("robust tuning (CMA-ES)", "not done: every strategy runs at its documented defaults"),
+    ("robust tuning (CMA-ES)", "not run here: every strategy runs at its documented defaults "
+                               "(siro.control.robust_tuning tunes one from Python)"),
     ("3-D MuJoCo check of the best two", "not done: the MuJoCo robot has no actuated hinges or trolley yet"),
 )
 
@@ -301,7 +301,8 @@ def build_document(study: ControlStudy, folder: pathlib.Path, progress: Callable
         Section("Not evaluated", (Table(("strategy or step of issue 13", "status"), NOT_EVALUATED),)),
         Section("How the numbers are made", (_method(), Paragraph(
             "controllers/NAME.toml re-runs a design: siro simulate --theta0 "
-            f"{study.settings.focus / DEG:g} --controller controllers/NAME.toml. data/metrics.nc and "
+            f"{study.settings.focus / DEG:g} --psi0 0 --duration {study.settings.duration:g} "
+            "--controller controllers/NAME.toml --out run.nc (the .nc holds what the actuators applied). data/metrics.nc and "
             "data/robustness.nc hold every metric (SI units, radians); robot.toml is the robot they were designed "
             "on."))),
     )

@@ -151,10 +151,11 @@ class ControlStudy:
                             self.settings.goal, design_error=error)
 
     def best(self) -> str:
-        """The strategy that meets the most goal criteria, then has the smallest peak |psi| (focus scenario)."""
-        def rank(name: str) -> tuple[int, float]:
+        """A strategy that meets the goal, then the smallest peak |psi| (focus scenario): when none meets
+        it, the one that tilts least (not the passive robot for passing the limits it has none of)."""
+        def rank(name: str) -> tuple[bool, float]:
             peak = self.row(name)["peak_psi"]
-            return (-sum(check.passed for check in self.verdict(name)), peak if math.isfinite(peak) else math.inf)
+            return (not all(check.passed for check in self.verdict(name)), peak if math.isfinite(peak) else math.inf)
 
         return min(self.settings.strategies, key=rank)
 
