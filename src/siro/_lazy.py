@@ -24,8 +24,9 @@ def lazy_names(package: str, homes: dict[str, str]) -> tuple[Callable[[str], Any
         if home is None:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
         module = importlib.import_module(home)
-        # a subpackage is its own home (``siro.control``): the module itself
-        value = module if home == f"{package}.{name}" else getattr(module, name)
+        # a subpackage named after itself (``siro.control``) is the module; a module with
+        # a function of its name (``siro.simulation.simulate``) is the function
+        value = getattr(module, name, module) if home == f"{package}.{name}" else getattr(module, name)
         namespace[name] = value  # looked up once: from now on an ordinary attribute
         return value
 

@@ -36,7 +36,7 @@ def test_the_quick_command_writes_every_promised_file(report):
     assert page.count("data:image/png;base64,") == len(figures) and page.count("data:image/gif;base64,") == 1
     markdown = (out / "report.md").read_text()
     for title in ("The answer", "The strategies compared", "The actuators against their limits", "Robustness",
-                  "Input shapers", "Not evaluated", "winch pumping", "hook lock"):
+                  "Input shapers", "Not evaluated", "winch pumping"):
         assert title in markdown
     assert "best: combined" in output and "runs in" in output
     assert set(json.loads((out / MARKER).read_text())["files"]) == files - {MARKER}

@@ -19,6 +19,7 @@ from siro.model.kinematics import body_axes, hook_position, robot_points
 from siro.simulation import simulate
 from siro.studies.control.metrics import (
     SETTLE_ANGLE,
+    SETTLE_HOLD,
     control_metrics,
     exceeded,
     held_inputs,
@@ -81,13 +82,17 @@ def test_the_settling_time_is_the_first_sample_from_which_both_angles_stay_insid
 
 
 def test_the_settling_time_waits_for_the_opening_and_for_the_last_excursion():
-    time = np.arange(11.0)
-    calm = np.zeros(11)
+    time = np.arange(21.0)
+    calm = np.zeros(21)
     swing = np.where(time == 6.0, 2 * SETTLE_ANGLE, 0.0)
     assert settle_time(time, calm, swing, 2.0) == 7.0  # after the last sample outside
     assert settle_time(time, swing * 0, calm, 3.5) == 3.5  # inside all along: when it opens
     assert settle_time(time, calm, calm, math.nan) == math.inf  # never open
-    assert settle_time(time, np.where(time == 10.0, 1.0, 0.0), calm, 0.0) == math.inf  # outside at the end
+    assert settle_time(time, np.where(time == 20.0, 1.0, 0.0), calm, 0.0) == math.inf  # outside at the end
+    # calm only for the last SETTLE_HOLD minus a sample: passing through, not settled
+    late = np.where(time == 20.0 - SETTLE_HOLD, 2 * SETTLE_ANGLE, 0.0)
+    assert settle_time(time, calm, late, 0.0) == math.inf
+    assert settle_time(time, calm, np.where(time == 19.0 - SETTLE_HOLD, 2 * SETTLE_ANGLE, 0.0), 0.0) == 20.0 - SETTLE_HOLD
 
 
 def test_the_hinge_power_is_the_torque_of_the_tick_times_the_arm_rate(runs):
