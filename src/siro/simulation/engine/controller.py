@@ -33,7 +33,7 @@ import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
 from siro.model.equations import FIXED, SYMMETRIC
-from siro.simulation.engine.records import FREE, HANGING_POINT, HOOK_LOCKED, LOCKED_SHOULDER, PHASE, Mode, System
+from siro.simulation.engine.records import HANGING_POINT, HOOK_LOCKED, LOCKED_SHOULDER, PHASE, Mode, System
 
 #: The controller's state ``x``, the columns of its gains.
 STATE_NAMES: tuple[str, ...] = ("theta", "psi", "alpha1_error", "alpha2_error", "x_p",

@@ -11,7 +11,7 @@ import numba
 import numpy as np
 
 import siro._numba_cache  # noqa: F401  (before numba compiles anything)
-from siro.model.equations import LEAF
+from siro.model.equations import LEAF, mass_and_forcing
 from siro.model.generated import rigid_body
 from siro.simulation.engine.records import System
 
@@ -42,3 +42,15 @@ def drive_forces(y: np.ndarray, system: System, out: np.ndarray) -> None:
             out[i] = 0.0
     out[2] += drive[0]
     out[3] += drive[1]
+
+
+@numba.njit(cache=True)
+def driven_mass_and_forcing(y: np.ndarray, system: System) -> tuple[np.ndarray, np.ndarray]:
+    """``(M, f)`` in the four coordinates at ``y``, the actuators' forces in ``f``: for the
+    solves in full coordinates (a point held on the wall)."""
+    mass, forcing = mass_and_forcing(system.model, y[:4], y[4:], system.p)
+    if driven(system):
+        applied = np.empty(4)
+        drive_forces(y, system, applied)
+        forcing += applied
+    return mass, forcing

@@ -21,7 +21,6 @@ from siro.model.equations import (
     LEAF,
     SYMMETRIC,
     arm_column,
-    mass_and_forcing,
     reduced_equations,
     solve_active,
 )
@@ -34,7 +33,7 @@ from siro.simulation.engine.records import (
     Mode,
     System,
 )
-from siro.simulation.engine.drive import drive_forces, driven
+from siro.simulation.engine.drive import drive_forces, driven, driven_mass_and_forcing
 from siro.simulation.engine.hook import expand_locked, hook_locked, lock_reduction
 from siro.simulation.engine.wall import (
     add_compliant_forces,
@@ -168,11 +167,7 @@ def rates_into(y: np.ndarray, system: System, active: np.ndarray, mode: Mode, wo
     compliant = system.contact.compliant
     if system.wall.enabled and not compliant and in_contact(mode):
         q, qd = y[:4], y[4:]
-        mass, forcing = mass_and_forcing(system.model, q, qd, system.p)
-        if driven(system):
-            applied = np.empty(4)
-            drive_forces(y, system, applied)
-            forcing += applied
+        mass, forcing = driven_mass_and_forcing(y, system)
         qdd, held = held_accelerations(mass, forcing, q, qd, system, active, mode)
         out[:4] = qd
         out[4:] = qdd

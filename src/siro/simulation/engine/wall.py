@@ -29,8 +29,8 @@ from siro.model.contact_points import (
     contact_positions,
     reach,
 )
-from siro.model.equations import LEAF, constrained_accelerations, mass_and_forcing
-from siro.simulation.engine.drive import drive_forces, driven
+from siro.model.equations import LEAF, constrained_accelerations
+from siro.simulation.engine.drive import driven_mass_and_forcing
 from siro.simulation.engine.records import (
     HANGING_POINT,
     AWAY,
@@ -276,11 +276,7 @@ def free_gap_acceleration(y: np.ndarray, point: int, system: System, mode: Mode)
     phase = mode.ints[WALL_PHASE, point]
     mode.ints[WALL_PHASE, point] = AWAY
     q, qd = y[:4], y[4:]
-    mass, forcing = mass_and_forcing(system.model, q, qd, system.p)
-    if driven(system):
-        applied = np.empty(4)
-        drive_forces(y, system, applied)
-        forcing += applied
+    mass, forcing = driven_mass_and_forcing(y, system)
     if in_contact(mode):
         qdd, _ = held_accelerations(mass, forcing, q, qd, system, mode.active, mode)
     else:
