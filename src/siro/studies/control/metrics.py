@@ -28,7 +28,7 @@ from siro.description import Robot
 from siro.model.actuation import LENGTH, X_P, accelerations
 from siro.model.parameters import parameter_vector
 from siro.simulation import SimulationResult
-from siro.simulation.metric_layout import Metric
+from siro.simulation.metric_layout import METRICS, Metric
 from siro.simulation.sampled_law import Actuation
 
 __all__ = ["CONTROL_METRICS", "LIMITS", "SETTLE_ANGLE", "control_metrics", "exceeded", "held_inputs",
@@ -45,16 +45,23 @@ SETTLE_HOLD = 5.0
 # sums of periods differ in the last bits (1e-13 s after 2000 ticks).
 _TICK_TOLERANCE = 1e-9
 
+#: The swing metrics every run has (siro.simulation.metric_layout): a controlled run
+#: takes their declarations and their values (:func:`siro.analysis.metrics.swing_metrics`).
+_SWING: dict[str, Metric] = {metric.name: metric for metric in METRICS}
+SHARED: tuple[str, ...] = ("peak_theta_after_opening", "peak_psi_during_opening", "peak_psi_after_opening",
+                           "opening_time", "min_wall_clearance", "wall_contacts")
+
 #: The metrics of a controlled run, in table order.
 CONTROL_METRICS: tuple[Metric, ...] = (
     Metric("peak_theta_during_opening", "rad", "Largest |theta| over the samples before the robot is open."),
-    Metric("peak_theta_after_opening", "rad", "Largest |theta| over the samples from the opening to the end."),
-    Metric("peak_psi_during_opening", "rad", "Largest |psi| over the samples before the robot is open."),
-    Metric("peak_psi_after_opening", "rad", "Largest |psi| over the samples from the opening to the end."),
+    _SWING["peak_theta_after_opening"],
+    _SWING["peak_psi_during_opening"],
+    _SWING["peak_psi_after_opening"],
     Metric("peak_psi", "rad", "Largest |psi| over the whole run."),
-    Metric("opening_time", "s", "Both arms at their shoulders (NaN: not open by the end)."),
+    _SWING["opening_time"],
     Metric("settle_time", "s", "The later of the opening and the first sample from which |theta| and |psi| "
-           "stay below 1 deg to the end (inf: not by the end of the run, or never open)."),
+           "stay below 1 deg to the end, for at least SETTLE_HOLD (inf: not so by the end of the run, or never "
+           "open)."),
     Metric("peak_hinge_torque", "N m", "Largest |tau| of either hinge actuator over the ticks."),
     Metric("hinge_saturation", "1", "Share of the ticks with a hinge torque applied at which it sits on its limit."),
     Metric("peak_hinge_speed", "rad/s", "Largest |alpha'| of either arm over the samples (a motor's shaft speed)."),
@@ -67,8 +74,8 @@ CONTROL_METRICS: tuple[Metric, ...] = (
     Metric("energy_used", "J", "Positive work of every actuator (hinges and trolley): the energy they spend."),
     Metric("net_actuator_work", "J", "Signed work of every actuator: the robot's energy change plus its losses."),
     Metric("impact_speed", "rad/s", "Largest arm rate at a shoulder hit (0 without one)."),
-    Metric("min_wall_clearance", "m", "Smallest gap to the silo wall (NaN in free space)."),
-    Metric("wall_contacts", "1", "Number of wall hits."),
+    _SWING["min_wall_clearance"],
+    _SWING["wall_contacts"],
 )
 METRIC_NAMES: tuple[str, ...] = tuple(metric.name for metric in CONTROL_METRICS)
 METRIC_UNITS: dict[str, str] = {metric.name: metric.unit for metric in CONTROL_METRICS}
@@ -176,9 +183,9 @@ def _saturation(torques: np.ndarray, result: SimulationResult) -> float:
 def control_metrics(result: SimulationResult) -> dict[str, float]:
     """The :data:`CONTROL_METRICS` of a run, by name (floats in :data:`METRIC_UNITS`)."""
     time, theta, psi = result.time, result["theta"], result["psi"]
-    opened_at = result.opened_at()
-    after = time >= opened_at  # all False while not open (NaN)
-    before = ~after
+    swing = swing_metrics(result).as_dict()
+    opened_at = swing["opening_time"]
+    before = ~(time >= opened_at)  # all True while not open (NaN)
 
     def peak(values: np.ndarray, where: np.ndarray) -> float:
         return float(np.abs(values[where]).max()) if where.any() else math.nan
@@ -198,14 +205,10 @@ def control_metrics(result: SimulationResult) -> dict[str, float]:
     ticks_speed = np.zeros(1) if actuation is None or actuation.time.size == 0 else actuation.trolley[:, 1]
     shoulder = [abs(event.state_before[f"alpha{arm}_dot"]) for event in result.events
                 if event.kind == "stop_hit" and event.stop == "shoulder" for arm in (1, 2) if event.involves(arm)]
-    wall = [event for event in result.events if event.kind == "wall_hit"]
     return {
+        **{name: float(swing[name]) for name in SHARED},
         "peak_theta_during_opening": peak(theta, before),
-        "peak_theta_after_opening": peak(theta, after),
-        "peak_psi_during_opening": peak(psi, before),
-        "peak_psi_after_opening": peak(psi, after),
         "peak_psi": float(np.abs(psi).max()),
-        "opening_time": opened_at,
         "settle_time": settle_time(time, theta, psi, opened_at),
         "peak_hinge_torque": float(np.abs(log[:, :2]).max()),
         "hinge_saturation": _saturation(log[:, :2], result),
@@ -219,8 +222,6 @@ def control_metrics(result: SimulationResult) -> dict[str, float]:
         "energy_used": float(np.clip(interval_work, 0.0, None).sum() + np.clip(trolley_work, 0.0, None).sum()),
         "net_actuator_work": float(interval_work.sum() + trolley_work.sum()),
         "impact_speed": max(shoulder, default=0.0),
-        "min_wall_clearance": swing_metrics(result).min_wall_clearance if result.silo is not None else math.nan,
-        "wall_contacts": float(len(wall)),
     }
 
 
